@@ -1,0 +1,34 @@
+"""bt_exec's exceptions.  Library code raises these; only the CLI turns them
+into exit codes and one-line messages.  A planner that finds no plan is not
+an error: it is a result with a reason."""
+
+from __future__ import annotations
+
+
+class BtExecError(Exception):
+    """Root of everything bt_exec raises on purpose."""
+
+
+class InputError(BtExecError, ValueError):
+    """A user-facing input is malformed: names the file, the field and what was expected."""
+
+    def __init__(self, source: str, field: str, expected: str) -> None:
+        self.source, self.field, self.expected = source, field, expected
+        where = ": ".join(p for p in (source, field) if p)
+        super().__init__(f"{where}: {expected}" if where else expected)
+
+
+class WorldError(InputError):
+    """A world state that breaks the rules of the world (unknown category, an
+    object in two places, a hand holding two objects, ...)."""
+
+
+class DomainError(BtExecError):
+    """The PDDL domain could not be read, or lacks what the code relies on."""
+
+
+class EngineNotFoundError(BtExecError, KeyError):
+    """A planning engine name that is not registered."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0])

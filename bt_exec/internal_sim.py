@@ -1,0 +1,177 @@
+"""The internal simulator: can the next behaviour run in the world as it is?
+
+First symbolically (the grounded PDDL action checked by unified-planning's
+`SequentialSimulator`), then geometrically (IK and an arm path, from
+`robot/`, behind the `GeometricCheck` protocol).  A behaviour that cannot run
+comes back with a structured `Reason`, which the repair planner reads.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+from bt_exec.planning.conditions import Literal, action_instance, holds, precondition_literals
+from bt_exec.planning.domain import UP_LOCK, HomeDomain, load_domain
+from bt_exec.planning.grounding import GroundAction, ground
+from bt_exec.planning.problem import BuiltProblem, build_problem, relevant_items
+from bt_exec.reasons import Reason, ReasonKind
+from bt_exec.world import World
+from memory.language import Behaviour, make_behaviour
+
+class GeometricCheck(Protocol):
+    """Whether the arm can do a symbolically executable action; None when it
+    can, else the reason (`obstructed` with the blocking object, `no path`,
+    `unreachable`, ...).  Must not change `world` or the simulation."""
+
+    def check(self, world: World, action: GroundAction) -> Reason | None: ...
+
+
+class SymbolicOnly:
+    """The geometric check before the robot exists: defers to the symbolic result."""
+
+    def check(self, world: World, action: GroundAction) -> Reason | None:
+        return None
+
+
+@dataclass(frozen=True)
+class Verdict:
+    behaviour: Behaviour
+    executable: bool
+    action: GroundAction | None = None
+    reason: Reason | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "behaviour": list(self.behaviour),
+            "executable": self.executable,
+            "action": str(self.action) if self.action else None,
+            "hand": self.action.hand if self.action else None,
+            "reason": self.reason.to_dict() if self.reason else None,
+        }
+
+
+def as_behaviour(b: Behaviour | tuple[str, str, str]) -> Behaviour:
+    return b if isinstance(b, Behaviour) else make_behaviour(*b)
+
+
+class InternalSimulator:
+    def __init__(self, geometry: GeometricCheck | None = None, domain: HomeDomain | None = None) -> None:
+        self.geometry: GeometricCheck = geometry or SymbolicOnly()
+        self.domain = domain or load_domain()
+
+    def check(self, world: World, behaviour: Behaviour | tuple[str, str, str]) -> Verdict:
+        """The verdict on `behaviour` as the next thing the robot does in `world`."""
+        b = as_behaviour(behaviour)
+        ga = ground(world, b)
+        if isinstance(ga, Reason):
+            return Verdict(b, False, reason=ga)
+        with UP_LOCK:
+            built = build_problem(self.domain, world, relevant_items(world, ga.items), name="check")
+            failed = unsatisfied(built, ga)
+        if failed:
+            return Verdict(b, False, action=ga, reason=explain(built, ga, failed))
+        geometric = self.geometry.check(world, ga)
+        if geometric is not None:
+            return Verdict(b, False, action=ga, reason=geometric)
+        return Verdict(b, True, action=ga)
+
+
+def unsatisfied(built: BuiltProblem, ga: GroundAction) -> list[Literal]:
+    """The precondition literals of `ga` that are false, or [] when
+    unified-planning's SequentialSimulator finds the action applicable."""
+    from unified_planning.engines.sequential_simulator import UPSequentialSimulator
+    from unified_planning.exceptions import UPInvalidActionError
+
+    literals = precondition_literals(built, ga)
+    with UP_LOCK:
+        sim = UPSequentialSimulator(built.problem)
+        try:
+            conditions, _ = sim.get_unsatisfied_conditions(sim.get_initial_state(), action_instance(built, ga))
+            applicable = not conditions
+        except UPInvalidActionError:  # a static precondition is false
+            applicable = False
+    if applicable:
+        return []
+    failed = [lit for lit in literals if not holds(built, lit)]
+    if not failed:  # cannot happen unless the two disagree; keep the verdict honest
+        raise AssertionError(f"{ga}: SequentialSimulator rejects it but every precondition holds")
+    return failed
+
+
+def explain(built: BuiltProblem, ga: GroundAction, failed: Iterable[Literal]) -> Reason:
+    """One reason for the failed literals, the most fundamental first."""
+    world, b = built.world, ga.behaviour
+    failed = list(failed)
+    conds = tuple(str(lit) for lit in failed)
+    by = {lit.fluent: lit for lit in reversed(failed)}
+    static = built.static
+    kinds = [lit for lit in failed if lit.fluent in static and lit.fluent not in {"reachable", "origin"}]
+    if kinds:
+        lit = kinds[0]
+        return Reason(ReasonKind.WRONG_KIND, f"'{lit.args[0]}' is not {_KIND_WORDS.get(lit.fluent, lit.fluent)}",
+                      objects=(lit.args[0],), conditions=conds)
+    if "reachable" in by:
+        x, h = by["reachable"].args
+        return Reason(ReasonKind.UNREACHABLE, f"the {h} hand cannot reach '{x}'", objects=(x,), conditions=conds, hand=h)
+    if "in-hand" in by and b.verb == "grasp":
+        return Reason(ReasonKind.ALREADY_HELD, f"'{b.subject}' is already in a hand", objects=(b.subject,),
+                      conditions=conds)
+    if "robot-at" in by or "at" in by:
+        return _table_reason(world, ga, conds)
+    if "holding" in by:
+        h, x = by["holding"].args
+        return Reason(ReasonKind.NOT_HELD, f"'{x}' is not in the {h} hand", objects=(x,), conditions=conds, hand=h)
+    if "hand-free" in by:
+        h = by["hand-free"].args[0]
+        what = "no hand is free" if not world.free_hands() else f"the {h} hand holds '{world.held_by(h)}'"  # type: ignore[arg-type]
+        return Reason(ReasonKind.NO_FREE_HAND, what, objects=tuple(filter(None, (world.held_by("left"),
+                      world.held_by("right")))), conditions=conds, hand=h)
+    if "blocking" in by:
+        blockers = tuple(dict.fromkeys(lit.args[0] for lit in failed if lit.fluent == "blocking"))
+        h = by["blocking"].args[2]
+        return Reason(ReasonKind.OBSTRUCTED, f"'{b.subject}' is obstructed by {', '.join(map(repr, blockers))}",
+                      objects=blockers, conditions=conds, hand=h)
+    if "set-down" in by:
+        x = by["set-down"].args[0]
+        if b.verb == "go":
+            return Reason(ReasonKind.NOT_SET_DOWN, f"'{x}' stands on the table with the hand still on it; "
+                          "release it before driving", objects=(x,), conditions=conds)
+        return Reason(ReasonKind.NOT_SET_DOWN, f"'{x}' has not been set down; locate it before releasing",
+                      objects=(x,), conditions=conds)
+    if "near" in by:
+        x, y = by["near"].args
+        return Reason(ReasonKind.NOT_CARRIED, f"'{x}' has not been carried to '{y}' yet", objects=(x, y),
+                      conditions=conds)
+    if "running" in by:
+        a = by["running"].args[0]
+        return Reason(ReasonKind.NOT_RUNNING, f"'{a}' is not running; push its button first", objects=(a,),
+                      conditions=conds)
+    return Reason(ReasonKind.PRECONDITION, f"'{b}' is not executable: {'; '.join(conds)}", conditions=conds)
+
+
+_KIND_WORDS = {
+    "graspable": "something a hand can lift", "pourable": "something that pours",
+    "sprinkler": "a sprinkler", "shaker": "a shaker (salt, pepper, sugar)",
+    "squeezer": "a squeezer (ketchup, mayonnaise)", "receptacle": "a bowl, cup, pot, plate or container",
+    "plant": "a pot", "appliance": "an appliance", "box": "a box", "place": "a place",
+    "support": "a surface to set things on", "blocker": "free to go back to its place",
+}
+
+
+def _table_reason(world: World, ga: GroundAction, conds: tuple[str, ...]) -> Reason:
+    for name in ga.items:
+        if name in world.tables:
+            continue
+        table = world.table_of(name)
+        if table is not None and table != world.robot.at:
+            return Reason(ReasonKind.OTHER_TABLE, f"'{name}' is at '{table}', the robot at '{world.robot.at}'",
+                          objects=(name, table), conditions=conds)
+    target = next((a for a in ga.args if a in world.tables and a != world.robot.at), None)
+    if target is not None:
+        return Reason(ReasonKind.OTHER_TABLE, f"the robot is at '{world.robot.at}', not at '{target}'",
+                      objects=(target,), conditions=conds)
+    missing = next((n for n in ga.items if n not in world.tables and world.table_of(n) is None), ga.items[0])
+    return Reason(ReasonKind.NOT_HELD if world.hand_holding(missing) is None else ReasonKind.PRECONDITION,
+                  f"'{missing}' does not stand at a table here", objects=(missing,), conditions=conds)

@@ -1,0 +1,1 @@
+"""Symbolic planning: the PDDL domain, problems from world states, engines, repair."""

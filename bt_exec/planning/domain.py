@@ -1,0 +1,78 @@
+"""The PDDL domain, read once with unified-planning and shared read-only.
+
+Parsing costs tens of milliseconds, so `load_domain` caches one `HomeDomain`
+per file; problems are clones of its template with objects and facts added
+in code (`bt_exec.planning.problem`), never re-parsed.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+
+from bt_exec.errors import DomainError
+
+DEFAULT_DOMAIN = Path(__file__).resolve().parents[2] / "domains" / "pddl" / "home.pddl"
+#: unified-planning's environment (expression manager, factory) is shared
+#: and not thread-safe; every use of it from bt_exec holds this lock, so the
+#: executive's worker threads may plan while the tree checks behaviours.
+UP_LOCK = threading.RLock()
+
+#: Every predicate and action the code relies on; checked at load time so a
+#: domain edit that drops one fails loudly and once.
+REQUIRED_FLUENTS = (
+    "robot-at", "hand-free", "holding", "in-hand", "set-down", "near", "at", "origin",
+    "in", "contains", "watered", "toasted", "running", "reachable", "blocking", "blocker",
+    "graspable", "pourable", "sprinkler", "shaker", "squeezer", "receptacle", "plant",
+    "appliance", "box", "place", "support",
+)
+REQUIRED_ACTIONS = (
+    "grasp", "move-to-item", "move-to-table", "pour", "water", "sprinkle", "squeeze", "put",
+    "locate-on", "locate-at-place", "locate-table", "locate-back", "release", "push", "wait",
+    "throw", "go",
+)
+
+
+@dataclass(frozen=True)
+class HomeDomain:
+    """The parsed domain: a template problem (no objects) plus what is static."""
+
+    path: Path
+    template: object  # unified_planning.model.Problem; typed loosely, UP has no stubs
+    #: Predicates that no action changes: their truth is fixed by the world.
+    static: frozenset[str]
+
+    def new_problem(self, name: str) -> object:
+        with UP_LOCK:  # clone walks shared expression trees
+            problem = self.template.clone()  # type: ignore[attr-defined]
+        problem.name = name
+        return problem
+
+
+def domain_path() -> Path:
+    return Path(os.environ.get("BT_EXEC_DOMAIN", DEFAULT_DOMAIN))
+
+
+@cache
+def load_domain(path: Path | None = None) -> HomeDomain:
+    """Read and check the domain at `path` (default: the shipped one) once."""
+    path = Path(path) if path is not None else domain_path()
+    from unified_planning.io import PDDLReader
+
+    try:
+        with UP_LOCK:
+            template = PDDLReader().parse_problem(str(path))
+    except FileNotFoundError:
+        raise DomainError(f"{path}: no such PDDL domain file") from None
+    except Exception as exc:  # the reader raises pyparsing and UP errors alike
+        raise DomainError(f"{path}: not a readable PDDL domain ({exc})") from None
+    fluents = {f.name for f in template.fluents}
+    actions = {a.name for a in template.actions}
+    missing = [f for f in REQUIRED_FLUENTS if f not in fluents] + [a for a in REQUIRED_ACTIONS if a not in actions]
+    if missing:
+        raise DomainError(f"{path}: expected predicates/actions {', '.join(missing)}")
+    changed = {e.fluent.fluent().name for a in template.actions for e in a.effects}
+    return HomeDomain(path=path, template=template, static=frozenset(fluents - changed))

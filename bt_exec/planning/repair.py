@@ -1,0 +1,229 @@
+"""FF-style repair: a local plan that makes a failed behaviour executable.
+
+The problem is local (only what the failed behaviour touches, see
+`relevant_items`), its goal is the failed action's preconditions, and two
+rules keep a repair polite: nothing is left in a hand that was not there
+before (the rest of the plan may need it), and a blocker is never put back
+where it blocked (`(blocker ?x)` in the domain).  Every plan is checked with
+unified-planning's plan validator, and replayed to make sure the failed
+action is applicable at its end, before it is returned.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from enum import StrEnum
+from pathlib import Path
+from typing import Any
+
+from bt_exec.internal_sim import as_behaviour, explain
+from bt_exec.planning.conditions import Literal, action_instance, holds, precondition_literals
+from bt_exec.planning.domain import UP_LOCK, HomeDomain, load_domain
+from bt_exec.planning.engines import EngineStatus, get_engine
+from bt_exec.planning.grounding import GroundAction, ground
+from bt_exec.planning.problem import BuiltProblem, build_problem, relevant_items
+from bt_exec.reasons import Reason, ReasonKind
+from bt_exec.world import HANDS, World
+from memory.language import Behaviour
+
+DEFAULT_TIMEOUT_S = 2.0
+
+
+class RepairStatus(StrEnum):
+    REPAIRED = "repaired"
+    NOT_NEEDED = "not needed"
+    FAILED = "failed"
+    TIMEOUT = "timeout"
+
+
+@dataclass(frozen=True)
+class RepairResult:
+    status: RepairStatus
+    behaviour: Behaviour
+    plan: tuple[Behaviour, ...] | None
+    engine: str
+    time_s: float
+    valid: bool | None = None
+    reason: str = ""
+    strategy: str = ""
+    pddl_plan: tuple[str, ...] = field(default=())
+
+    @property
+    def ok(self) -> bool:
+        return self.status in (RepairStatus.REPAIRED, RepairStatus.NOT_NEEDED)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "status": str(self.status),
+            "behaviour": list(self.behaviour),
+            "repair": None if self.plan is None else [list(b) for b in self.plan],
+            "engine": self.engine,
+            "time_s": round(self.time_s, 6),
+            "valid": self.valid,
+            "reason": self.reason,
+            "strategy": self.strategy,
+            "pddl_plan": list(self.pddl_plan),
+        }
+
+
+class RepairPlanner:
+    """Repairs failed behaviours with one engine (see `engines.ENGINES`)."""
+
+    def __init__(self, engine: str = "pyperplan", *, timeout: float = DEFAULT_TIMEOUT_S,
+                 domain: HomeDomain | None = None, dump_pddl: Path | None = None) -> None:
+        if not timeout > 0:
+            raise ValueError(f"repair timeout must be positive, got {timeout}")
+        self.engine_name = engine
+        self.engine = get_engine(engine)
+        self.timeout = timeout
+        self.domain = domain or load_domain()
+        self.dump_pddl = dump_pddl
+
+    def repair(self, world: World, behaviour: Behaviour | tuple[str, str, str],
+               reason: Reason | None = None) -> RepairResult:
+        """A plan after which `behaviour` can run, or a failed result saying why.
+
+        `reason` is the internal simulator's; a geometric one (obstructed by
+        an object, a hand that cannot reach) is added to the world first.
+        """
+        b = as_behaviour(behaviour)
+        start = time.perf_counter()
+        with UP_LOCK:
+            return self._repair(learn(world, b, reason), b, reason, start)
+
+    def _repair(self, world: World, b: Behaviour, reason: Reason | None, start: float) -> RepairResult:
+        def failed(why: str, status: RepairStatus = RepairStatus.FAILED, strategy: str = "") -> RepairResult:
+            return RepairResult(status, b, None, self.engine_name, time.perf_counter() - start, reason=why,
+                                strategy=strategy)
+
+        ga = ground(world, b)
+        if isinstance(ga, Reason):
+            return failed(ga.message)
+        built = build_problem(self.domain, world, relevant_items(world, ga.items), name="repair")
+        literals = precondition_literals(built, ga)
+        fixed = [lit for lit in literals if lit.fluent in built.static and not holds(built, lit)]
+        if fixed:
+            return failed(f"cannot be repaired: {explain(built, ga, fixed).message}")
+        if all(holds(built, lit) for lit in literals):
+            if reason is not None and reason.kind not in (ReasonKind.OBSTRUCTED, ReasonKind.UNREACHABLE):
+                return failed(f"no symbolic repair for: {reason.message}")
+            return RepairResult(RepairStatus.NOT_NEEDED, b, (), self.engine_name, time.perf_counter() - start,
+                                valid=True, reason="already executable")
+        for goal in goal_literals(built, literals):
+            built.problem.add_goal(goal.node)
+        self._dump(built)
+        remaining = self.timeout - (time.perf_counter() - start)
+        result = self.engine.solve(built.problem, timeout=max(remaining, 1e-3))
+        if result.status is EngineStatus.TIMEOUT:
+            return failed(f"no repair within {self.timeout:.2f} s", RepairStatus.TIMEOUT, result.strategy)
+        if result.status is not EngineStatus.SOLVED:
+            why = "no sequence of behaviours makes it executable" if result.status is EngineStatus.UNSOLVABLE \
+                else f"the planner failed: {result.detail}"
+            return failed(f"{why} ({explain(built, ga, [lit for lit in literals if not holds(built, lit)])})",
+                          strategy=result.strategy)
+        valid = validate(built, result.plan, ga)
+        plan = tuple(to_behaviours(built, result.plan))
+        return RepairResult(RepairStatus.REPAIRED if valid else RepairStatus.FAILED, b, plan if valid else None,
+                            self.engine_name, time.perf_counter() - start, valid=valid,
+                            reason="" if valid else "the planner's plan did not pass validation",
+                            strategy=result.strategy,
+                            pddl_plan=tuple(str(a) for a in result.plan.actions))
+
+    def _dump(self, built: BuiltProblem) -> None:
+        if self.dump_pddl is None:
+            return
+        from unified_planning.io import PDDLWriter
+
+        self.dump_pddl.mkdir(parents=True, exist_ok=True)
+        writer = PDDLWriter(built.problem)
+        writer.write_domain(str(self.dump_pddl / "domain.pddl"))
+        writer.write_problem(str(self.dump_pddl / "problem.pddl"))
+
+
+def learn(world: World, b: Behaviour, reason: Reason | None) -> World:
+    """The world plus what a geometric check found out."""
+    if reason is None:
+        return world
+    target = b.subject if b.verb == "grasp" else b.object
+    if reason.kind is ReasonKind.OBSTRUCTED and target in world:
+        hands = (reason.hand,) if reason.hand in HANDS else HANDS
+        for blocker in reason.objects:
+            if blocker in world and blocker != target and world.hand_holding(blocker) is None \
+                    and world.table_of(blocker) == world.table_of(target):
+                world = world.with_obstruction(blocker, target, hands)  # type: ignore[arg-type]
+    if reason.kind in (ReasonKind.UNREACHABLE, ReasonKind.NO_PATH) and reason.hand in HANDS and target in world:
+        world = world.with_unreachable(target, reason.hand)  # type: ignore[arg-type]
+    return world
+
+
+def goal_literals(built: BuiltProblem, literals: list[Literal]) -> list[Literal]:
+    """The goal in agenda order: the failed action's dynamic preconditions,
+    each "not in a hand" rule right after the last goal that mentions its
+    object, so a blocker is set down before the next one is lifted."""
+    from unified_planning.shortcuts import Not
+
+    world = built.world
+    dynamic = [lit for lit in literals if lit.fluent not in built.static]
+    wanted_in_hand = {lit.args[-1] for lit in dynamic if lit.positive and lit.fluent in ("holding", "in-hand")}
+    tidy = [n for n in built.items if world.hand_holding(n) is None and n not in wanted_in_hand]
+    last: dict[str, int] = {}
+    for i, lit in enumerate(dynamic):
+        for a in lit.args:
+            last[a] = i
+    slots: dict[int, list[str]] = {}
+    for n in tidy:
+        slots.setdefault(last.get(n, len(dynamic)), []).append(n)
+    out: list[Literal] = []
+    for i in range(len(dynamic) + 1):
+        if i < len(dynamic):
+            out.append(dynamic[i])
+        for n in slots.get(i, []):
+            fact = built.fact("in-hand", n)
+            out.append(Literal("in-hand", (n,), False, Not(fact)))
+    return out
+
+
+def validate(built: BuiltProblem, plan: Any, ga: GroundAction) -> bool:
+    """UP's validator accepts the plan, and the failed action is applicable after it."""
+    from unified_planning.engines.sequential_simulator import UPSequentialSimulator
+    from unified_planning.shortcuts import PlanValidator
+
+    with PlanValidator(name="sequential_plan_validator") as validator:
+        if not validator.validate(built.problem, plan).status.name == "VALID":
+            return False
+    sim = UPSequentialSimulator(built.problem)
+    state = sim.get_initial_state()
+    for ai in plan.actions:
+        state = sim.apply(state, ai)
+        if state is None:
+            return False
+    return bool(sim.is_applicable(state, action_instance(built, ga)))
+
+
+_VERB_OF = {
+    "grasp": "grasp", "move-to-item": "move", "move-to-table": "move", "pour": "pour", "water": "pour",
+    "sprinkle": "sprinkle", "squeeze": "squeeze", "put": "put", "locate-on": "locate",
+    "locate-at-place": "locate", "locate-table": "locate", "locate-back": "locate", "release": "release",
+    "push": "push", "wait": "wait", "throw": "throw", "go": "go",
+}
+
+
+def to_behaviours(built: BuiltProblem, plan: Any) -> list[Behaviour]:
+    """A PDDL plan as triples of the behaviour language."""
+    out = []
+    for ai in plan.actions:
+        name = ai.action.name
+        args = [built.world_name(p.object().name) for p in ai.actual_parameters]
+        verb = _VERB_OF[name]
+        if name in ("move-to-table", "locate-table"):
+            out.append(Behaviour(args[0], verb, "table"))
+        elif name == "go":
+            out.append(Behaviour(args[1], verb, args[1]))
+        elif name == "push":
+            out.append(Behaviour("button", verb, "button"))
+        elif name in ("grasp", "release", "locate-back", "wait"):
+            out.append(Behaviour(args[0], verb, args[0]))
+        else:
+            out.append(Behaviour(args[0], verb, args[1]))
+    return out

@@ -1,0 +1,47 @@
+"""Why a behaviour cannot run now: the structured reason the internal
+simulator gives and the repair planner reads."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from enum import StrEnum
+from typing import Any
+
+
+class ReasonKind(StrEnum):
+    NOT_FOUND = "not found"
+    WRONG_KIND = "wrong kind"
+    OBSTRUCTED = "obstructed"
+    OTHER_TABLE = "other table"
+    NO_FREE_HAND = "no free hand"
+    UNREACHABLE = "unreachable"
+    NO_PATH = "no path"
+    NOT_HELD = "not held"
+    ALREADY_HELD = "already held"
+    NOT_SET_DOWN = "not set down"
+    NOT_CARRIED = "not carried there"
+    NOT_RUNNING = "not running"
+    EMPTY = "nothing inside"
+    PRECONDITION = "precondition"
+
+
+@dataclass(frozen=True)
+class Reason:
+    """One failure: its kind, a readable message, the culprit objects (the
+    blocker for `obstructed`, the table for `other table`, ...) and the PDDL
+    conditions that did not hold."""
+
+    kind: ReasonKind
+    message: str
+    objects: tuple[str, ...] = ()
+    conditions: tuple[str, ...] = ()
+    hand: str | None = None
+
+    def __str__(self) -> str:
+        return self.message
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["kind"] = str(self.kind)
+        d["objects"], d["conditions"] = list(self.objects), list(self.conditions)
+        return d

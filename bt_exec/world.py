@@ -1,0 +1,336 @@
+"""The symbolic world state: what perception fills and the planner reads.
+
+Immutable: a change is a new `World` (`model_copy(update=...)` or the
+`with_*` helpers), so a state handed to a worker thread cannot change under
+it.  Loaded from YAML and checked twice: pydantic checks the shape, then
+`_first_problem` checks the rules a world must keep (each object in exactly
+one place, a hand holds one object, ...).  Either failure is a `WorldError`
+that names the file, the field and what was expected.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Iterator, Mapping
+from functools import cached_property
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from bt_exec.errors import WorldError
+from memory.catalogue import categories, categories_of
+
+Hand = Literal["left", "right"]
+HANDS: tuple[Hand, Hand] = ("left", "right")
+#: Where each hand rests, in the frame of the robot at its table (x ahead,
+#: y to the left, z up; metres).  "The free hand nearest the object" measures
+#: from here.
+HAND_REST: Mapping[Hand, tuple[float, float, float]] = {
+    "left": (0.35, 0.25, 0.9),
+    "right": (0.35, -0.25, 0.9),
+}
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid", populate_by_name=True)
+
+
+class WorldObject(_Frozen):
+    """One perceived object and where it is: `on` a table or an object, `in`
+    an object, or in a `hand` (exactly one of the three)."""
+
+    name: str = Field(min_length=1)
+    category: str
+    on: str | None = None
+    in_: str | None = Field(default=None, alias="in")
+    hand: Hand | None = None
+    position: tuple[float, float, float] | None = None
+    #: Table of the object's original place (`X locate X` goes back there);
+    #: defaults to the table it stands at now.
+    origin: str | None = None
+    #: Held, but already standing where it was located (`locate` done,
+    #: `release` not yet): only with `hand`.
+    set_down: bool = False
+    contains: tuple[str, ...] = ()
+    watered: bool = False
+    toasted: bool = False
+    #: An appliance that is on (its button pushed, not yet done).
+    running: bool = False
+    #: Hands that can reach it from its table; `[]` means out of reach.
+    reachable_by: tuple[Hand, ...] = HANDS
+
+
+class Obstruction(_Frozen):
+    """`blocker`, where it stands, is in the way of `hands` reaching `target`."""
+
+    blocker: str
+    target: str
+    hands: tuple[Hand, ...] = HANDS
+
+
+class RobotState(_Frozen):
+    at: str = Field(description="the table the base stands at")
+
+
+class World(_Frozen):
+    tables: tuple[str, ...] = Field(min_length=1)
+    robot: RobotState
+    objects: tuple[WorldObject, ...] = ()
+    obstructions: tuple[Obstruction, ...] = ()
+
+    @model_validator(mode="after")
+    def _rules(self) -> World:
+        problem = _first_problem(self)
+        if problem is not None:
+            field, expected = problem
+            raise ValueError(f"{field}: {expected}")
+        return self
+
+    # -- queries -----------------------------------------------------------
+    def get(self, name: str) -> WorldObject | None:
+        return self._index().get(name)
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._index()
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(o.name for o in self.objects)
+
+    def table_of(self, name: str) -> str | None:
+        """The table an object stands at, following `on`/`in`; None while held."""
+        seen: set[str] = set()
+        obj = self.get(name)
+        while obj is not None and obj.name not in seen:
+            seen.add(obj.name)
+            if obj.hand is not None:
+                return None
+            parent = obj.on if obj.on is not None else obj.in_
+            if parent in self.tables:
+                return parent
+            obj = self.get(parent) if parent is not None else None
+        return None
+
+    def origin_of(self, name: str) -> str | None:
+        obj = self.get(name)
+        if obj is None:
+            return None
+        return obj.origin or self.table_of(name)
+
+    def held_by(self, hand: Hand) -> str | None:
+        return next((o.name for o in self.objects if o.hand == hand), None)
+
+    def hand_holding(self, name: str) -> Hand | None:
+        obj = self.get(name)
+        return None if obj is None else obj.hand
+
+    def free_hands(self) -> tuple[Hand, ...]:
+        return tuple(h for h in HANDS if self.held_by(h) is None)
+
+    def blockers_of(self, target: str, hand: Hand | None = None) -> tuple[str, ...]:
+        return tuple(
+            dict.fromkeys(
+                o.blocker for o in self.obstructions
+                if o.target == target and (hand is None or hand in o.hands)
+            )
+        )
+
+    def hand_distance(self, name: str, hand: Hand) -> float:
+        """Distance from a hand's rest pose to the object; 0 when unknown."""
+        obj = self.get(name)
+        if obj is None or obj.position is None:
+            return 0.0
+        return math.dist(obj.position, HAND_REST[hand])
+
+    # -- changes -----------------------------------------------------------
+    def with_obstruction(self, blocker: str, target: str, hands: tuple[Hand, ...] = HANDS) -> World:
+        """The same world, knowing that `blocker` is in the way of `target`."""
+        known = any(o.blocker == blocker and o.target == target and set(hands) <= set(o.hands)
+                    for o in self.obstructions)
+        if known:
+            return self
+        extra = Obstruction(blocker=blocker, target=target, hands=hands)
+        return World.model_validate(
+            {**self.to_dict(), "obstructions": [*self.to_dict()["obstructions"], extra.model_dump()]}
+        )
+
+    def with_unreachable(self, name: str, hand: Hand) -> World:
+        """The same world, knowing that `hand` cannot reach `name`."""
+        data = self.to_dict()
+        for o in data["objects"]:
+            if o["name"] == name:
+                o["reachable_by"] = [h for h in o.get("reachable_by", HANDS) if h != hand]
+        return World.model_validate(data)
+
+    # -- YAML --------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        return self.model_dump(mode="json", by_alias=True, exclude_defaults=True) | {
+            "tables": list(self.tables),
+            "robot": self.robot.model_dump(),
+            "obstructions": [o.model_dump(mode="json") for o in self.obstructions],
+        }
+
+    def to_yaml(self) -> str:
+        return yaml.safe_dump(self.to_dict(), sort_keys=False)
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str = "<world>") -> World:
+        if not isinstance(data, Mapping):
+            raise WorldError(source, "", f"expected a mapping with tables, robot and objects, got {type(data).__name__}")
+        try:
+            return cls.model_validate(dict(data))
+        except ValidationError as exc:
+            raise _world_error(source, exc) from None
+
+    @classmethod
+    def from_yaml(cls, path: str | Path, *, extra_keys: tuple[str, ...] = ()) -> World:
+        """Load a world file; `extra_keys` are top-level keys another reader owns."""
+        data = load_yaml(path)
+        if isinstance(data, dict):
+            data = {k: v for k, v in data.items() if k not in extra_keys}
+        return cls.from_dict(data, str(path))
+
+    @cached_property
+    def _by_name(self) -> dict[str, WorldObject]:
+        return {o.name: o for o in self.objects}
+
+    def _index(self) -> dict[str, WorldObject]:
+        return self._by_name
+
+
+class _Yaml12Loader(yaml.SafeLoader):
+    """SafeLoader with YAML 1.2 booleans: only true/false, so the key `on:`
+    stays the string "on" instead of becoming True."""
+
+
+_Yaml12Loader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in resolvers if tag != "tag:yaml.org,2002:bool"]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+_Yaml12Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF")
+)
+
+
+def parse_yaml(text: str) -> Any:
+    return yaml.load(text, Loader=_Yaml12Loader)  # noqa: S506 - a SafeLoader subclass
+
+
+def load_yaml(path: str | Path) -> Any:
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise WorldError(str(path), "", f"cannot read the file ({exc.strerror})") from None
+    try:
+        return parse_yaml(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = f"line {mark.line + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or "not valid YAML"
+        raise WorldError(str(path), line, f"expected valid YAML ({problem})") from None
+
+
+def _world_error(source: str, exc: ValidationError) -> WorldError:
+    err = exc.errors()[0]
+    field = _format_loc(err["loc"])
+    msg = str(err["msg"])
+    if msg.startswith("Value error, "):
+        field, _, msg = msg.removeprefix("Value error, ").partition(": ")
+    elif err["type"] == "extra_forbidden":
+        msg = "unknown key; expected only the keys of the world format"
+    elif err["type"] == "literal_error":
+        msg = f"expected one of {', '.join(HANDS)}, got {err.get('input')!r}"
+    else:
+        msg = f"{msg.lower()} (got {err.get('input')!r})"
+    return WorldError(source, field, msg)
+
+
+def _format_loc(loc: tuple[int | str, ...]) -> str:
+    out = ""
+    for part in loc:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out
+
+
+def _first_problem(world: World) -> tuple[str, str] | None:
+    """The first rule the world breaks, as (field, what was expected)."""
+    return next(_problems(world), None)
+
+
+def _problems(w: World) -> Iterator[tuple[str, str]]:
+    tables = set(w.tables)
+    if len(tables) != len(w.tables):
+        yield "tables", "expected distinct table names"
+    if w.robot.at not in tables:
+        yield "robot.at", f"expected one of the tables ({', '.join(w.tables)}), got '{w.robot.at}'"
+    names: dict[str, int] = {}
+    known_categories = categories()
+    for i, o in enumerate(w.objects):
+        f = f"objects[{i}]"
+        if o.name in names or o.name in tables:
+            yield f"{f}.name", f"'{o.name}' is listed twice; expected each object once"
+        names[o.name] = i
+        if o.category not in known_categories:
+            yield f"{f}.category", f"unknown category '{o.category}'; expected one of {', '.join(known_categories)}"
+        listed = categories_of(o.name)
+        if listed and o.category not in listed:
+            yield f"{f}.category", f"'{o.name}' is a {' / '.join(listed)} in the catalogue, got '{o.category}'"
+        places = [p for p, v in (("on", o.on), ("in", o.in_), ("hand", o.hand)) if v is not None]
+        if len(places) > 1:
+            yield f, f"'{o.name}' is in two places ({' and '.join(places)}); expected exactly one of on, in, hand"
+        if not places:
+            yield f, f"'{o.name}' is nowhere; expected exactly one of on, in, hand"
+        if o.set_down and o.hand is None:
+            yield f"{f}.set_down", "expected set_down only on a held object (located, not yet released)"
+        if o.origin is not None and o.origin not in tables:
+            yield f"{f}.origin", f"expected one of the tables ({', '.join(w.tables)}), got '{o.origin}'"
+        if len(set(o.reachable_by)) != len(o.reachable_by):
+            yield f"{f}.reachable_by", "expected each hand at most once"
+    by_name = {o.name: o for o in w.objects}
+    holder: dict[str, str] = {}
+    for i, o in enumerate(w.objects):
+        f = f"objects[{i}]"
+        if o.on is not None and o.on not in tables and o.on not in by_name:
+            yield f"{f}.on", f"expected a table or an object of this world, got '{o.on}'"
+        if o.in_ is not None and o.in_ not in by_name:
+            yield f"{f}.in", f"expected an object of this world, got '{o.in_}'"
+        parent = by_name.get(o.on or o.in_ or "")
+        if parent is not None and parent.hand is not None:
+            yield f, f"'{o.name}' stands on or in '{parent.name}', which is held; expected a held object to carry nothing"
+        if o.hand is not None:
+            if o.hand in holder:
+                yield f"{f}.hand", f"the {o.hand} hand already holds '{holder[o.hand]}'; expected one object per hand"
+            holder[o.hand] = o.name
+        if o.hand is None and o.name not in tables and _stands_nowhere(w, o.name):
+            yield f, f"'{o.name}' is not on any table (its on/in chain loops); expected a chain ending at a table"
+    for i, ob in enumerate(w.obstructions):
+        f = f"obstructions[{i}]"
+        for key in ("blocker", "target"):
+            name = getattr(ob, key)
+            if name not in by_name:
+                yield f"{f}.{key}", f"expected an object of this world, got '{name}'"
+            elif by_name[name].hand is not None:
+                yield f"{f}.{key}", f"'{name}' is held; expected an object standing at a table"
+        if ob.blocker == ob.target:
+            yield f, "expected the blocker and the target to differ"
+        elif ob.blocker in by_name and ob.target in by_name and w.table_of(ob.blocker) != w.table_of(ob.target):
+            yield f, f"'{ob.blocker}' and '{ob.target}' stand at different tables; expected them at one table"
+
+
+def _stands_nowhere(w: World, name: str) -> bool:
+    seen: set[str] = set()
+    obj = w.get(name)
+    while obj is not None:
+        if obj.name in seen:
+            return True
+        seen.add(obj.name)
+        if obj.hand is not None:
+            return False
+        parent = obj.on if obj.on is not None else obj.in_
+        if parent is None or parent in w.tables:
+            return False
+        obj = w.get(parent)
+    return False

@@ -1,0 +1,107 @@
+"""Behaviours as triples, and the text form of behaviour sequences.
+
+A sequence's text is its triples' words one after another
+(`milk grasp milk milk pour bowl`); names have several words, so splitting a
+text back into triples needs the names that may occur (the object list).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import NamedTuple
+
+from memory.errors import BehaviourError
+
+#: The eleven verbs of the contract, in the contract's order.
+CONTRACT_VERBS: tuple[str, ...] = (
+    "grasp", "move", "pour", "sprinkle", "squeeze", "put",
+    "locate", "release", "push", "wait", "throw",
+)
+#: Verbs added to the contract (by adding only): `T go T` drives the base to
+#: table T.  Only repair produces it; the memory never does.
+EXTENSION_VERBS: tuple[str, ...] = ("go",)
+VERBS: tuple[str, ...] = CONTRACT_VERBS + EXTENSION_VERBS
+#: Verbs whose triple has one object, so `object == subject`.
+ONE_OBJECT_VERBS: frozenset[str] = frozenset({"grasp", "release", "push", "wait", "go"})
+#: The words a plan may name without them being in the object list.
+ALWAYS_KNOWN: frozenset[str] = frozenset({"table", "button"})
+
+
+class Behaviour(NamedTuple):
+    """`(subject, verb, object)`; equal to the plain 3-tuple of its strings."""
+
+    subject: str
+    verb: str
+    object: str
+
+    def __str__(self) -> str:
+        return f"{self.subject} {self.verb} {self.object}"
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return (self.subject,) if self.subject == self.object else (self.subject, self.object)
+
+
+def make_behaviour(subject: str, verb: str, obj: str) -> Behaviour:
+    """A checked behaviour: a known verb, non-empty names, one-object verbs agree."""
+    subject, verb, obj = (" ".join(s.lower().split()) for s in (subject, verb, obj))
+    if verb not in VERBS:
+        raise BehaviourError(f"verb '{verb}' is not in the behaviour language; expected one of {', '.join(VERBS)}")
+    if not subject or not obj:
+        raise BehaviourError(f"behaviour '{subject} {verb} {obj}' needs a subject and an object")
+    if verb in ONE_OBJECT_VERBS and subject != obj:
+        raise BehaviourError(f"'{verb}' takes one object: expected '{subject} {verb} {subject}', got '{subject} {verb} {obj}'")
+    return Behaviour(subject, verb, obj)
+
+
+def parse_behaviour(text: str) -> Behaviour:
+    """Parse one triple written as words (`milk carton grasp milk carton`)."""
+    words = text.lower().replace(",", " ").split()
+    at = [i for i, w in enumerate(words) if w in VERBS]
+    if len(at) != 1:
+        what = "no verb" if not at else f"{len(at)} verbs ({', '.join(words[i] for i in at)})"
+        raise BehaviourError(f"behaviour '{text}' has {what}; expected 'subject verb object' with one of {', '.join(VERBS)}")
+    i = at[0]
+    subject, obj = " ".join(words[:i]), " ".join(words[i + 1:])
+    if words[i] in ONE_OBJECT_VERBS and not obj:
+        obj = subject
+    return make_behaviour(subject, words[i], obj)
+
+
+def parse_sequence(text: str, names: Iterable[str]) -> list[Behaviour]:
+    """Split a sequence's text into triples, using `names` to cut between them.
+
+    Between two verbs stand the previous triple's object and the next one's
+    subject; the cut is the one where both halves are known names.
+    """
+    known = set(names) | ALWAYS_KNOWN
+    words = text.lower().replace(",", " ").split()
+    if not words:
+        return []
+    verbs = [i for i, w in enumerate(words) if w in VERBS]
+    if not verbs:
+        raise BehaviourError(f"sequence '{text}' has no verb")
+    chunks = [words[: verbs[0]]]
+    chunks += [words[a + 1: b] for a, b in zip(verbs, verbs[1:])]
+    chunks.append(words[verbs[-1] + 1:])
+    subjects = [" ".join(chunks[0])]
+    objects: list[str] = []
+    for chunk in chunks[1:-1]:
+        cut = _cut(chunk, known)
+        if cut is None:
+            raise BehaviourError(f"cannot split '{' '.join(chunk)}' into an object and a subject of known names")
+        objects.append(" ".join(chunk[:cut]))
+        subjects.append(" ".join(chunk[cut:]))
+    objects.append(" ".join(chunks[-1]))
+    return [make_behaviour(s, words[v], o) for s, v, o in zip(subjects, verbs, objects)]
+
+
+def _cut(chunk: Sequence[str], known: set[str]) -> int | None:
+    for cut in range(1, len(chunk)):
+        if " ".join(chunk[:cut]) in known and " ".join(chunk[cut:]) in known:
+            return cut
+    return None
+
+
+def sequence_text(behaviours: Iterable[tuple[str, str, str]]) -> str:
+    return " ".join(" ".join(b) for b in behaviours)
