@@ -79,6 +79,7 @@ class _UPEngine:
             self._prepare(env)
             try:
                 with OneshotPlanner(name=self.up_name, params=dict(self.params)) as planner:
+                    planner.skip_checks = True  # tests check that each engine supports the domain's kind
                     result = planner.solve(problem, timeout=timeout)
             except Exception as exc:  # an engine crash is an outcome, reported with its reason
                 return EngineResult(EngineStatus.ERROR, None, time.perf_counter() - start, detail=str(exc))

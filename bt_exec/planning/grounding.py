@@ -86,7 +86,7 @@ def ground(world: World, behaviour: Behaviour) -> GroundAction | Reason:
         if target in world.tables:
             return GroundAction(b, "locate-table", (subject, hand, target), hand)
         kind = "locate-at-place" if "place" in _affordances(world, target) else "locate-on"
-        return GroundAction(b, kind, (subject, hand, target, at), hand)
+        return GroundAction(b, kind, (subject, target, hand, at), hand)
     if b.verb == "move":
         if target in world.tables:
             return GroundAction(b, "move-to-table", (subject, hand, target), hand)

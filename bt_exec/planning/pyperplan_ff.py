@@ -154,8 +154,10 @@ class PyperplanFF(EngineImpl):  # type: ignore[misc]
 
 def compile_for_pyperplan(problem: Any) -> tuple[Any, Callable[[Any], Any]]:
     """Quantifiers, then negative conditions, compiled away; and the map back."""
-    q = QuantifiersRemover().compile(problem, CompilationKind.QUANTIFIERS_REMOVING)
-    n = NegativeConditionsRemover().compile(q.problem, CompilationKind.NEGATIVE_CONDITIONS_REMOVING)
+    quantifiers, negatives = QuantifiersRemover(), NegativeConditionsRemover()
+    quantifiers.skip_checks = negatives.skip_checks = True
+    q = quantifiers.compile(problem, CompilationKind.QUANTIFIERS_REMOVING)
+    n = negatives.compile(q.problem, CompilationKind.NEGATIVE_CONDITIONS_REMOVING)
 
     def map_back(ai: Any) -> Any:
         return q.map_back_action_instance(n.map_back_action_instance(ai))

@@ -18,10 +18,10 @@ from pathlib import Path
 from typing import Any
 
 from bt_exec.internal_sim import as_behaviour, explain
-from bt_exec.planning.conditions import Literal, action_instance, holds, precondition_literals
+from bt_exec.planning.conditions import Literal, holds, precondition_literals
 from bt_exec.planning.domain import UP_LOCK, HomeDomain, load_domain
 from bt_exec.planning.engines import EngineStatus, get_engine
-from bt_exec.planning.grounding import GroundAction, ground
+from bt_exec.planning.grounding import ground
 from bt_exec.planning.problem import BuiltProblem, build_problem, relevant_items
 from bt_exec.reasons import Reason, ReasonKind
 from bt_exec.world import HANDS, World
@@ -122,7 +122,7 @@ class RepairPlanner:
                 else f"the planner failed: {result.detail}"
             return failed(f"{why} ({explain(built, ga, [lit for lit in literals if not holds(built, lit)])})",
                           strategy=result.strategy)
-        valid = validate(built, result.plan, ga)
+        valid = validate(built, result.plan)
         plan = tuple(to_behaviours(built, result.plan))
         return RepairResult(RepairStatus.REPAIRED if valid else RepairStatus.FAILED, b, plan if valid else None,
                             self.engine_name, time.perf_counter() - start, valid=valid,
@@ -184,21 +184,14 @@ def goal_literals(built: BuiltProblem, literals: list[Literal]) -> list[Literal]
     return out
 
 
-def validate(built: BuiltProblem, plan: Any, ga: GroundAction) -> bool:
-    """UP's validator accepts the plan, and the failed action is applicable after it."""
-    from unified_planning.engines.sequential_simulator import UPSequentialSimulator
+def validate(built: BuiltProblem, plan: Any) -> bool:
+    """unified-planning's validator accepts the plan: every action applicable
+    in turn, and the goal (the failed action's preconditions) reached."""
     from unified_planning.shortcuts import PlanValidator
 
     with PlanValidator(name="sequential_plan_validator") as validator:
-        if not validator.validate(built.problem, plan).status.name == "VALID":
-            return False
-    sim = UPSequentialSimulator(built.problem)
-    state = sim.get_initial_state()
-    for ai in plan.actions:
-        state = sim.apply(state, ai)
-        if state is None:
-            return False
-    return bool(sim.is_applicable(state, action_instance(built, ga)))
+        validator.skip_checks = True  # the problem is of the domain's kind; tests check it is supported
+        return bool(validator.validate(built.problem, plan).status.name == "VALID")
 
 
 _VERB_OF = {

@@ -1,0 +1,121 @@
+"""The `bt-exec` command line.  The only place errors become exit codes:
+0 success, 1 a normal failure (no repair exists), 2 bad input."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from bt_exec.errors import BtExecError, InputError
+from memory.errors import EpisodicMemoryError
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        code: int = args.run(args)
+        return code
+    except (BtExecError, EpisodicMemoryError) as exc:
+        print(f"bt-exec: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+def _parser() -> argparse.ArgumentParser:
+    from bt_exec.planning.engines import available_engines
+
+    parser = argparse.ArgumentParser(prog="bt-exec", description="Adaptive task executive for home-service robots.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    rep = sub.add_parser("repair", help="check a behaviour in a world and repair it if it cannot run")
+    rep.add_argument("--world", required=True, type=Path, help="world YAML file")
+    rep.add_argument("--behaviour", help="triple as words, e.g. 'milk grasp milk' (default: the file's behaviour:)")
+    rep.add_argument("--engine", default="pyperplan", choices=available_engines())
+    rep.add_argument("--timeout", type=float, default=2.0, help="repair time limit in seconds (default 2)")
+    rep.add_argument("--json", action="store_true", help="print one JSON object")
+    rep.add_argument("--dump-pddl", type=Path, metavar="DIR", help="write the repair problem's PDDL to DIR")
+    rep.set_defaults(run=_cmd_repair)
+    return parser
+
+
+def _cmd_repair(args: argparse.Namespace) -> int:
+    from bt_exec.internal_sim import InternalSimulator
+    from bt_exec.planning.repair import RepairPlanner
+    from bt_exec.world import World, load_yaml
+    from memory.language import parse_behaviour
+
+    source = str(args.world)
+    data = load_yaml(args.world)
+    text = args.behaviour
+    if isinstance(data, dict):
+        data = dict(data)
+        field = data.pop("behaviour", None)
+        if text is None:
+            if not isinstance(field, str):
+                raise InputError(source, "behaviour", "expected a behaviour as words (or pass --behaviour)")
+            text = field
+    if text is None:
+        raise InputError("--behaviour", "", "expected a behaviour such as 'milk grasp milk'")
+    world = World.from_dict(data, source)
+    where = "--behaviour" if args.behaviour is not None else f"{source}: behaviour"
+    try:
+        behaviour = parse_behaviour(text)
+    except EpisodicMemoryError as exc:
+        raise InputError(where, "", str(exc)) from None
+    for name in behaviour.names:
+        if name not in world and name not in world.tables and name not in ("table", "button"):
+            raise InputError(where, "", f"'{name}' is not in the world; expected one of {', '.join(world.names)}")
+    if not args.timeout > 0:
+        raise InputError("--timeout", "", f"expected a positive number of seconds, got {args.timeout}")
+    verdict = InternalSimulator().check(world, behaviour)
+    repair = None
+    if not verdict.executable:
+        planner = RepairPlanner(args.engine, timeout=args.timeout, dump_pddl=args.dump_pddl)
+        repair = planner.repair(world, behaviour, verdict.reason)
+    ok = verdict.executable or (repair is not None and repair.ok)
+    if args.json:
+        print(json.dumps(_json(verdict, repair, args.engine)))
+    else:
+        _print_text(source, verdict, repair)
+    return EXIT_OK if ok else EXIT_FAILED
+
+
+def _json(verdict: Any, repair: Any, engine: str) -> dict[str, Any]:
+    out = {
+        "behaviour": list(verdict.behaviour),
+        "executable": verdict.executable,
+        "action": str(verdict.action) if verdict.action else None,
+        "reason": verdict.reason.to_dict() if verdict.reason else None,
+        "repair": None, "repair_status": None, "engine": engine, "time_s": None, "valid": None,
+    }
+    if repair is not None:
+        d = repair.to_dict()
+        out |= {"repair": d["repair"], "repair_status": d["status"], "time_s": d["time_s"], "valid": d["valid"],
+                "repair_reason": d["reason"], "strategy": d["strategy"], "pddl_plan": d["pddl_plan"]}
+    return out
+
+
+def _print_text(source: str, verdict: Any, repair: Any) -> None:
+    print(f"world:      {source}")
+    print(f"behaviour:  {verdict.behaviour}")
+    if verdict.executable:
+        print(f"internal simulator: executable as {verdict.action}")
+        return
+    print(f"internal simulator: not executable ({verdict.reason.kind}): {verdict.reason.message}")
+    if repair.ok:
+        print(f"repair:     {repair.status} by {repair.engine} in {repair.time_s * 1000:.1f} ms "
+              f"({repair.strategy or 'no search'}; validator: {'valid' if repair.valid else 'INVALID'})")
+        for i, b in enumerate(repair.plan, 1):
+            print(f"  {i}. {b}")
+        print(f"  then: {verdict.behaviour}")
+    else:
+        print(f"repair:     {repair.status} by {repair.engine} in {repair.time_s * 1000:.1f} ms: {repair.reason}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,149 @@
+"""The task scheduler: the one behaviour sequence the robot works through.
+
+Semantics of the paper's Fig. 5:
+
+- a behaviour reported as performed is removed;
+- a sequence from the memory goes in front (the newest has priority; what
+  was pending is pushed back);
+- a repair sequence goes before the failed behaviour;
+- when repair fails, the sequence is cleared and the scheduler answers
+  "no executable behaviour" (`next()` is None and `stopped` is True) until
+  a new sequence arrives.
+
+Duplicate suppression works on *parts*: a sequence splits after each
+`release` or `throw` (where one object's part ends, as the contract's
+intention rules say).  When a new memory sequence arrives, every pending
+part equal to one of its parts is dropped (as many times as the new sequence
+holds it), because the newest sequence restates that step and it must be
+done once, in the new order.  Comparing whole parts, not single behaviours,
+keeps legitimate repeats apart: two toasts both push the button, but their
+parts name different breads.  Repairs are never deduplicated: they are
+local fixes for the behaviour right after them.
+
+Every change is an `Event` (time, kind, before, after), so runs can be
+inspected and plotted.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import Counter
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from enum import StrEnum
+from typing import Any
+
+from memory.language import Behaviour, make_behaviour
+
+_PART_ENDS = frozenset({"release", "throw"})
+
+
+class EventKind(StrEnum):
+    RECEIVED = "received"
+    PERFORMED = "performed"
+    REPAIR_INSERTED = "repair inserted"
+    REPAIR_FAILED = "repair failed"
+    CLEARED = "cleared"
+
+
+@dataclass(frozen=True)
+class Event:
+    time: float
+    kind: EventKind
+    before: tuple[Behaviour, ...]
+    after: tuple[Behaviour, ...]
+    detail: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"time": self.time, "kind": str(self.kind), "before": [list(b) for b in self.before],
+                "after": [list(b) for b in self.after], "detail": self.detail}
+
+
+def split_parts(seq: Sequence[Behaviour]) -> list[tuple[Behaviour, ...]]:
+    """Cut a sequence after each `release` and `throw`."""
+    parts: list[tuple[Behaviour, ...]] = []
+    current: list[Behaviour] = []
+    for b in seq:
+        current.append(b)
+        if b.verb in _PART_ENDS:
+            parts.append(tuple(current))
+            current = []
+    if current:
+        parts.append(tuple(current))
+    return parts
+
+
+def _coerce(seq: Iterable[Behaviour | tuple[str, str, str]]) -> tuple[Behaviour, ...]:
+    return tuple(b if isinstance(b, Behaviour) else make_behaviour(*b) for b in seq)
+
+
+class TaskScheduler:
+    """Pure bookkeeping: no planning, no threads; `clock` gives event times
+    (sim time in the executive, wall time by default)."""
+
+    def __init__(self, clock: Callable[[], float] = time.monotonic) -> None:
+        self._clock = clock
+        self._seq: tuple[Behaviour, ...] = ()
+        self._events: list[Event] = []
+        self.stopped = False
+
+    @property
+    def sequence(self) -> tuple[Behaviour, ...]:
+        return self._seq
+
+    @property
+    def events(self) -> tuple[Event, ...]:
+        return tuple(self._events)
+
+    def __len__(self) -> int:
+        return len(self._seq)
+
+    def next(self) -> Behaviour | None:
+        """The first pending behaviour; None means "no executable behaviour"."""
+        return self._seq[0] if self._seq else None
+
+    def receive(self, seq: Iterable[Behaviour | tuple[str, str, str]], source: str = "memory") -> None:
+        """A new sequence from the memory goes in front; duplicates of its parts are dropped."""
+        new = _coerce(seq)
+        if not new:
+            self._record(EventKind.RECEIVED, self._seq, f"{source}: empty sequence")
+            return
+        wanted = Counter(split_parts(new))
+        kept: list[Behaviour] = []
+        for part in split_parts(self._seq):
+            if wanted[part] > 0:
+                wanted[part] -= 1
+                continue
+            kept.extend(part)
+        self.stopped = False
+        self._record(EventKind.RECEIVED, new + tuple(kept), source)
+
+    def performed(self, b: Behaviour | tuple[str, str, str]) -> bool:
+        """Remove a performed behaviour (the first pending equal one); False if none was pending."""
+        b = _coerce([b])[0]
+        if b not in self._seq:
+            return False
+        i = self._seq.index(b)
+        self._record(EventKind.PERFORMED, self._seq[:i] + self._seq[i + 1:], str(b))
+        return True
+
+    def insert_repair(self, failed: Behaviour | tuple[str, str, str],
+                      repair: Iterable[Behaviour | tuple[str, str, str]]) -> None:
+        """Put `repair` before the failed behaviour (the head, normally)."""
+        failed = _coerce([failed])[0]
+        fix = _coerce(repair)
+        i = self._seq.index(failed) if failed in self._seq else 0
+        self._record(EventKind.REPAIR_INSERTED, self._seq[:i] + fix + self._seq[i:], f"before {failed}")
+
+    def repair_failed(self, failed: Behaviour | tuple[str, str, str], why: str = "") -> None:
+        """Clear everything: the executive now sends the robot to its initial state."""
+        failed = _coerce([failed])[0]
+        self.stopped = True
+        self._record(EventKind.REPAIR_FAILED, (), f"{failed}: {why}" if why else str(failed))
+
+    def clear(self, why: str = "") -> None:
+        self._record(EventKind.CLEARED, (), why)
+
+    def _record(self, kind: EventKind, after: tuple[Behaviour, ...], detail: str) -> None:
+        self._events.append(Event(self._clock(), kind, self._seq, after, detail))
+        self._seq = after

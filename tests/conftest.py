@@ -1,0 +1,36 @@
+"""Shared fixtures: worlds from the shipped example files, a clean py_trees
+blackboard for every test (no state leaks between tests)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import py_trees
+import pytest
+
+from bt_exec.world import World, load_yaml
+from memory.language import Behaviour, parse_behaviour
+
+ROOT = Path(__file__).resolve().parents[1]
+WORLDS = ROOT / "scenarios" / "worlds"
+
+
+@pytest.fixture(autouse=True)
+def _clean_blackboard() -> Iterator[None]:
+    py_trees.blackboard.Blackboard.clear()
+    yield
+    py_trees.blackboard.Blackboard.clear()
+
+
+def example(name: str) -> tuple[World, Behaviour]:
+    """A shipped example world and the behaviour that fails in it."""
+    path = WORLDS / f"{name}.yaml"
+    data = load_yaml(path)
+    return World.from_yaml(path, extra_keys=("behaviour",)), parse_behaviour(data["behaviour"])
+
+
+def world(objects: list[dict[str, object]], tables: tuple[str, ...] = ("table",), at: str = "table",
+          obstructions: list[dict[str, object]] | None = None) -> World:
+    return World.from_dict({"tables": list(tables), "robot": {"at": at}, "objects": objects,
+                            "obstructions": obstructions or []})

@@ -1,0 +1,143 @@
+from __future__ import annotations
+
+import pytest
+
+from bt_exec.internal_sim import InternalSimulator
+from bt_exec.planning.conditions import action_instance
+from bt_exec.planning.domain import load_domain
+from bt_exec.planning.grounding import GroundAction, ground
+from bt_exec.planning.problem import build_problem
+from bt_exec.reasons import Reason, ReasonKind
+from bt_exec.world import World
+from memory.language import Behaviour, parse_sequence
+from tests.conftest import example, world
+
+
+@pytest.fixture(scope="module")
+def sim() -> InternalSimulator:
+    return InternalSimulator()
+
+
+def test_obstruction_names_the_blocker(sim: InternalSimulator) -> None:
+    w, b = example("obstruction")
+    v = sim.check(w, b)
+    assert not v.executable
+    assert v.reason is not None and v.reason.kind is ReasonKind.OBSTRUCTED
+    assert v.reason.objects == ("pepper",)
+    assert "not blocking(pepper, milk carton, right)" in v.reason.conditions
+
+
+def test_other_table(sim: InternalSimulator) -> None:
+    w, b = example("other_table")
+    v = sim.check(w, b)
+    assert v.reason is not None and v.reason.kind is ReasonKind.OTHER_TABLE
+    assert v.reason.objects == ("blue bottle", "side table")
+
+
+def test_both_hands_full(sim: InternalSimulator) -> None:
+    w, b = example("hands_full")
+    v = sim.check(w, b)
+    assert v.reason is not None and v.reason.kind is ReasonKind.NO_FREE_HAND
+    assert set(v.reason.objects) == {"cereal box", "pepper"}
+
+
+def test_missing_object_is_a_reason_not_an_exception(sim: InternalSimulator) -> None:
+    w, _ = example("obstruction")
+    v = sim.check(w, ("spoon", "grasp", "spoon"))
+    assert v.reason is not None and v.reason.kind is ReasonKind.NOT_FOUND
+
+
+@pytest.mark.parametrize("triple, kind", [
+    (("tray", "grasp", "tray"), ReasonKind.WRONG_KIND),
+    (("bowl", "move", "tray"), ReasonKind.NOT_HELD),
+    (("cereal box", "release", "cereal box"), ReasonKind.NOT_HELD),
+])
+def test_reasons(sim: InternalSimulator, triple: tuple[str, str, str], kind: ReasonKind) -> None:
+    w, _ = example("obstruction")
+    v = sim.check(w, triple)
+    assert v.reason is not None and v.reason.kind is kind, v.reason
+
+
+def test_free_hand_nearest_the_object_is_chosen(sim: InternalSimulator) -> None:
+    w = world([{"name": "cup", "category": "container", "on": "table", "position": [0.5, 0.3, 0.8]},
+               {"name": "salt", "category": "shaker", "on": "table", "position": [0.5, -0.3, 0.8]}])
+    assert sim.check(w, ("cup", "grasp", "cup")).action.hand == "left"  # type: ignore[union-attr]
+    assert sim.check(w, ("salt", "grasp", "salt")).action.hand == "right"  # type: ignore[union-attr]
+
+
+def test_unreachable_and_set_down_reasons(sim: InternalSimulator) -> None:
+    w = world([{"name": "cup", "category": "container", "on": "table", "reachable_by": []},
+               {"name": "salt", "category": "shaker", "hand": "left"}])
+    assert sim.check(w, ("cup", "grasp", "cup")).reason.kind is ReasonKind.UNREACHABLE  # type: ignore[union-attr]
+    assert sim.check(w, ("salt", "release", "salt")).reason.kind is ReasonKind.NOT_SET_DOWN  # type: ignore[union-attr]
+
+
+class _Blocked:
+    """A geometric check that finds the pepper in the way of the milk carton."""
+
+    def check(self, world: World, action: GroundAction) -> Reason | None:
+        if action.behaviour.subject == "milk carton":
+            return Reason(ReasonKind.OBSTRUCTED, "obstructed by pepper", objects=("pepper",), hand=action.hand)
+        return None
+
+
+def test_geometric_failure_is_reported_after_the_symbolic_check() -> None:
+    w = world([{"name": "pepper", "category": "shaker", "on": "table"},
+               {"name": "milk carton", "category": "milk", "on": "table"}])
+    v = InternalSimulator(geometry=_Blocked()).check(w, ("milk carton", "grasp", "milk carton"))
+    assert not v.executable and v.reason is not None and v.reason.message == "obstructed by pepper"
+    assert InternalSimulator(geometry=_Blocked()).check(w, ("pepper", "grasp", "pepper")).executable
+
+
+# The contract's plans, replayed action by action in unified-planning's
+# simulator: the domain must let every one of them run.
+PLANS = {
+    "toys": ([("red arc toy", "toy", "table"), ("green square toy", "toy", "table"), ("toy box a", "toy box", "table"),
+              ("toy box b", "toy box", "table")],
+             "red arc toy grasp red arc toy red arc toy throw toy box a "
+             "green square toy grasp green square toy green square toy throw toy box b"),
+    "watering": ([("yellow pot", "pot", "table"), ("big pot", "pot", "table"), ("red sprinkler", "sprinkler", "table")],
+                 "red sprinkler grasp red sprinkler red sprinkler pour yellow pot red sprinkler pour big pot "
+                 "red sprinkler locate red sprinkler"),
+    "cereal": ([("green bowl", "bowl", "table"), ("frosted flakes cereal", "cereal", "table"),
+                ("strawberry milk", "milk", "table")],
+               "frosted flakes cereal grasp frosted flakes cereal frosted flakes cereal move green bowl "
+               "frosted flakes cereal pour green bowl frosted flakes cereal locate frosted flakes cereal "
+               "frosted flakes cereal release frosted flakes cereal strawberry milk grasp strawberry milk "
+               "strawberry milk move green bowl strawberry milk pour green bowl "
+               "strawberry milk locate strawberry milk strawberry milk release strawberry milk"),
+    "drinks": ([("wine sauce", "sauce", "table"), ("cup", "container", "table"), ("salt", "shaker", "table")],
+               "wine sauce grasp wine sauce wine sauce pour cup wine sauce locate wine sauce "
+               "wine sauce release wine sauce salt grasp salt salt sprinkle cup salt locate salt salt release salt"),
+    "tidy": ([("tray", "place", "table"), ("cereal box", "cereal", "table"), ("milk carton", "milk", "table")],
+             "cereal box grasp cereal box cereal box move tray cereal box locate tray cereal box release cereal box "
+             "milk carton grasp milk carton milk carton move tray milk carton locate tray milk carton release milk carton"),
+    "drink on request": ([("cup", "container", "table"), ("blue bottle", "container", "table")],
+                         "cup grasp cup cup move table cup locate table cup release cup blue bottle grasp blue bottle "
+                         "blue bottle pour cup blue bottle locate blue bottle blue bottle release blue bottle"),
+    "toast": ([("bagel", "bread", "table"), ("toaster", "toaster", "table"), ("white plate", "plate", "table")],
+              "bagel grasp bagel bagel locate toaster bagel put toaster button push button toaster wait toaster "
+              "bagel grasp bagel bagel locate white plate bagel release bagel"),
+}
+
+
+@pytest.mark.parametrize("name", list(PLANS), ids=list(PLANS))
+def test_contract_plans_run_in_the_domain(name: str) -> None:
+    objects, text = PLANS[name]
+    w = world([{"name": n, "category": c, "on": t} for n, c, t in objects])
+    plan = parse_sequence(text, [n for n, _, _ in objects])
+    # the toaster's content is known only once the bread is in it: ground
+    # `wait` as it will be grounded then
+    inside = w.model_copy(update={"objects": tuple(
+        o.model_copy(update={"on": None, "in_": "toaster"}) if o.name == "bagel" else o for o in w.objects)})
+    built = build_problem(load_domain(), w, w.names)
+    from unified_planning.engines.sequential_simulator import UPSequentialSimulator
+
+    sim = UPSequentialSimulator(built.problem)
+    state = sim.get_initial_state()
+    for b in plan:
+        ga = ground(inside if b.verb == "wait" else w, Behaviour(*b))
+        assert isinstance(ga, GroundAction), ga
+        ai = action_instance(built, ga)
+        assert sim.is_applicable(state, ai), f"{name}: {b} ({ga}) is not applicable"
+        state = sim.apply(state, ai)

@@ -1,0 +1,131 @@
+from __future__ import annotations
+
+import pytest
+
+from bt_exec.errors import EngineNotFoundError
+from bt_exec.planning.domain import load_domain
+from bt_exec.planning.engines import get_engine
+from bt_exec.planning.grounding import GroundAction, ground
+from bt_exec.planning.problem import build_problem, relevant_items
+from bt_exec.planning.pyperplan_ff import compile_for_pyperplan
+from bt_exec.planning.repair import RepairPlanner, RepairStatus
+from bt_exec.reasons import Reason, ReasonKind
+from memory.language import Behaviour
+from tests.conftest import example, world
+
+ENGINES = ["pyperplan", "fast-downward"]
+SET_PEPPER_ASIDE = [("pepper", "grasp", "pepper"), ("pepper", "move", "table"),
+                    ("pepper", "locate", "table"), ("pepper", "release", "pepper")]
+
+
+@pytest.fixture(scope="module", params=ENGINES)
+def planner(request: pytest.FixtureRequest) -> RepairPlanner:
+    return RepairPlanner(request.param)
+
+
+def test_obstruction_sets_the_blocker_aside(planner: RepairPlanner) -> None:
+    w, b = example("obstruction")
+    r = planner.repair(w, b)
+    assert r.status is RepairStatus.REPAIRED and r.valid
+    assert list(r.plan or ()) == SET_PEPPER_ASIDE
+
+
+def test_other_table_drives_there_first(planner: RepairPlanner) -> None:
+    w, b = example("other_table")
+    r = planner.repair(w, b)
+    assert r.status is RepairStatus.REPAIRED and r.valid
+    assert list(r.plan or ()) == [("side table", "go", "side table"), *SET_PEPPER_ASIDE]
+
+
+def test_both_hands_full_puts_one_object_down(planner: RepairPlanner) -> None:
+    w, b = example("hands_full")
+    r = planner.repair(w, b)
+    assert r.status is RepairStatus.REPAIRED and r.valid and r.plan
+    assert r.plan[-1].verb == "release"
+    assert r.plan[-1].subject == w.held_by("right"), "the hand nearest the milk is the one freed"
+
+
+def test_unsolvable_fails_cleanly(planner: RepairPlanner) -> None:
+    w, b = example("unsolvable")
+    r = planner.repair(w, b)
+    assert r.status is RepairStatus.FAILED and r.plan is None
+    assert "toaster" in r.reason
+
+
+def test_missing_object_fails_with_reason() -> None:
+    w, _ = example("obstruction")
+    r = RepairPlanner().repair(w, ("spoon", "grasp", "spoon"))
+    assert r.status is RepairStatus.FAILED and "'spoon' is not in the world" in r.reason
+
+
+def test_unreachable_fails_without_search() -> None:
+    w = world([{"name": "cup", "category": "container", "on": "table", "reachable_by": []}])
+    r = RepairPlanner().repair(w, ("cup", "grasp", "cup"))
+    assert r.status is RepairStatus.FAILED and "cannot reach" in r.reason
+
+
+def test_geometric_obstruction_is_learned_and_repaired() -> None:
+    w = world([{"name": "pepper", "category": "shaker", "on": "table"},
+               {"name": "milk carton", "category": "milk", "on": "table"}])
+    reason = Reason(ReasonKind.OBSTRUCTED, "obstructed by pepper", objects=("pepper",))
+    r = RepairPlanner().repair(w, ("milk carton", "grasp", "milk carton"), reason)
+    assert list(r.plan or ()) == SET_PEPPER_ASIDE
+
+
+def test_located_object_is_released_before_the_hand_is_needed() -> None:
+    w = world([{"name": "red sprinkler", "category": "sprinkler", "hand": "right", "set_down": True},
+               {"name": "cup", "category": "container", "hand": "left", "set_down": True},
+               {"name": "salt", "category": "shaker", "on": "table"}])
+    r = RepairPlanner().repair(w, ("salt", "grasp", "salt"))
+    assert r.plan is not None and len(r.plan) == 1 and r.plan[0].verb == "release"
+
+
+def test_time_limit_is_a_status() -> None:
+    objects = [{"name": "milk", "category": "milk", "on": "table"}]
+    cats = {"pepper": "shaker", "salt": "shaker", "sugar": "shaker", "ketchup": "squeezer",
+            "mayonnaise": "squeezer", "coffee": "drink", "water": "drink", "soda": "drink"}
+    names = list(cats)
+    objects += [{"name": n, "category": c, "on": "table"} for n, c in cats.items()]
+    w = world(objects, obstructions=[{"blocker": n, "target": "milk"} for n in names])
+    r = RepairPlanner(timeout=0.02).repair(w, ("milk", "grasp", "milk"))
+    assert r.status is RepairStatus.TIMEOUT and r.plan is None
+
+
+def test_unknown_engine_lists_the_available_ones() -> None:
+    with pytest.raises(EngineNotFoundError, match="available: pyperplan"):
+        get_engine("ff-x")
+
+
+def test_both_engines_accept_the_domain() -> None:
+    from unified_planning.engines import CompilationKind  # noqa: F401
+    from up_fast_downward import FastDownwardPDDLPlanner
+    from up_pyperplan.engine import EngineImpl
+
+    w, b = example("other_table")
+    ga = ground(w, b)
+    assert isinstance(ga, GroundAction)
+    built = build_problem(load_domain(), w, relevant_items(w, ga.items))
+    assert FastDownwardPDDLPlanner.supports(built.problem.kind)
+    assert not EngineImpl.supports(built.problem.kind), "pyperplan itself reads STRIPS only"
+    compiled, _ = compile_for_pyperplan(built.problem)
+    assert EngineImpl.supports(compiled.kind)
+
+
+def test_dump_pddl_writes_domain_and_problem(tmp_path: object) -> None:
+    from pathlib import Path
+
+    out = Path(str(tmp_path))
+    w, b = example("obstruction")
+    RepairPlanner(dump_pddl=out).repair(w, b)
+    assert "(:action grasp" in (out / "domain.pddl").read_text()
+    assert "o_pepper" in (out / "problem.pddl").read_text()
+
+
+def test_domain_is_parsed_once() -> None:
+    assert load_domain() is load_domain()
+
+
+def test_behaviour_type_of_plan() -> None:
+    w, b = example("obstruction")
+    r = RepairPlanner().repair(w, b)
+    assert all(isinstance(x, Behaviour) for x in r.plan or ())

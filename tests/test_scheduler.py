@@ -1,0 +1,78 @@
+from __future__ import annotations
+
+from bt_exec.scheduler import EventKind, TaskScheduler, split_parts
+from memory.language import parse_sequence
+
+NAMES = ["cereal box", "milk carton", "bowl", "red arc toy", "toy box a", "pepper", "bread", "bagel", "toaster",
+         "plate"]
+CEREAL = parse_sequence("cereal box grasp cereal box cereal box move bowl cereal box pour bowl "
+                        "cereal box locate cereal box cereal box release cereal box", NAMES)
+MILK = parse_sequence("milk carton grasp milk carton milk carton move bowl milk carton pour bowl "
+                      "milk carton locate milk carton milk carton release milk carton", NAMES)
+TOY = parse_sequence("red arc toy grasp red arc toy red arc toy throw toy box a", NAMES)
+
+
+def test_performed_behaviour_is_removed() -> None:
+    s = TaskScheduler(clock=lambda: 1.0)
+    s.receive(TOY)
+    assert s.performed(TOY[0])
+    assert s.sequence == tuple(TOY[1:])
+    assert not s.performed(("bowl", "grasp", "bowl"))
+
+
+def test_newest_sequence_goes_in_front() -> None:
+    s = TaskScheduler()
+    s.receive(TOY)
+    s.receive(MILK, source="user")
+    assert s.sequence == tuple(MILK + TOY)
+    assert s.next() == MILK[0]
+
+
+def test_repair_goes_before_the_failed_behaviour() -> None:
+    s = TaskScheduler()
+    s.receive(MILK)
+    aside = parse_sequence("pepper grasp pepper pepper move table pepper locate table pepper release pepper", NAMES)
+    s.insert_repair(MILK[0], aside)
+    assert s.sequence == tuple(aside + MILK)
+
+
+def test_failed_repair_clears_and_stops() -> None:
+    s = TaskScheduler()
+    s.receive(MILK + TOY)
+    s.repair_failed(MILK[0], "no plan")
+    assert s.next() is None and s.stopped and len(s) == 0
+    s.receive(TOY)
+    assert not s.stopped
+
+
+def test_duplicate_parts_are_dropped_from_what_was_pending() -> None:
+    s = TaskScheduler()
+    s.receive(CEREAL + MILK + TOY)
+    s.receive(MILK)
+    assert s.sequence == tuple(MILK + CEREAL + TOY)
+
+
+def test_repeated_steps_of_different_parts_are_kept() -> None:
+    toast = "{b} grasp {b} {b} locate toaster {b} put toaster button push button toaster wait toaster " \
+            "{b} grasp {b} {b} locate plate {b} release {b}"
+    s = TaskScheduler()
+    s.receive(parse_sequence(toast.format(b="bread"), NAMES))
+    s.receive(parse_sequence(toast.format(b="bagel"), NAMES))
+    assert sum(1 for b in s.sequence if b.verb == "push") == 2
+
+
+def test_parts_split_after_release_and_throw() -> None:
+    assert [len(p) for p in split_parts(CEREAL + TOY + MILK[:2])] == [5, 2, 2]
+
+
+def test_every_change_is_an_event() -> None:
+    t = iter(range(10))
+    s = TaskScheduler(clock=lambda: float(next(t)))
+    s.receive(TOY)
+    s.performed(TOY[0])
+    s.insert_repair(TOY[1], [("red arc toy", "grasp", "red arc toy")])
+    kinds = [e.kind for e in s.events]
+    assert kinds == [EventKind.RECEIVED, EventKind.PERFORMED, EventKind.REPAIR_INSERTED]
+    assert [e.time for e in s.events] == [0.0, 1.0, 2.0]
+    assert s.events[1].before == tuple(TOY) and s.events[1].after == (TOY[1],)
+    assert s.events[0].to_dict()["after"][0] == list(TOY[0])
