@@ -20,6 +20,7 @@ from bt_exec.reasons import Reason, ReasonKind
 from bt_exec.world import World
 from memory.language import Behaviour, make_behaviour
 
+
 class GeometricCheck(Protocol):
     """Whether the arm can do a symbolically executable action; None when it
     can, else the reason (`obstructed` with the blocking object, `no path`,

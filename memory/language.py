@@ -8,6 +8,7 @@ text back into triples needs the names that may occur (the object list).
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from itertools import pairwise
 from typing import NamedTuple
 
 from memory.errors import BehaviourError
@@ -82,7 +83,7 @@ def parse_sequence(text: str, names: Iterable[str]) -> list[Behaviour]:
     if not verbs:
         raise BehaviourError(f"sequence '{text}' has no verb")
     chunks = [words[: verbs[0]]]
-    chunks += [words[a + 1: b] for a, b in zip(verbs, verbs[1:])]
+    chunks += [words[a + 1: b] for a, b in pairwise(verbs)]
     chunks.append(words[verbs[-1] + 1:])
     subjects = [" ".join(chunks[0])]
     objects: list[str] = []
@@ -93,7 +94,7 @@ def parse_sequence(text: str, names: Iterable[str]) -> list[Behaviour]:
         objects.append(" ".join(chunk[:cut]))
         subjects.append(" ".join(chunk[cut:]))
     objects.append(" ".join(chunks[-1]))
-    return [make_behaviour(s, words[v], o) for s, v, o in zip(subjects, verbs, objects)]
+    return [make_behaviour(s, words[v], o) for s, v, o in zip(subjects, verbs, objects, strict=True)]
 
 
 def _cut(chunk: Sequence[str], known: set[str]) -> int | None:

@@ -12,7 +12,7 @@ import importlib
 import time
 from dataclasses import dataclass
 from enum import StrEnum
-from typing import Any, Protocol
+from typing import Any, ClassVar, Protocol
 
 from bt_exec.errors import EngineNotFoundError
 from bt_exec.planning.domain import UP_LOCK
@@ -66,7 +66,7 @@ class _UPEngine:
 
     name = ""
     up_name = ""
-    params: dict[str, Any] = {}
+    params: ClassVar[dict[str, Any]] = {}
 
     def solve(self, problem: Any, timeout: float) -> EngineResult:
         from unified_planning.engines import PlanGenerationResultStatus as S
@@ -105,7 +105,7 @@ class PyperplanFFEngine(_UPEngine):
 
     name = "pyperplan"
     up_name = "pyperplan-ff"
-    params = {"search": "ehs", "heuristic": "hff"}
+    params: ClassVar[dict[str, Any]] = {"search": "ehs", "heuristic": "hff"}
 
     def _prepare(self, env: Any) -> None:
         from bt_exec.planning.pyperplan_ff import register
@@ -117,10 +117,10 @@ class PyperplanGBFEngine(PyperplanFFEngine):
     """Greedy best-first search with hFF alone (no hill-climbing, no agenda)."""
 
     name = "pyperplan-gbf"
-    params = {"search": "gbf", "heuristic": "hff", "goal_agenda": False, "fallback": None}
+    params: ClassVar[dict[str, Any]] = {"search": "gbf", "heuristic": "hff", "goal_agenda": False, "fallback": None}
 
 
 class FastDownwardEngine(_UPEngine):
     name = "fast-downward"
     up_name = "fast-downward"
-    params = {"fast_downward_search_config": FD_SEARCH}
+    params: ClassVar[dict[str, Any]] = {"fast_downward_search_config": FD_SEARCH}

@@ -101,7 +101,7 @@ class PyperplanFF(EngineImpl):  # type: ignore[misc]
         start = time.perf_counter()
         deadline = start + (timeout if timeout is not None else float("inf"))
         compiled, map_back = compile_for_pyperplan(problem)
-        self.pyp_types = {}
+        self.pyp_types: dict[str, Any] = {}
         task = _ground(self._convert_problem(self._convert_domain(compiled), compiled))
         stats: dict[str, Any] = {"operators": len(task.operators), "ground_s": time.perf_counter() - start}
         try:
@@ -120,7 +120,8 @@ class PyperplanFF(EngineImpl):  # type: ignore[misc]
     def _plan(self, task: Any, compiled: Any, deadline: float, stats: dict[str, Any]) -> list[str] | None:
         goals, init = frozenset(task.goals), task.initial_state
         stages = _agenda(compiled, goals) if self._agenda else [goals]
-        state, plan, strategies = task.initial_state, [], []
+        state, plan = task.initial_state, []
+        strategies: list[str] = []
         for stage_goals in stages:
             task.initial_state, task.goals = state, stage_goals
             found = self._search_stage(task, deadline, strategies)

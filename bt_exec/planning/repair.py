@@ -151,9 +151,9 @@ def learn(world: World, b: Behaviour, reason: Reason | None) -> World:
         for blocker in reason.objects:
             if blocker in world and blocker != target and world.hand_holding(blocker) is None \
                     and world.table_of(blocker) == world.table_of(target):
-                world = world.with_obstruction(blocker, target, hands)  # type: ignore[arg-type]
+                world = world.with_obstruction(blocker, target, hands)
     if reason.kind in (ReasonKind.UNREACHABLE, ReasonKind.NO_PATH) and reason.hand in HANDS and target in world:
-        world = world.with_unreachable(target, reason.hand)  # type: ignore[arg-type]
+        world = world.with_unreachable(target, reason.hand)
     return world
 
 
