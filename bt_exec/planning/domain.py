@@ -27,7 +27,7 @@ REQUIRED_FLUENTS = (
     "robot-at", "hand-free", "holding", "in-hand", "set-down", "near", "at", "origin",
     "in", "contains", "watered", "toasted", "running", "reachable", "blocking", "blocker",
     "graspable", "pourable", "sprinkler", "shaker", "squeezer", "receptacle", "plant",
-    "appliance", "box", "place", "support",
+    "appliance", "box", "place", "support", "destination",
 )
 REQUIRED_ACTIONS = (
     "grasp", "move-to-item", "move-to-table", "pour", "water", "sprinkle", "squeeze", "put",

@@ -47,7 +47,13 @@ def affordances(obj: WorldObject) -> frozenset[str]:
             found |= {"pourable"}
         if obj.name.endswith("sprinkler"):
             found |= {"pourable", "sprinkler"}
+    if found & _DESTINATIONS:
+        found |= {"destination"}
     return found
+
+
+#: What `X move Y` may carry things to.
+_DESTINATIONS = frozenset({"receptacle", "plant", "appliance", "box", "place", "support"})
 
 
 def pddl_id(name: str) -> str:

@@ -102,7 +102,7 @@ class PyperplanFF(EngineImpl):  # type: ignore[misc]
         deadline = start + (timeout if timeout is not None else float("inf"))
         compiled, map_back = compile_for_pyperplan(problem)
         self.pyp_types: dict[str, Any] = {}
-        task = _ground(self._convert_problem(self._convert_domain(compiled), compiled))
+        task = _trim(_ground(self._convert_problem(self._convert_domain(compiled), compiled)))
         stats: dict[str, Any] = {"operators": len(task.operators), "ground_s": time.perf_counter() - start}
         try:
             names = self._plan(task, compiled, deadline, stats)
@@ -122,9 +122,13 @@ class PyperplanFF(EngineImpl):  # type: ignore[misc]
         stages = _agenda(compiled, goals) if self._agenda else [goals]
         state, plan = task.initial_state, []
         strategies: list[str] = []
+        # one heuristic for all stages: building hFF's tables costs more than
+        # an evaluation, and only its goal set changes between stages
+        h = _DeadlineHFF(task, deadline)
         for stage_goals in stages:
             task.initial_state, task.goals = state, stage_goals
-            found = self._search_stage(task, deadline, strategies)
+            h.goals = stage_goals
+            found = self._search_stage(task, h, strategies)
             if found is None:
                 break
             plan += found
@@ -135,16 +139,16 @@ class PyperplanFF(EngineImpl):  # type: ignore[misc]
         # the agenda led into a dead end: plan for all goals at once, completely
         task.initial_state, task.goals = init, goals
         strategies.append("gbf+hff (no agenda)")
-        found = SEARCHES["gbf"](task, _DeadlineHFF(task, deadline), True)
+        h.goals = goals
+        found = SEARCHES["gbf"](task, h, True)
         stats["strategy"] = _summary(strategies)
         return None if found is None else [op.name for op in found]
 
-    def _search_stage(self, task: Any, deadline: float, strategies: list[str]) -> list[Any] | None:
+    def _search_stage(self, task: Any, h: _DeadlineHFF, strategies: list[str]) -> list[Any] | None:
         if task.goal_reached(task.initial_state):
             return []
         order = [self._search_name] + ([self._fallback] if self._fallback and self._fallback != self._search_name else [])
         for name in order:
-            h = _DeadlineHFF(task, deadline)
             helpful = self._helpful
             result = SEARCHES[name](task, h, helpful) if helpful else SEARCHES[name](task, h)
             if result is not None:
@@ -164,6 +168,21 @@ def compile_for_pyperplan(problem: Any) -> tuple[Any, Callable[[Any], Any]]:
         return q.map_back_action_instance(n.map_back_action_instance(ai))
 
     return n.problem, map_back
+
+
+def _trim(task: Any) -> Any:
+    """Drop the facts no operator reads or writes and no goal names.
+
+    Negative-condition compilation doubles the fluents and pyperplan keeps
+    every grounded fact, while hFF resets every fact on each evaluation; such
+    facts cannot change applicability or goals, so the search is unchanged.
+    """
+    used = set(task.goals)
+    for op in task.operators:
+        used |= op.preconditions | op.add_effects | op.del_effects
+    task.facts = task.facts & used
+    task.initial_state = frozenset(task.initial_state & used)
+    return task
 
 
 def _agenda(compiled: Any, goals: frozenset[str]) -> list[frozenset[str]]:

@@ -52,7 +52,8 @@
     (appliance ?x - item)
     (box ?x - item)
     (place ?x - item)
-    (support ?x - item))
+    (support ?x - item)
+    (destination ?x - item))        ; something one carries things to
 
   (:action grasp
     :parameters (?x - item ?h - hand ?t - table)
@@ -67,7 +68,7 @@
 
   (:action move-to-item
     :parameters (?x - item ?y - item ?h - hand ?t - table)
-    :precondition (and (holding ?h ?x) (robot-at ?t) (at ?y ?t))
+    :precondition (and (holding ?h ?x) (destination ?y) (robot-at ?t) (at ?y ?t))
     :effect (and (near ?x ?y) (not (set-down ?x)) (not (at ?x ?t))))
 
   (:action move-to-table
