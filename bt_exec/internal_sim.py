@@ -18,7 +18,7 @@ from bt_exec.planning.grounding import GroundAction, ground
 from bt_exec.planning.problem import BuiltProblem, build_problem, relevant_items
 from bt_exec.reasons import Reason, ReasonKind
 from bt_exec.world import World
-from memory.language import Behaviour, make_behaviour
+from memory.language import Behaviour, as_behaviour
 
 
 class GeometricCheck(Protocol):
@@ -51,10 +51,6 @@ class Verdict:
             "hand": self.action.hand if self.action else None,
             "reason": self.reason.to_dict() if self.reason else None,
         }
-
-
-def as_behaviour(b: Behaviour | tuple[str, str, str]) -> Behaviour:
-    return b if isinstance(b, Behaviour) else make_behaviour(*b)
 
 
 class InternalSimulator:

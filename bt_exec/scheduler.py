@@ -33,7 +33,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
 
-from memory.language import Behaviour, make_behaviour
+from memory.language import Behaviour, as_behaviour
 
 _PART_ENDS = frozenset({"release", "throw"})
 
@@ -74,7 +74,7 @@ def split_parts(seq: Sequence[Behaviour]) -> list[tuple[Behaviour, ...]]:
 
 
 def _coerce(seq: Iterable[Behaviour | tuple[str, str, str]]) -> tuple[Behaviour, ...]:
-    return tuple(b if isinstance(b, Behaviour) else make_behaviour(*b) for b in seq)
+    return tuple(as_behaviour(b) for b in seq)
 
 
 class TaskScheduler:
@@ -120,7 +120,7 @@ class TaskScheduler:
 
     def performed(self, b: Behaviour | tuple[str, str, str]) -> bool:
         """Remove a performed behaviour (the first pending equal one); False if none was pending."""
-        b = _coerce([b])[0]
+        b = as_behaviour(b)
         if b not in self._seq:
             return False
         i = self._seq.index(b)
@@ -130,14 +130,14 @@ class TaskScheduler:
     def insert_repair(self, failed: Behaviour | tuple[str, str, str],
                       repair: Iterable[Behaviour | tuple[str, str, str]]) -> None:
         """Put `repair` before the failed behaviour (the head, normally)."""
-        failed = _coerce([failed])[0]
+        failed = as_behaviour(failed)
         fix = _coerce(repair)
         i = self._seq.index(failed) if failed in self._seq else 0
         self._record(EventKind.REPAIR_INSERTED, self._seq[:i] + fix + self._seq[i:], f"before {failed}")
 
     def repair_failed(self, failed: Behaviour | tuple[str, str, str], why: str = "") -> None:
         """Clear everything: the executive now sends the robot to its initial state."""
-        failed = _coerce([failed])[0]
+        failed = as_behaviour(failed)
         self.stopped = True
         self._record(EventKind.REPAIR_FAILED, (), f"{failed}: {why}" if why else str(failed))
 

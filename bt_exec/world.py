@@ -152,10 +152,9 @@ class World(_Frozen):
                     for o in self.obstructions)
         if known:
             return self
-        extra = Obstruction(blocker=blocker, target=target, hands=hands)
-        return World.model_validate(
-            {**self.to_dict(), "obstructions": [*self.to_dict()["obstructions"], extra.model_dump()]}
-        )
+        data = self.to_dict()
+        data["obstructions"].append(Obstruction(blocker=blocker, target=target, hands=hands).model_dump())
+        return World.model_validate(data)
 
     def with_unreachable(self, name: str, hand: Hand) -> World:
         """The same world, knowing that `hand` cannot reach `name`."""

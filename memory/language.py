@@ -55,6 +55,11 @@ def make_behaviour(subject: str, verb: str, obj: str) -> Behaviour:
     return Behaviour(subject, verb, obj)
 
 
+def as_behaviour(b: Behaviour | tuple[str, str, str]) -> Behaviour:
+    """A `Behaviour` from a behaviour or a plain 3-tuple (checked)."""
+    return b if isinstance(b, Behaviour) else make_behaviour(*b)
+
+
 def parse_behaviour(text: str) -> Behaviour:
     """Parse one triple written as words (`milk carton grasp milk carton`)."""
     words = text.lower().replace(",", " ").split()

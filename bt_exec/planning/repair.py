@@ -17,7 +17,7 @@ from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
-from bt_exec.internal_sim import as_behaviour, explain
+from bt_exec.internal_sim import explain
 from bt_exec.planning.conditions import Literal, holds, precondition_literals
 from bt_exec.planning.domain import UP_LOCK, HomeDomain, load_domain
 from bt_exec.planning.engines import EngineStatus, get_engine
@@ -25,7 +25,7 @@ from bt_exec.planning.grounding import ground
 from bt_exec.planning.problem import BuiltProblem, build_problem, relevant_items
 from bt_exec.reasons import Reason, ReasonKind
 from bt_exec.world import HANDS, World
-from memory.language import Behaviour
+from memory.language import Behaviour, as_behaviour
 
 DEFAULT_TIMEOUT_S = 2.0
 
