@@ -81,7 +81,6 @@ def unsatisfied(built: BuiltProblem, ga: GroundAction) -> list[Literal]:
     from unified_planning.engines.sequential_simulator import UPSequentialSimulator
     from unified_planning.exceptions import UPInvalidActionError
 
-    literals = precondition_literals(built, ga)
     with UP_LOCK:
         sim = UPSequentialSimulator(built.problem)
         try:
@@ -91,7 +90,7 @@ def unsatisfied(built: BuiltProblem, ga: GroundAction) -> list[Literal]:
             applicable = False
     if applicable:
         return []
-    failed = [lit for lit in literals if not holds(built, lit)]
+    failed = [lit for lit in precondition_literals(built, ga) if not holds(built, lit)]
     if not failed:  # cannot happen unless the two disagree; keep the verdict honest
         raise AssertionError(f"{ga}: SequentialSimulator rejects it but every precondition holds")
     return failed

@@ -109,7 +109,7 @@ def relevant_items(world: World, names: Iterable[str]) -> tuple[str, ...]:
         name = frontier.pop()
         more = set(world.blockers_of(name))
         obj = world.get(name)
-        if obj is not None and obj.category == "toaster":
+        if obj is not None and "appliance" in affordances(obj):
             more |= {o.name for o in world.objects if o.in_ == name}
         for m in more - wanted:
             wanted.add(m)
