@@ -45,6 +45,7 @@ def _parser() -> argparse.ArgumentParser:
 
 def _cmd_repair(args: argparse.Namespace) -> int:
     from bt_exec.internal_sim import InternalSimulator
+    from bt_exec.planning.grounding import unknown_names
     from bt_exec.planning.repair import RepairPlanner
     from bt_exec.world import World, load_yaml
     from memory.language import parse_behaviour
@@ -67,9 +68,9 @@ def _cmd_repair(args: argparse.Namespace) -> int:
         behaviour = parse_behaviour(text)
     except EpisodicMemoryError as exc:
         raise InputError(where, "", str(exc)) from None
-    for name in behaviour.names:
-        if name not in world and name not in world.tables and name not in ("table", "button"):
-            raise InputError(where, "", f"'{name}' is not in the world; expected one of {', '.join(world.names)}")
+    missing = unknown_names(world, behaviour)
+    if missing:
+        raise InputError(where, "", f"'{missing[0]}' is not in the world; expected one of {', '.join(world.names)}")
     if not args.timeout > 0:
         raise InputError("--timeout", "", f"expected a positive number of seconds, got {args.timeout}")
     verdict = InternalSimulator().check(world, behaviour)

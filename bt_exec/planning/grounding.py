@@ -56,9 +56,9 @@ def ground(world: World, behaviour: Behaviour) -> GroundAction | Reason:
     here = world.robot.at
     subject = _resolve(world, b.subject, b.verb)
     target = subject if b.object == b.subject else _resolve(world, b.object, b.verb)
-    for name, resolved in ((b.subject, subject), (b.object, target)):
-        if resolved is None:
-            return Reason(ReasonKind.NOT_FOUND, f"'{name}' is not in the world", objects=(name,))
+    missing = unknown_names(world, b)
+    if missing:
+        return Reason(ReasonKind.NOT_FOUND, f"'{missing[0]}' is not in the world", objects=missing)
     assert subject is not None and target is not None
     if b.verb == "go":
         if subject not in world.tables:
@@ -98,6 +98,11 @@ def ground(world: World, behaviour: Behaviour) -> GroundAction | Reason:
         return GroundAction(b, "water" if waters else "pour", (subject, target, hand, at), hand)
     assert b.verb in _TARGET_ACTION, b.verb
     return GroundAction(b, _TARGET_ACTION[b.verb], (subject, target, hand, at), hand)
+
+
+def unknown_names(world: World, behaviour: Behaviour) -> tuple[str, ...]:
+    """The names of `behaviour` that mean nothing in `world`."""
+    return tuple(n for n in behaviour.names if _resolve(world, n, behaviour.verb) is None)
 
 
 def _resolve(world: World, name: str, verb: str) -> str | None:

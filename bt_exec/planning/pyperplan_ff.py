@@ -149,10 +149,9 @@ class PyperplanFF(EngineImpl):  # type: ignore[misc]
             return []
         order = [self._search_name] + ([self._fallback] if self._fallback and self._fallback != self._search_name else [])
         for name in order:
-            helpful = self._helpful
-            result = SEARCHES[name](task, h, helpful) if helpful else SEARCHES[name](task, h)
+            result = SEARCHES[name](task, h, self._helpful)
             if result is not None:
-                strategies.append(f"{name}+hff" + ("+helpful" if helpful else ""))
+                strategies.append(f"{name}+hff" + ("+helpful" if self._helpful else ""))
                 return list(result)
         return None
 
