@@ -101,7 +101,9 @@ class BuiltProblem:
 
 def relevant_items(world: World, names: Iterable[str]) -> tuple[str, ...]:
     """`names` and, transitively, whatever blocks them, what the hands hold,
-    and what sits in an appliance among them; in world order."""
+    and what sits in an appliance among them; in world order, then the
+    tables among `names`."""
+    names = list(names)
     wanted = {n for n in names if n in world}
     wanted |= {h for h in (world.held_by("left"), world.held_by("right")) if h is not None}
     frontier = list(wanted)
@@ -114,18 +116,27 @@ def relevant_items(world: World, names: Iterable[str]) -> tuple[str, ...]:
         for m in more - wanted:
             wanted.add(m)
             frontier.append(m)
-    return tuple(n for n in world.names if n in wanted)
+    return tuple(n for n in world.names if n in wanted) + tuple(t for t in world.tables if t in names)
 
 
 def build_problem(domain: HomeDomain, world: World, items: Iterable[str], name: str = "home") -> BuiltProblem:
-    """The problem of `world` restricted to `items` (all tables and hands kept)."""
+    """The problem of `world` restricted to `items` (object and table names).
+
+    Both hands are kept, and the tables that can matter: the robot's, those
+    named in `items`, and those the kept objects stand at or came from.  A
+    table holding nothing of the problem is never needed to repair it, and
+    each one multiplies the grounded actions.
+    """
     problem: Any = domain.new_problem(name)
     from unified_planning.model import Object
 
     item_t, table_t, hand_t = (problem.user_type(t) for t in ("item", "table", "hand"))
     names = NameMap()
-    kept = tuple(dict.fromkeys(i for i in items if i in world))
-    objects = [Object(names.add(t, "t"), table_t) for t in world.tables]
+    wanted = list(items)
+    kept = tuple(dict.fromkeys(i for i in wanted if i in world))
+    tables = {world.robot.at, *(t for t in wanted if t in world.tables)}
+    tables |= {t for i in kept for t in (world.table_of(i), world.origin_of(i)) if t is not None}
+    objects = [Object(names.add(t, "t"), table_t) for t in world.tables if t in tables]
     objects += [Object(names.add(h, "h"), hand_t) for h in HANDS]
     objects += [Object(names.add(i, "o"), item_t) for i in kept]
     problem.add_objects(objects)

@@ -170,12 +170,24 @@ def compile_for_pyperplan(problem: Any) -> tuple[Any, Callable[[Any], Any]]:
 
 
 def _trim(task: Any) -> Any:
-    """Drop the facts no operator reads or writes and no goal names.
+    """Simplify the grounded task without changing its plans.
 
-    Negative-condition compilation doubles the fluents and pyperplan keeps
-    every grounded fact, while hFF resets every fact on each evaluation; such
-    facts cannot change applicability or goals, so the search is unchanged.
+    - Facts true at the start that no operator deletes stay true: they are
+      dropped from preconditions, add effects and goals.  The domain's
+      "nothing blocks ?x" precondition expands to one such fact per object
+      pair, and hFF pays for every precondition on every evaluation.
+    - Facts no operator reads or writes and no goal names are dropped:
+      negative-condition compilation doubles the fluents and pyperplan keeps
+      every grounded fact, while hFF resets every fact on each evaluation.
     """
+    deleted: set[str] = set()
+    for op in task.operators:
+        deleted |= op.del_effects
+    always = frozenset(task.initial_state) - deleted
+    for op in task.operators:
+        op.preconditions = op.preconditions - always
+        op.add_effects = op.add_effects - always
+    task.goals = frozenset(task.goals) - always
     used = set(task.goals)
     for op in task.operators:
         used |= op.preconditions | op.add_effects | op.del_effects
