@@ -40,7 +40,52 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--json", action="store_true", help="print one JSON object")
     rep.add_argument("--dump-pddl", type=Path, metavar="DIR", help="write the repair problem's PDDL to DIR")
     rep.set_defaults(run=_cmd_repair)
+
+    mem = sub.add_parser("memory", help="the episodic memory: generate data, train, evaluate, ask")
+    msub = mem.add_subparsers(dest="memory_command", required=True)
+    for name, module, text in (("generate", "memory.dataset", "write the dataset's splits"),
+                               ("train", "memory.train", "train a checkpoint"),
+                               ("eval", "memory.evaluate", "evaluate a checkpoint on every split")):
+        p = msub.add_parser(name, help=text, add_help=False)
+        p.add_argument("args", nargs=argparse.REMAINDER)
+        p.set_defaults(run=_delegate(module))
+    ask = msub.add_parser("ask", help="the plan for a command (or the continuation of user behaviours)")
+    ask.add_argument("command", nargs="?", default=None, help="the command; omit with --user")
+    ask.add_argument("--objects", required=True, help="comma-separated object names")
+    ask.add_argument("--user", help="the user's behaviours as words, instead of a command")
+    ask.add_argument("--checkpoint", type=Path, default=None)
+    ask.add_argument("--json", action="store_true")
+    ask.set_defaults(run=_cmd_ask)
     return parser
+
+
+def _delegate(module: str) -> Any:
+    def run(args: argparse.Namespace) -> int:
+        import importlib
+
+        code: int = importlib.import_module(module).main(args.args)
+        return code
+
+    return run
+
+
+def _cmd_ask(args: argparse.Namespace) -> int:
+    from memory.episodic import EpisodicMemory
+    from memory.language import parse_sequence
+
+    objects = [o.strip() for o in args.objects.split(",") if o.strip()]
+    mem = EpisodicMemory.load(args.checkpoint)
+    if args.user is not None:
+        plan = mem.from_user_behaviors(parse_sequence(args.user, objects), objects)
+    else:
+        if args.command is None:
+            raise InputError("command", "", "expected a command, or --user with the user's behaviours")
+        plan = mem.from_command(args.command, objects)
+    if args.json:
+        print(json.dumps([list(b) for b in plan]))
+    else:
+        print("\n".join(str(b) for b in plan) if plan else "(empty plan)")
+    return EXIT_OK
 
 
 def _cmd_repair(args: argparse.Namespace) -> int:

@@ -28,14 +28,12 @@ from __future__ import annotations
 
 import time
 from collections import Counter
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
 
-from memory.language import Behaviour, as_behaviour
-
-_PART_ENDS = frozenset({"release", "throw"})
+from memory.language import Behaviour, as_behaviour, split_parts
 
 
 class EventKind(StrEnum):
@@ -57,20 +55,6 @@ class Event:
     def to_dict(self) -> dict[str, Any]:
         return {"time": self.time, "kind": str(self.kind), "before": [list(b) for b in self.before],
                 "after": [list(b) for b in self.after], "detail": self.detail}
-
-
-def split_parts(seq: Sequence[Behaviour]) -> list[tuple[Behaviour, ...]]:
-    """Cut a sequence after each `release` and `throw`."""
-    parts: list[tuple[Behaviour, ...]] = []
-    current: list[Behaviour] = []
-    for b in seq:
-        current.append(b)
-        if b.verb in _PART_ENDS:
-            parts.append(tuple(current))
-            current = []
-    if current:
-        parts.append(tuple(current))
-    return parts
 
 
 def _coerce(seq: Iterable[Behaviour | tuple[str, str, str]]) -> tuple[Behaviour, ...]:

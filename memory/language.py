@@ -111,3 +111,22 @@ def _cut(chunk: Sequence[str], known: set[str]) -> int | None:
 
 def sequence_text(behaviours: Iterable[tuple[str, str, str]]) -> str:
     return " ".join(" ".join(b) for b in behaviours)
+
+
+#: Verbs after which one object's part of a plan ends (the contract's
+#: intention rules: a user's prefix ends after a `throw` or `release`).
+PART_ENDS = frozenset({"release", "throw"})
+
+
+def split_parts(seq: Sequence[Behaviour]) -> list[tuple[Behaviour, ...]]:
+    """Cut a sequence after each `release` and `throw`."""
+    parts: list[tuple[Behaviour, ...]] = []
+    current: list[Behaviour] = []
+    for b in seq:
+        current.append(b)
+        if b.verb in PART_ENDS:
+            parts.append(tuple(current))
+            current = []
+    if current:
+        parts.append(tuple(current))
+    return parts

@@ -1,0 +1,353 @@
+"""The episodic memory's dataset: commands, object lists, plans.
+
+    python -m memory.dataset --out data/ [--seed 0] [--size 50000]
+
+Deterministic from the seed.  Files are tab-separated: command, object list
+(comma-separated), the plan's words, the family.  Splits:
+
+- train / test: iid, 45,000 / 5,000 of `size`;
+- phrasing: commands from verb phrases and wrappers never used in training;
+- combination: object lists holding a pair of objects that training never
+  shows together (a few pairs per family, listed in `HELD_OUT_PAIRS`).
+
+Commands are composed: a wrapper (politeness, a question, a bare order)
+around a verb phrase that may name the target, then casing and, sometimes, a
+typo.  Each family has at least 40 distinct (phrase, wrapper) templates in
+training.  A share of object lists gets clutter from other scenarios, drawn
+from categories that cannot change the family's plan.
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from memory.catalogue import catalogue
+from memory.language import Behaviour, sequence_text
+from memory.rules import DRINK_ITEMS, FAMILIES, Intent, is_a, plan_for
+
+CAT = catalogue()
+#: Family weights: the paper's five scenarios, then the two experiment families.
+WEIGHTS = {"toys": 8, "watering": 8, "toast": 8, "cereal": 8, "drinks": 8, "tidy": 5, "drink on request": 5}
+
+WRAPPERS = [
+    "{}", "please {}", "{} please", "could you {}", "can you {}", "would you {}", "will you {}",
+    "i want you to {}", "i need you to {}", "hey robot {}", "robot {}", "{} for me", "go ahead and {}",
+    "please {} now", "{} now", "would you please {}", "could you please {}", "can you please {}",
+    "i would like you to {}", "i'd like you to {}", "{} thanks", "kindly {}", "{} if you can",
+    "help me and {}", "you should {}",
+]
+#: Wrappers and phrases kept out of training, for the held-out phrasing split.
+HELD_OUT_WRAPPERS = {"would you be so kind as to {}", "do me a favour and {}", "{} right away", "quick {}"}
+WRAPPERS_ALL = WRAPPERS + sorted(HELD_OUT_WRAPPERS)
+
+# Verb phrases per family; {x} is the named target (filled by the generator).
+PHRASES: dict[str, list[str]] = {
+    "toys": ["put my toys in the boxes", "sort those toys out", "arrange toys", "arrange the toys",
+             "tidy up the toys", "clean up the toys", "put the toys away", "put away my toys",
+             "sort the toys into the boxes", "put each toy in its box", "organize the toys",
+             "put the toys into the toy boxes", "clear the toys off the table", "throw the toys in the boxes",
+             "put the blocks in the boxes", "sort the blocks", "store the toys", "clean the toys up"],
+    "watering": ["water the {x} pot", "water the {x} flowerpot", "watering my {x} flowerpot", "water my {x} pot",
+                 "give the {x} pot some water", "water the {x} plant", "pour water on the {x} pot",
+                 "water his pots", "water the pots", "water the flowers", "water all the pots", "water my plants",
+                 "give the plants some water", "water the plants", "watering the flowers"],
+    "toast": ["make me a toast", "toast the {x}", "could i have a toasted {x}", "make toast", "toast some bread",
+              "toast my {x}", "make me toast", "i want a toast", "toast the bread", "heat up the {x}",
+              "warm the {x} in the toaster", "put the {x} in the toaster", "i'd like some toast",
+              "give me a toasted {x}"],
+    "cereal": ["make me a cereal", "give me something to eat with milk", "make cereal", "prepare a cereal",
+               "prepare breakfast", "make me breakfast", "i want cereal", "serve me some cereal",
+               "pour me a bowl of cereal", "make a bowl of cereal", "i'm hungry for cereal",
+               "fix me a cereal", "get me some cereal with milk", "make breakfast"],
+    "drinks": ["i want some {x}", "can you give me {x}", "give me {x}", "give me some {x}", "bring me {x}",
+               "pour me some {x}", "i would like {x}", "get me some {x}", "pour the {x}", "serve {x}",
+               "i'm thirsty", "give me something to drink", "i need some {x}", "pass me the {x}",
+               "add some {x}", "put some {x} in it"],
+    "tidy": ["arrange the {x} to the {p}", "put the {x} on the {p}", "move the {x} to the {p}",
+             "place the {x} on the {p}", "put the cereal and the milk on the {p}", "arrange the breakfast on the {p}",
+             "bring the {x} to the {p}", "set the {x} on the {p}", "tidy the {x} onto the {p}",
+             "clear the breakfast onto the {p}", "put everything for breakfast on the {p}"],
+    "drink on request": ["bring me a cup of {x}", "i want a cup of {x}", "give me a cup of {x}",
+                         "pour me a cup of {x}", "can i have a cup of {x}", "get me a cup of {x}",
+                         "a cup of {x}", "fill my cup with {x}", "pour {x} into the cup", "serve me {x} in a cup",
+                         "i'd like a cup of {x}"],
+}
+HELD_OUT_PHRASES: dict[str, list[str]] = {
+    "toys": ["put all the playthings into their boxes", "gather the toys into the boxes"],
+    "watering": ["sprinkle some water over the {x} pot", "the {x} pot needs water", "the plants look thirsty"],
+    "toast": ["could you toast the {x}", "i fancy a toasted {x}"],
+    "cereal": ["i'd love a bowl of cereal with milk", "breakfast cereal please"],
+    "drinks": ["could you fetch me some {x}", "let me have some {x}"],
+    "tidy": ["carry the {x} over to the {p}", "leave the {x} on the {p}"],
+    "drink on request": ["could you fill a cup with {x}", "a nice cup of {x} for me"],
+}
+#: Object pairs training never shows together (the held-out combination split).
+HELD_OUT_PAIRS: dict[str, list[tuple[str, str]]] = {
+    "toys": [("red triangle toy", "blue arc toy"), ("green cylinder toy", "red square toy")],
+    "watering": [("yellow flowerpot", "blue sprinkler"), ("big pot", "brown sprinkler")],
+    "toast": [("croissant", "big toaster"), ("bagel", "yellow dish")],
+    "cereal": [("chocolate chex cereal", "banana milk"), ("special k cereal", "purple bowl")],
+    "drinks": [("kiwi juice", "purple cup"), ("barbecue sauce", "pink bottle")],
+    "tidy": [("corn flake cereal", "chocolate milk")],
+    "drink on request": [("grape juice", "green cup"), ("sprite", "red cup")],
+}
+#: Categories whose objects may be added as clutter without changing the plan.
+CLUTTER: dict[str, tuple[str, ...]] = {
+    "toys": ("bread", "plate", "cereal", "milk", "shaker", "drink", "pot"),
+    "watering": ("toy", "bread", "cereal", "milk", "shaker", "plate"),
+    "toast": ("toy", "cereal", "milk", "pot", "shaker", "drink"),
+    "cereal": ("toy", "bread", "pot", "shaker", "drink", "plate"),
+    "drinks": ("toy", "bread", "pot", "plate", "cereal"),
+    "tidy": ("toy", "bread", "pot", "plate"),
+    "drink on request": ("toy", "bread", "pot", "plate", "cereal"),
+}
+
+
+@dataclass(frozen=True)
+class Pair:
+    command: str
+    objects: tuple[str, ...]
+    plan: tuple[Behaviour, ...]
+    family: str
+
+    def line(self) -> str:
+        return "\t".join([self.command, ", ".join(self.objects), sequence_text(self.plan), self.family])
+
+
+def _names(category: str, *, exclude: Sequence[str] = ()) -> list[str]:
+    return [n for n in CAT[category] if n not in exclude]
+
+
+class Generator:
+    def __init__(self, seed: int, held_out: str | None = None) -> None:
+        """`held_out`: None for train/test pairs, "phrasing" or "combination"."""
+        self.rng = random.Random(seed)
+        self.held_out = held_out
+
+    # -- commands ----------------------------------------------------------
+    def _phrase(self, family: str, want_slot: bool | None = None) -> str:
+        pool = HELD_OUT_PHRASES[family] if self.held_out == "phrasing" else PHRASES[family]
+        if want_slot is not None:
+            pool = [p for p in pool if ("{x}" in p) == want_slot] or pool
+        return self.rng.choice(pool)
+
+    def _wrap(self, phrase: str) -> str:
+        wrappers = sorted(HELD_OUT_WRAPPERS) if self.held_out == "phrasing" else WRAPPERS
+        text = self.rng.choice(wrappers).format(phrase)
+        if self.rng.random() < 0.3:
+            text += self.rng.choice([" ?", " .", "!", " please", ""])
+        return self._noise(text)
+
+    def _noise(self, text: str) -> str:
+        r = self.rng.random()
+        if r < 0.15:
+            text = text.capitalize()
+        elif r < 0.2:
+            text = text.upper()
+        if self.rng.random() < 0.1:
+            words = text.split()
+            i = self.rng.randrange(len(words))
+            w = words[i]
+            if len(w) > 3:
+                j = self.rng.randrange(1, len(w) - 1)
+                words[i] = w[:j] + w[j + 1] + w[j] + w[j + 2:] if self.rng.random() < 0.5 else w[:j] + w[j + 1:]
+            text = " ".join(words)
+        return text
+
+    # -- object lists ------------------------------------------------------
+    def _clutter(self, family: str, objects: list[str]) -> list[str]:
+        if self.rng.random() < 0.35:
+            for _ in range(self.rng.randint(1, 3)):
+                cat = self.rng.choice(CLUTTER[family])
+                name = self.rng.choice(CAT[cat])
+                if name not in objects and not any(is_a(name, c) for c in _CORE[family]):
+                    objects.insert(self.rng.randrange(len(objects) + 1), name)
+        if self.rng.random() < 0.25 and "flower" not in objects:
+            objects.insert(self.rng.randrange(len(objects) + 1), "flower")
+        return objects
+
+    def _sample(self, pool: list[str], k: int) -> list[str]:
+        return self.rng.sample(pool, min(k, len(pool)))
+
+    def pair(self, family: str) -> Pair:
+        for _ in range(1000):
+            command, objects, intent = getattr(self, "_" + family.replace(" ", "_"))()
+            objects = self._clutter(family, objects)
+            if self._combination_ok(family, objects):
+                plan = plan_for(family, objects, intent)
+                return Pair(command, tuple(objects), tuple(plan), family)
+        raise RuntimeError(f"could not draw a {self.held_out or 'training'} pair for {family}")
+
+    def _combination_ok(self, family: str, objects: list[str]) -> bool:
+        has_pair = any(a in objects and b in objects for a, b in HELD_OUT_PAIRS[family])
+        return has_pair if self.held_out == "combination" else not has_pair
+
+    def _force_pair(self, family: str, objects: list[str]) -> list[str]:
+        """In the combination split, make room for one held-out pair."""
+        if self.held_out == "combination":
+            a, b = self.rng.choice(HELD_OUT_PAIRS[family])
+            for x in (a, b):
+                if x not in objects:
+                    objects.insert(self.rng.randrange(len(objects) + 1), x)
+        return objects
+
+    def _toys(self) -> tuple[str, list[str], Intent]:
+        toys = [self.rng.choice(CAT["toy"]) for _ in range(self.rng.randint(1, 5))]  # repeats allowed
+        toys = self._force_pair("toys", toys)
+        boxes = sorted({{"red": "toy box a", "green": "toy box b", "blue": "toy box c"}[t.split()[0]] for t in toys})
+        if self.rng.random() < 0.3:
+            boxes = sorted(set(boxes) | set(self._sample(CAT["toy box"], 1)))
+        objects = toys + boxes
+        if self.rng.random() < 0.5:
+            self.rng.shuffle(objects)
+        return self._wrap(self._phrase("toys")), objects, Intent()
+
+    def _watering(self) -> tuple[str, list[str], Intent]:
+        pots = self._sample(CAT["pot"], self.rng.randint(1, 4))
+        sprinkler = [] if self.rng.random() < 0.05 else [self.rng.choice(CAT["sprinkler"])]
+        objects = self._force_pair("watering", pots + sprinkler)
+        objects = [o for i, o in enumerate(objects) if not (is_a(o, "sprinkler") and any(
+            is_a(p, "sprinkler") for p in objects[:i]))]
+        self.rng.shuffle(objects)
+        words = sorted({p.split()[0] for p in objects if is_a(p, "pot") and len(p.split()) > 1})
+        phrase = self._phrase("watering", want_slot=bool(words) and self.rng.random() < 0.7)
+        word = self.rng.choice(words) if "{x}" in phrase else None
+        return self._wrap(phrase.format(x=word)), objects, Intent(word=word)
+
+    def _toast(self) -> tuple[str, list[str], Intent]:
+        breads = self._sample(CAT["bread"], self.rng.randint(1, 3))
+        objects = [*breads, self.rng.choice(CAT["toaster"])]
+        if self.rng.random() > 0.05:
+            objects.append(self.rng.choice(CAT["plate"]))
+        objects = self._force_pair("toast", objects)
+        objects = _first_only(objects, ("toaster", "plate"))
+        self.rng.shuffle(objects)
+        named_choices = [b for b in objects if is_a(b, "bread")]
+        phrase = self._phrase("toast", want_slot=self.rng.random() < 0.6)
+        named = self.rng.choice(named_choices) if "{x}" in phrase else None
+        return self._wrap(phrase.format(x=named)), objects, Intent(named=(named,) if named else ())
+
+    def _cereal(self) -> tuple[str, list[str], Intent]:
+        objects = [self.rng.choice(CAT["bowl"])]
+        if self.rng.random() < 0.9:
+            objects.append(self.rng.choice(CAT["cereal"]))
+        if self.rng.random() < 0.9:
+            objects.append(self.rng.choice(CAT["milk"]))
+        objects = _first_only(self._force_pair("cereal", objects), ("bowl", "cereal", "milk"))
+        self.rng.shuffle(objects)
+        return self._wrap(self._phrase("cereal")), objects, Intent()
+
+    def _drinks(self) -> tuple[str, list[str], Intent]:
+        pool = [n for c in DRINK_ITEMS for n in CAT[c]]
+        items = self._sample(pool, self.rng.randint(1, 3))
+        cups = [n for n in CAT["container"] if n.endswith(("cup", "bottle", "sauce container"))]
+        containers = [] if self.rng.random() < 0.05 else self._sample(cups, self.rng.randint(1, 2))
+        objects = self._force_pair("drinks", items + containers)
+        self.rng.shuffle(objects)
+        choices = [o for o in objects if any(is_a(o, c) for c in DRINK_ITEMS)]
+        phrase = self._phrase("drinks", want_slot=self.rng.random() < 0.85)
+        named = self.rng.choice(choices) if "{x}" in phrase and choices else None
+        return self._wrap(phrase.format(x=named)), objects, Intent(named=(named,) if named else ())
+
+    def _tidy(self) -> tuple[str, list[str], Intent]:
+        xs = self._sample(CAT["cereal"], self.rng.randint(0, 1)) + self._sample(CAT["milk"], self.rng.randint(0, 1))
+        xs += self._sample(CAT["shaker"] + CAT["drink"], self.rng.randint(0, 2))
+        if not xs:
+            xs = [self.rng.choice(CAT["cereal"])]
+        place = "tray" if self.rng.random() < 0.75 else "table"
+        objects = self._force_pair("tidy", xs + (["tray"] if place == "tray" or self.rng.random() < 0.3 else []))
+        objects = _first_only(objects, ("cereal", "milk"))
+        self.rng.shuffle(objects)
+        nameable = [o for o in objects if o != "tray"]
+        phrase = self._phrase("tidy", want_slot=self.rng.random() < 0.7)
+        if "{x}" in phrase:
+            named = tuple(self.rng.sample(nameable, min(len(nameable), self.rng.randint(1, 2))))
+            words = " and the ".join(named)
+            return self._wrap(phrase.format(x=words, p=place)), objects, Intent(named=named, place=place)
+        return self._wrap(phrase.format(p=place)), objects, Intent(place=place)
+
+    def _drink_on_request(self) -> tuple[str, list[str], Intent]:
+        cup = self.rng.choice([n for n in CAT["container"] if n.endswith("cup")])
+        pool = [n for c in ("drink", "sauce", "milk") for n in CAT[c]]
+        bottles = [n for n in CAT["container"] if n.endswith("bottle")]
+        drinks = self._sample(pool, self.rng.randint(0, 2)) + self._sample(bottles, self.rng.randint(0, 1))
+        if not drinks:
+            drinks = [self.rng.choice(pool)]
+        objects = self._force_pair("drink on request", [cup, *drinks])
+        cups = [o for o in objects if o.endswith("cup")]
+        objects = [cups[0]] + [o for o in objects if not o.endswith("cup")]
+        self.rng.shuffle(objects)
+        named = self.rng.choice([o for o in objects if not o.endswith("cup")])
+        what = f"what is in the {named}" if named.endswith("bottle") else named
+        return self._wrap(self._phrase("drink on request").format(x=what)), objects, Intent(named=(named,))
+
+
+_CORE: dict[str, tuple[str, ...]] = {
+    "toys": ("toy", "toy box"), "watering": ("pot", "sprinkler"), "toast": ("bread", "toaster", "plate"),
+    "cereal": ("bowl", "cereal", "milk"), "drinks": (*DRINK_ITEMS, "container"),
+    "tidy": ("cereal", "milk", "place", "shaker", "drink"), "drink on request": ("container", "drink", "sauce", "milk"),
+}
+
+
+def _first_only(objects: list[str], cats: Sequence[str]) -> list[str]:
+    """Keep one object of each category in `cats` (the rules use the first)."""
+    seen: set[str] = set()
+    out = []
+    for o in objects:
+        c = next((c for c in cats if is_a(o, c)), None)
+        if c is not None and c in seen and c in ("toaster", "plate", "bowl", "cereal", "milk"):
+            continue
+        if c is not None:
+            seen.add(c)
+        out.append(o)
+    return out
+
+
+def generate(n: int, seed: int, held_out: str | None = None) -> Iterator[Pair]:
+    """`n` pairs, families in proportion to `WEIGHTS`, deterministic from `seed`."""
+    gen = Generator(seed, held_out)
+    families = [f for f in FAMILIES for _ in range(WEIGHTS[f])]
+    for i in range(n):
+        yield gen.pair(families[i % len(families)])
+
+
+def write_splits(out: Path, seed: int = 0, size: int = 50_000, held_out_size: int = 2_000) -> dict[str, int]:
+    out.mkdir(parents=True, exist_ok=True)
+    pairs = list(generate(size, seed))
+    random.Random(seed).shuffle(pairs)
+    n_test = size // 10
+    splits = {"train": pairs[n_test:], "test": pairs[:n_test],
+              "phrasing": list(generate(held_out_size, seed + 1, "phrasing")),
+              "combination": list(generate(held_out_size, seed + 2, "combination"))}
+    for name, ps in splits.items():
+        (out / f"{name}.tsv").write_text("".join(p.line() + "\n" for p in ps), encoding="utf-8")
+    return {k: len(v) for k, v in splits.items()}
+
+
+def read_pairs(path: Path) -> list[tuple[str, list[str], str, str]]:
+    """(command, objects, plan words, family) per line of a split file."""
+    rows = []
+    for line in Path(path).read_text(encoding="utf-8").splitlines():
+        command, objects, plan, family = line.split("\t")
+        rows.append((command, [o.strip() for o in objects.split(",") if o.strip()], plan, family))
+    return rows
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description="Generate the episodic memory's dataset.")
+    ap.add_argument("--out", type=Path, default=Path("data"))
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--size", type=int, default=50_000)
+    ap.add_argument("--held-out-size", type=int, default=2_000)
+    args = ap.parse_args(argv)
+    counts = write_splits(args.out, args.seed, args.size, args.held_out_size)
+    print(", ".join(f"{k}: {v}" for k, v in counts.items()), f"-> {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

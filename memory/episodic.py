@@ -1,0 +1,92 @@
+"""The episodic memory's Python interface (the contract's).
+
+    mem = EpisodicMemory.load()
+    mem.from_command("Water the yellow pot", ["green pot", "yellow pot", "big pot", "red sprinkler"])
+    mem.from_commands([(command, objects), ...])      # batched, same results
+    mem.from_user_behaviors([("cereal box", "grasp", "cereal box"), ...], objects)
+
+Plans name only objects of the given list (and `table`, `button`): the
+network points at list entries and decoding is constrained to well-formed
+triples.  An object outside the catalogue is accepted: its words may be
+unknown to the encoder, but its name is copied, never generated.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+import torch
+
+from memory import checkpoint
+from memory.errors import BehaviourError, EpisodicMemoryError
+from memory.language import ALWAYS_KNOWN, Behaviour, as_behaviour
+from memory.model import EpisodicNet
+from memory.scoring import Example, predict
+from memory.vocab import Vocab, tokenize
+
+
+class EmptyCommandError(EpisodicMemoryError, ValueError):
+    """A command with no words."""
+
+
+class EmptyObjectListError(EpisodicMemoryError, ValueError):
+    """An object list with no objects: there is nothing a plan could name."""
+
+
+class PrefixError(EpisodicMemoryError, ValueError):
+    """User behaviours that cannot start a plan over the given objects."""
+
+
+def _objects(objects: Iterable[str]) -> tuple[str, ...]:
+    if isinstance(objects, str):
+        raise EpisodicMemoryError("objects must be a list of names, not one string")
+    names = tuple(" ".join(str(o).lower().split()) for o in objects)
+    names = tuple(n for n in names if n)
+    if not names:
+        raise EmptyObjectListError("the object list is empty; expected the names of the perceived objects")
+    return names
+
+
+def _command(command: str) -> str:
+    if not isinstance(command, str) or not tokenize(command):
+        raise EmptyCommandError(f"the command {command!r} has no words")
+    return command
+
+
+class EpisodicMemory:
+    def __init__(self, net: EpisodicNet, vocab: Vocab, path: Path | None = None) -> None:
+        self.net, self.vocab, self.path = net.eval(), vocab, path
+
+    @classmethod
+    def load(cls, path: str | Path | None = None) -> EpisodicMemory:
+        """The shipped checkpoint by default (memory/checkpoints/episodic.pt)."""
+        p = Path(path) if path is not None else checkpoint.DEFAULT_CHECKPOINT
+        net, vocab, _ = checkpoint.load(p)
+        return cls(net, vocab, p)
+
+    def from_command(self, command: str, objects: Sequence[str]) -> list[Behaviour]:
+        return self.from_commands([(command, objects)])[0]
+
+    def from_commands(self, pairs: Sequence[tuple[str, Sequence[str]]]) -> list[list[Behaviour]]:
+        examples = [Example(_command(c), _objects(o), ()) for c, o in pairs]
+        with torch.inference_mode():
+            return [plan for plan, _ in predict(self.net, self.vocab, examples)]
+
+    def from_user_behaviors(self, behaviours: Sequence[Behaviour | tuple[str, str, str]],
+                            objects: Sequence[str]) -> list[Behaviour]:
+        """The robot's continuation of what the user did; never the user's part."""
+        names = _objects(objects)
+        try:
+            prefix = tuple(as_behaviour(b) for b in behaviours)
+        except BehaviourError as exc:
+            raise PrefixError(str(exc)) from None
+        if not prefix:
+            raise PrefixError("no user behaviours given; use from_command for a spoken command")
+        for b in prefix:
+            for n in b.names:
+                if n not in names and n not in ALWAYS_KNOWN:
+                    raise PrefixError(f"user behaviour '{b}' names '{n}', which is not in the object list")
+        with torch.inference_mode():
+            ((plan, _),) = predict(self.net, self.vocab, [Example("", names, (), prefix=prefix)], mode="hall")
+        return plan

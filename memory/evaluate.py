@@ -1,0 +1,130 @@
+"""Evaluating a checkpoint on every split, and the user-mode ablation.
+
+    python -m memory.evaluate [--checkpoint PATH] [--data data] [--splits test,phrasing,combination]
+                              [--out memory/results] [--limit N]
+
+Command mode: EM, token F1, perplexity and well-formedness per split, with
+and without constrained decoding, and EM per family.  User-behaviour mode
+(test pairs whose plan has two or more parts): E_com given / zero vector /
+E_hall, each with the user's first part as prefix (scored on the
+continuation) and without (scored on the whole plan).  Writes eval.json,
+and, from the checkpoint's history, the training curves as curves.png.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections.abc import Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from memory import checkpoint
+from memory.dataset import write_splits
+from memory.model import EpisodicNet
+from memory.scoring import Example, evaluate, user_examples
+from memory.train import load_examples
+from memory.vocab import Vocab
+
+RESULTS = Path(__file__).resolve().parent / "results"
+
+
+def ablation(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example]) -> list[dict[str, Any]]:
+    users = user_examples(examples)
+    rows = []
+    for mode, label in (("command", "E_com given"), ("zero", "zero vector"), ("hall", "E_hall")):
+        for with_prefix in (True, False):
+            cases = users if with_prefix else [replace(u, plan=u.prefix + u.plan, prefix=()) for u in users]
+            rows.append({"encoder": label, "prefix": with_prefix, **evaluate(net, vocab, cases, mode=mode)})
+    return rows
+
+
+def run(path: Path, data: Path, splits: Sequence[str], limit: int | None = None) -> dict[str, Any]:
+    net, vocab, payload = checkpoint.load(path)
+    if not (data / "test.tsv").exists():
+        write_splits(data)
+    out: dict[str, Any] = {"checkpoint": str(path), "splits": {}}
+    for split in splits:
+        ex = load_examples(data / f"{split}.tsv", limit)
+        out["splits"][split] = {"constrained": evaluate(net, vocab, ex, by_family=True),
+                                "unconstrained": evaluate(net, vocab, ex, constrained=False)}
+    if "test" in splits:
+        out["user_mode"] = ablation(net, vocab, load_examples(data / "test.tsv", limit))
+    out["history"] = payload.get("metrics", {}).get("history", [])
+    return out
+
+
+def table(result: dict[str, Any]) -> str:
+    lines = ["| split | n | EM | F1 | ppl | well-formed | EM unconstrained | well-formed unconstrained |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for split, r in result["splits"].items():
+        c, u = r["constrained"], r["unconstrained"]
+        lines.append(f"| {split} | {c['n']} | {c['em']:.4f} | {c['f1']:.4f} | {c['ppl']:.3f} | {c['well_formed']:.4f} "
+                     f"| {u['em']:.4f} | {u['well_formed']:.4f} |")
+    if "user_mode" in result:
+        lines += ["", "| user mode | prefix | n | EM | F1 | ppl |", "|---|---|---:|---:|---:|---:|"]
+        for r in result["user_mode"]:
+            lines.append(f"| {r['encoder']} | {'yes' if r['prefix'] else 'no'} | {r['n']} | {r['em']:.4f} "
+                         f"| {r['f1']:.4f} | {r['ppl']:.3f} |")
+    fams = {k: v for split in result["splits"].values() for k, v in split["constrained"].items() if k.startswith("em[")}
+    if fams:
+        lines += ["", "EM per family (" + ", ".join(result["splits"]) + "): " + ", ".join(
+            f"{k[3:-1]} " + "/".join(f"{s['constrained'].get(k, float('nan')):.3f}" for s in result["splits"].values())
+            for k in fams)]
+    return "\n".join(lines)
+
+
+def plot(history: list[dict[str, Any]], path: Path) -> bool:
+    """Training curves as the paper's Fig. 7: perplexity, EM and F1 per epoch, and E_hall's loss."""
+    main = [h for h in history if h.get("phase") == "main"]
+    hall = [h for h in history if h.get("phase") == "hall"]
+    if not main:
+        return False
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(1, 4, figsize=(16, 3.5))
+    ep = [h["epoch"] for h in main]
+    ax[0].plot(ep, [h["train_ppl"] for h in main], label="train")
+    ax[0].plot(ep, [h["val_ppl"] for h in main], label="validation")
+    ax[0].set_title("perplexity")
+    ax[0].legend()
+    ax[1].plot(ep, [h["val_em"] for h in main])
+    ax[1].set_title("exact match (validation)")
+    ax[2].plot(ep, [h["val_f1"] for h in main])
+    ax[2].set_title("token F1 (validation)")
+    if hall:
+        ax[3].plot([h["epoch"] for h in hall], [h["hall_loss"] for h in hall])
+    ax[3].set_title("E_hall Euclidean loss (train)")
+    for a in ax:
+        a.set_xlabel("epoch")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return True
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description="Evaluate an episodic memory checkpoint.")
+    ap.add_argument("--checkpoint", type=Path, default=checkpoint.DEFAULT_CHECKPOINT)
+    ap.add_argument("--data", type=Path, default=Path("data"))
+    ap.add_argument("--splits", default="test,phrasing,combination")
+    ap.add_argument("--out", type=Path, default=RESULTS)
+    ap.add_argument("--limit", type=int, default=None)
+    args = ap.parse_args(argv)
+    result = run(args.checkpoint, args.data, args.splits.split(","), args.limit)
+    print(table(result))
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "eval.json").write_text(json.dumps(result, indent=2))
+    if plot(result["history"], args.out / "curves.png"):
+        print(f"wrote {args.out / 'curves.png'}")
+    print(f"wrote {args.out / 'eval.json'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,101 @@
+"""Exact match, token F1, perplexity and well-formedness, batched."""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import torch
+
+from memory.language import Behaviour, sequence_text, split_parts
+from memory.model import EpisodicNet
+from memory.vocab import Vocab, collate, plan_symbols, symbols_to_plan
+
+
+@dataclass(frozen=True)
+class Example:
+    command: str
+    objects: tuple[str, ...]
+    plan: tuple[Behaviour, ...]
+    family: str = ""
+    #: user-behaviour mode: the user's part, fed to the generator first;
+    #: `plan` then holds only the continuation
+    prefix: tuple[Behaviour, ...] = ()
+
+
+def user_examples(examples: Sequence[Example]) -> list[Example]:
+    """Plans of two or more parts, the first part as the user's prefix (the
+    command is kept for the "E_com given" ablation; other modes ignore it)."""
+    out = []
+    for e in examples:
+        parts = split_parts(e.plan)
+        if len(parts) >= 2:
+            rest = tuple(b for p in parts[1:] for b in p)
+            out.append(Example(e.command, e.objects, rest, e.family, parts[0]))
+    return out
+
+
+def token_f1(pred: Sequence[Behaviour], gold: Sequence[Behaviour]) -> float:
+    p, g = sequence_text(pred).split(), sequence_text(gold).split()
+    if not p and not g:
+        return 1.0
+    common = sum((Counter(p) & Counter(g)).values())
+    if common == 0:
+        return 0.0
+    precision, recall = common / len(p), common / len(g)
+    return 2 * precision * recall / (precision + recall)
+
+
+def predict(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: str = "command",
+            constrained: bool = True, batch: int = 256) -> list[tuple[list[Behaviour], bool]]:
+    """Plans (and whether each came out well formed), in input order.
+    Examples are decoded in batches of equal prefix length."""
+    net.eval()
+    out: list[tuple[list[Behaviour], bool] | None] = [None] * len(examples)
+    groups: dict[int, list[int]] = {}
+    for i, e in enumerate(examples):
+        groups.setdefault(len(e.prefix), []).append(i)
+    for idx in groups.values():
+        for start in range(0, len(idx), batch):
+            chunk = [examples[i] for i in idx[start:start + batch]]
+            b = collate(vocab, [(e.command, e.objects, None) for e in chunk])
+            prefix = None
+            if chunk[0].prefix:
+                prefix = torch.tensor([plan_symbols(e.prefix, e.objects) for e in chunk], dtype=torch.long)
+            symbols = net.generate(b, mode=mode, constrained=constrained, prefix=prefix)
+            for i, row, e in zip(idx[start:start + batch], symbols, chunk, strict=True):
+                out[i] = symbols_to_plan(row.tolist(), e.objects)
+    return [o for o in out if o is not None]
+
+
+@torch.no_grad()
+def perplexity(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: str = "command") -> float:
+    net.eval()
+    total, n = 0.0, 0
+    for i in range(0, len(examples), 256):
+        chunk = examples[i:i + 256]
+        b = collate(vocab, [(e.command, e.objects, e.prefix + e.plan) for e in chunk])
+        for j, e in enumerate(chunk):  # score only the continuation
+            b["target"][j, : 3 * len(e.prefix)] = -100
+        _, loss = net(b, mode=mode)
+        count = int((b["target"] != -100).sum())
+        total, n = total + float(loss) * count, n + count
+    return math.exp(total / max(n, 1))
+
+
+def evaluate(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: str = "command",
+             constrained: bool = True, by_family: bool = False) -> dict[str, float]:
+    if not examples:
+        return {"n": 0, "em": 0.0, "f1": 0.0, "ppl": float("nan"), "well_formed": 1.0}
+    preds = predict(net, vocab, examples, mode, constrained)
+    em = [float(list(p) == list(e.plan)) for (p, _), e in zip(preds, examples, strict=True)]
+    f1 = [token_f1(p, e.plan) for (p, _), e in zip(preds, examples, strict=True)]
+    out = {"n": len(examples), "em": sum(em) / len(em), "f1": sum(f1) / len(f1),
+           "ppl": perplexity(net, vocab, examples, mode), "well_formed": sum(ok for _, ok in preds) / len(preds)}
+    if by_family:
+        for fam in sorted({e.family for e in examples}):
+            idx = [i for i, e in enumerate(examples) if e.family == fam]
+            out[f"em[{fam}]"] = sum(em[i] for i in idx) / len(idx)
+    return out

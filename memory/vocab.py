@@ -1,0 +1,150 @@
+"""Words to ids, examples to padded tensors, output symbols back to triples.
+
+Commands are matched case-insensitively and ignore punctuation (the
+contract), so tokenising lower-cases and splits on anything that is not a
+letter, digit or apostrophe.  Unknown words become <unk>; the object names
+come from the list and are pointed at, never generated.
+"""
+
+from __future__ import annotations
+
+import re
+from collections import Counter
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import torch
+from torch import Tensor
+
+from memory.catalogue import catalogue
+from memory.errors import BehaviourError
+from memory.language import VERBS, Behaviour
+from memory.model import BUTTON, EOS, N_FIXED, TABLE
+
+PAD, UNK, SEP = 0, 1, 2
+_SPECIAL = ("<pad>", "<unk>", "<sep>")
+_TOKEN = re.compile(r"[a-z0-9']+")
+
+
+def tokenize(text: str) -> list[str]:
+    return _TOKEN.findall(text.lower())
+
+
+@dataclass(frozen=True)
+class Vocab:
+    words: tuple[str, ...]
+
+    @classmethod
+    def build(cls, texts: Iterable[str], min_count: int = 2) -> Vocab:
+        """Words seen `min_count` times in `texts`, plus every catalogue word."""
+        counts = Counter(w for t in texts for w in tokenize(t))
+        known = {w for names in catalogue().values() for n in names for w in tokenize(n)}
+        words = sorted(known | {w for w, c in counts.items() if c >= min_count})
+        return cls(_SPECIAL + tuple(words))
+
+    def __len__(self) -> int:
+        return len(self.words)
+
+    def ids(self, text: str) -> list[int]:
+        index = self._index
+        return [index.get(w, UNK) for w in tokenize(text)]
+
+    @property
+    def _index(self) -> dict[str, int]:
+        cached = self.__dict__.get("_cached_index")
+        if cached is None:
+            cached = {w: i for i, w in enumerate(self.words)}
+            object.__setattr__(self, "_cached_index", cached)
+        return cached
+
+
+def distinct(objects: Sequence[str]) -> list[str]:
+    return list(dict.fromkeys(objects))
+
+
+def plan_symbols(plan: Sequence[tuple[str, str, str]], objects: Sequence[str]) -> list[int]:
+    """A plan as output symbols: (subject, verb, object) per behaviour, no end."""
+    entries = {n: i for i, n in enumerate(distinct(objects))}
+
+    def sym(name: str) -> int:
+        if name == "table":
+            return TABLE
+        if name == "button":
+            return BUTTON
+        if name not in entries:
+            raise BehaviourError(f"'{name}' is not in the object list")
+        return N_FIXED + entries[name]
+
+    out: list[int] = []
+    for s, v, o in plan:
+        if v not in VERBS:
+            raise BehaviourError(f"verb '{v}' is not in the behaviour language")
+        out += [sym(s), 3 + VERBS.index(v), sym(o)]
+    return out
+
+
+def symbols_to_plan(symbols: Sequence[int], objects: Sequence[str]) -> tuple[list[Behaviour], bool]:
+    """Decoded symbols -> (plan, well_formed).  Stops at <eos>."""
+    names = distinct(objects)
+    words: list[str] = []
+    ok = True
+    for s in symbols:
+        if s == EOS:
+            break
+        if s == TABLE:
+            words.append("table")
+        elif s == BUTTON:
+            words.append("button")
+        elif s >= N_FIXED:
+            words.append(names[s - N_FIXED] if s - N_FIXED < len(names) else "<bad>")
+        else:
+            words.append(VERBS[s - 3])
+    if len(words) % 3:
+        ok = False
+        words = words[: len(words) - len(words) % 3]
+    plan = [Behaviour(*words[i:i + 3]) for i in range(0, len(words), 3)]
+    for b in plan:
+        if b.verb not in VERBS or b.subject in VERBS or b.object in VERBS or "<bad>" in b:
+            ok = False
+    return plan, ok
+
+
+def collate(vocab: Vocab, examples: Sequence[tuple[str, Sequence[str], Sequence[tuple[str, str, str]] | None]],
+            ) -> dict[str, Tensor]:
+    """(command, objects, plan or None) examples -> padded tensors."""
+    b = len(examples)
+    coms = [vocab.ids(c) or [UNK] for c, _, _ in examples]
+    objs, owners = [], []
+    for _, objects, _ in examples:
+        names = distinct(objects)
+        ids: list[int] = []
+        owner: list[int] = []
+        for o in objects:
+            w = vocab.ids(o) or [UNK]
+            ids += [*w, SEP]
+            owner += [names.index(o)] * len(w) + [-1]
+        objs.append(ids)
+        owners.append(owner)
+    n_entries = max(len(distinct(o)) for _, o, _ in examples)
+    wc, wo = max(map(len, coms)), max(map(len, objs))
+    com = torch.zeros(b, wc, dtype=torch.long)
+    obj = torch.zeros(b, wo, dtype=torch.long)
+    pool = torch.zeros(b, n_entries, wo)
+    entry_mask = torch.zeros(b, n_entries, dtype=torch.bool)
+    for i in range(b):
+        com[i, : len(coms[i])] = torch.tensor(coms[i])
+        obj[i, : len(objs[i])] = torch.tensor(objs[i])
+        for j, e in enumerate(owners[i]):
+            if e >= 0:
+                pool[i, e, j] = 1.0
+        entry_mask[i, : len(distinct(examples[i][1]))] = True
+    pool = pool / pool.sum(-1, keepdim=True).clamp(min=1.0)
+    batch = {"com": com, "com_len": torch.tensor([len(c) for c in coms]), "obj": obj,
+             "obj_len": torch.tensor([len(o) for o in objs]), "pool": pool, "entry_mask": entry_mask}
+    if all(p is not None for _, _, p in examples):
+        targets = [[*plan_symbols(p or [], o), EOS] for _, o, p in examples]
+        target = torch.full((b, max(map(len, targets))), -100, dtype=torch.long)
+        for i, t in enumerate(targets):
+            target[i, : len(t)] = torch.tensor(t)
+        batch["target"] = target
+    return batch

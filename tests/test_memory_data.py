@@ -1,0 +1,88 @@
+"""The dataset generator and the contract's plan rules."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from memory.dataset import (
+    HELD_OUT_PAIRS,
+    HELD_OUT_PHRASES,
+    HELD_OUT_WRAPPERS,
+    PHRASES,
+    WRAPPERS,
+    generate,
+    read_pairs,
+    write_splits,
+)
+from memory.language import parse_sequence, split_parts
+from memory.rules import FAMILIES, Intent, plan_for
+
+
+def words(plan: list[tuple[str, str, str]]) -> str:
+    return " ".join(" ".join(b) for b in plan)
+
+
+def test_table_one_examples() -> None:
+    assert words(plan_for("drinks", ["wine sauce", "cup"], Intent(named=("wine sauce",)))) == (
+        "wine sauce grasp wine sauce wine sauce pour cup wine sauce locate wine sauce wine sauce release wine sauce")
+    assert words(plan_for("watering", ["green pot", "yellow pot", "big pot", "red sprinkler"], Intent(word="yellow"))) == (
+        "red sprinkler grasp red sprinkler red sprinkler pour yellow pot red sprinkler locate red sprinkler")
+    plan = plan_for("cereal", ["green bowl", "frosted flakes cereal", "strawberry milk"], Intent())
+    assert [len(p) for p in split_parts(plan)] == [5, 5] and plan[0] == ("frosted flakes cereal", "grasp",
+                                                                         "frosted flakes cereal")
+
+
+def test_rules_follow_the_contract() -> None:
+    toys = plan_for("toys", ["blue arc toy", "red square toy", "green arc toy", "red arc toy", "toy box a",
+                             "toy box b", "toy box c"], Intent())
+    assert [b.subject for b in toys[::2]] == ["red square toy", "red arc toy", "green arc toy", "blue arc toy"]
+    assert toys[1].object == "toy box a" and toys[-1].object == "toy box c"
+    assert plan_for("watering", ["pot", "big flowerpot", "sprinkler"], Intent())[1:3] == [
+        ("sprinkler", "pour", "pot"), ("sprinkler", "pour", "big flowerpot")]
+    toast = plan_for("toast", ["bread", "bagel", "toaster", "plate"], Intent(named=("bread",)))
+    assert toast[0] == ("bread", "grasp", "bread"), "the generic word 'bread' names none: the first bread"
+    assert plan_for("toast", ["bread", "bagel", "toaster", "plate"], Intent(named=("bagel",)))[0].subject == "bagel"
+    assert plan_for("cereal", ["bowl"], Intent()) == []
+    assert len(plan_for("cereal", ["bowl", "milk"], Intent())) == 5
+    assert plan_for("drinks", ["salt", "cup"], Intent())[1] == ("salt", "sprinkle", "cup")
+    assert plan_for("drinks", ["ketchup"], Intent()) == []
+    tidy = plan_for("tidy", ["cereal box", "pepper", "milk carton", "tray"], Intent(place="tray"))
+    assert [b.subject for b in tidy[::4]] == ["cereal box", "milk carton"]
+    drink = plan_for("drink on request", ["blue bottle", "cup"], Intent(named=("blue bottle",)))
+    assert drink[1] == ("cup", "move", "table") and drink[5] == ("blue bottle", "pour", "cup")
+
+
+def test_every_family_has_forty_templates() -> None:
+    for family in FAMILIES:
+        assert len(PHRASES[family]) * len(WRAPPERS) >= 40, family
+
+
+def test_generation_is_deterministic_and_labels_are_the_rules() -> None:
+    a = [p.line() for p in generate(300, seed=7)]
+    assert a == [p.line() for p in generate(300, seed=7)]
+    assert a != [p.line() for p in generate(300, seed=8)]
+    for p in generate(300, seed=7):
+        names = set(p.objects) | {"table", "button"}
+        assert all(b.subject in names and b.object in names for b in p.plan), p
+
+
+def test_splits(tmp_path: Path) -> None:
+    counts = write_splits(tmp_path, seed=3, size=1400, held_out_size=140)
+    assert counts == {"train": 1260, "test": 140, "phrasing": 140, "combination": 140}
+    train = read_pairs(tmp_path / "train.tsv")
+    for _command, objects, plan, family in train[:50]:
+        assert parse_sequence(plan, objects) is not None and family in FAMILIES
+    pairs = {f: HELD_OUT_PAIRS[f] for f in FAMILIES}
+    for _, objects, _, family in train:
+        assert not any(a in objects and b in objects for a, b in pairs[family])
+    for _, objects, _, family in read_pairs(tmp_path / "combination.tsv"):
+        assert any(a in objects and b in objects for a, b in pairs[family])
+    held = [p.format(x="", p="").split()[:3] for f in FAMILIES for p in HELD_OUT_PHRASES[f]]
+    assert held and HELD_OUT_WRAPPERS.isdisjoint(WRAPPERS)
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_each_family_appears(family: str) -> None:
+    assert any(p.family == family for p in generate(70, seed=1))

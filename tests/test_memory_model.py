@@ -1,0 +1,97 @@
+"""The network, checkpoints, and the training pipeline on a tiny dataset."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import torch
+
+from memory import checkpoint
+from memory.checkpoint import CheckpointError
+from memory.dataset import write_splits
+from memory.model import EOS, N_FIXED, EpisodicNet, MemoryConfig
+from memory.scoring import Example, evaluate, predict, token_f1
+from memory.train import TrainConfig, train
+from memory.vocab import Vocab, collate, plan_symbols, symbols_to_plan
+
+OBJECTS = ("green pot", "yellow pot", "big pot", "red sprinkler")
+PLAN = (("red sprinkler", "grasp", "red sprinkler"), ("red sprinkler", "pour", "yellow pot"),
+        ("red sprinkler", "locate", "red sprinkler"))
+
+
+@pytest.fixture(scope="module")
+def vocab() -> Vocab:
+    return Vocab.build(["water the yellow pot"])
+
+
+def test_symbols_round_trip() -> None:
+    syms = plan_symbols(PLAN, OBJECTS)
+    assert syms[0] == N_FIXED + 3 and len(syms) == 9
+    plan, ok = symbols_to_plan([*syms, EOS], OBJECTS)
+    assert ok and plan == list(PLAN)
+
+
+def test_repeated_objects_share_one_pointer() -> None:
+    objs = ("red arc toy", "red arc toy", "toy box a")
+    assert plan_symbols([("red arc toy", "grasp", "red arc toy")], objs)[0] == N_FIXED
+
+
+def test_forward_shapes_and_loss(vocab: Vocab) -> None:
+    net = EpisodicNet(MemoryConfig(vocab_size=len(vocab)))
+    batch = collate(vocab, [("water the yellow pot", OBJECTS, PLAN), ("water them", OBJECTS[:2] + OBJECTS[3:], ())])
+    logits, loss = net(batch)
+    assert logits.shape == (2, 10, N_FIXED + 4)  # 9 symbols + end; 4 distinct objects
+    assert loss is not None and loss.item() > 0
+
+
+def test_constrained_decoding_is_well_formed_even_untrained(vocab: Vocab) -> None:
+    torch.manual_seed(0)
+    net = EpisodicNet(MemoryConfig(vocab_size=len(vocab), max_steps=30))
+    examples = [Example(c, OBJECTS, ()) for c in ("water the yellow pot", "hello", "make toast")]
+    for mode in ("command", "hall", "zero"):
+        for plan, ok in predict(net, vocab, examples, mode=mode):
+            assert ok
+            assert all(b.subject in (*OBJECTS, "button") and b.object in (*OBJECTS, "table", "button") for b in plan)
+            assert all(b.subject == b.object for b in plan if b.verb in ("grasp", "release", "push", "wait"))
+
+
+def test_token_f1() -> None:
+    assert token_f1(list(PLAN), list(PLAN)) == 1.0
+    assert token_f1([], []) == 1.0
+    assert 0 < token_f1(list(PLAN[:1]), list(PLAN)) < 1
+
+
+def test_checkpoint_round_trip_and_corruption(tmp_path: Path, vocab: Vocab) -> None:
+    net = EpisodicNet(MemoryConfig(vocab_size=len(vocab)))
+    path = tmp_path / "m.pt"
+    checkpoint.save(path, net, vocab, {"val": {"em": 0.5}})
+    loaded, v2, payload = checkpoint.load(path)
+    assert v2 == vocab and payload["metrics"]["val"]["em"] == 0.5
+    assert all(torch.equal(a, b) for a, b in zip(net.state_dict().values(), loaded.state_dict().values(), strict=True))
+    with pytest.raises(CheckpointError, match="no such checkpoint"):
+        checkpoint.load(tmp_path / "missing.pt")
+    (tmp_path / "junk.pt").write_bytes(b"not a checkpoint at all")
+    with pytest.raises(CheckpointError, match=r"junk\.pt: not a readable checkpoint"):
+        checkpoint.load(tmp_path / "junk.pt")
+    payload = torch.load(path, weights_only=True)
+    payload["state"]["fixed.bias"] += 1.0
+    torch.save(payload, tmp_path / "tampered.pt")
+    with pytest.raises(CheckpointError, match="checksum mismatch"):
+        checkpoint.load(tmp_path / "tampered.pt")
+
+
+@pytest.mark.slow
+def test_training_pipeline_on_a_tiny_dataset(tmp_path: Path) -> None:
+    """CI's proof of the pipeline: a tiny model, one epoch of each phase."""
+    write_splits(tmp_path / "data", seed=5, size=900, held_out_size=50)
+    out = tmp_path / "tiny.pt"
+    metrics = train(TrainConfig(data=tmp_path / "data", out=out, epochs=1, hall_epochs=1, user_epochs=1,
+                                batch=32, val=100))
+    assert out.exists()
+    phases = [h["phase"] for h in metrics["history"]]
+    assert phases == ["main", "hall", "user"]
+    assert metrics["history"][0]["train_loss"] < 3.0
+    net, vocab, _ = checkpoint.load(out)
+    result = evaluate(net, vocab, [Example("water the yellow pot", OBJECTS, PLAN)])
+    assert result["well_formed"] == 1.0
