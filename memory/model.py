@@ -86,8 +86,11 @@ class EpisodicNet(nn.Module):
         # coverage: how often each object was named so far, as subject and as
         # object (0, 1, 2, 3+), added to its key: "for each toy" needs it
         self.cov_subject, self.cov_object = nn.Embedding(4, h2), nn.Embedding(4, h2)
-        nn.init.zeros_(self.cov_subject.weight)  # start as the plain pointer; learn what counts
-        nn.init.zeros_(self.cov_object.weight)
+        # how many times a name stands in the list (1, 2, 3+): repeated toys
+        # share one pointer, and "for each toy" must know how many there are
+        self.multiplicity = nn.Embedding(4, h2)
+        for e in (self.cov_subject, self.cov_object, self.multiplicity):
+            nn.init.zeros_(e.weight)  # start as the plain pointer; learn what counts
         self.drop = nn.Dropout(cfg.dropout)
 
     # -- encoding ------------------------------------------------------------
@@ -107,7 +110,7 @@ class EpisodicNet(nn.Module):
         else:
             raise ValueError(f"unknown encoder mode {mode!r}")
         pool = batch["pool"]  # (B, E, W) mean-pooling of each distinct object's words
-        entries = torch.bmm(pool, obj_states)  # (B, E, 2H)
+        entries = torch.bmm(pool, obj_states) + self.multiplicity(batch["mult"])  # (B, E, 2H)
         return {
             "obj": obj_states, "obj_mask": batch["obj"] != 0, "obj_proj": self.att_obj.k(obj_states),
             "com": com_states, "com_mask": com_mask, "com_proj": self.att_com.k(com_states),

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import random
 import time
 from collections.abc import Sequence
@@ -22,6 +23,8 @@ from pathlib import Path
 from typing import Any
 
 import torch
+import torch.distributed as dist
+from torch.nn.parallel import DistributedDataParallel
 from tqdm import tqdm
 
 from memory import checkpoint
@@ -41,11 +44,14 @@ class TrainConfig:
     user_epochs: int = 2
     batch: int = 64
     lr: float = 3e-3
+    hall_lr: float = 3e-3
+    user_lr: float = 7.5e-4
     seed: int = 0
     patience: int = 3
     limit: int | None = None  # use only this many training pairs (CI's tiny run)
     val: int = 2000
     threads: int = 2
+    resume: bool = False
     history: list[dict[str, Any]] = field(default_factory=list)
 
 
@@ -64,24 +70,72 @@ def batches(examples: Sequence[Example], size: int, rng: random.Random) -> list[
 
 
 def train(cfg: TrainConfig) -> dict[str, Any]:
+    """All three phases; under `torchrun` the main phase is data-parallel
+    (DDP over gloo) and rank 0 alone then trains E_hall and writes files."""
+    world, rank = int(os.environ.get("WORLD_SIZE", "1")), int(os.environ.get("RANK", "0"))
     torch.manual_seed(cfg.seed)
-    torch.set_num_threads(cfg.threads)
+    torch.set_num_threads(max(1, cfg.threads // world))
     rng = random.Random(cfg.seed)
-    if not (cfg.data / "train.tsv").exists():
+    if rank == 0 and not (cfg.data / "train.tsv").exists():
         write_splits(cfg.data, seed=cfg.seed)
+    if world > 1:
+        dist.init_process_group("gloo")
+        dist.barrier()  # the data exists for every rank
     examples = load_examples(cfg.data / "train.tsv", cfg.limit)
-    val, train_set = examples[: min(cfg.val, len(examples) // 10)], examples[min(cfg.val, len(examples) // 10):]
+    n_val = min(cfg.val, len(examples) // 10)
+    val, train_set = examples[:n_val], examples[n_val:]
     vocab = Vocab.build([e.command for e in train_set])
+    start = time.perf_counter()
+    net = _train_main(cfg, vocab, train_set, val, rng, start, world, rank)
+    if rank == 0 and not cfg.out.exists():  # a resumed run that never beat its best: keep what it has
+        checkpoint.save(cfg.out, net, vocab, {"history": cfg.history})
+    if world > 1:
+        dist.destroy_process_group()
+        if rank != 0:
+            return {}
+    net, vocab, _ = checkpoint.load(cfg.out)
+    _train_hall(net, vocab, train_set, cfg, rng, start)
+    _train_user(net, vocab, train_set, cfg, rng, start)
+    metrics: dict[str, Any] = {"val": evaluate(net, vocab, val),
+                               "val_user": evaluate(net, vocab, user_examples(val), mode="hall"),
+                               "history": cfg.history, "train_s": time.perf_counter() - start, "world_size": world}
+    checkpoint.save(cfg.out, net, vocab, metrics)
+    return metrics
+
+
+def _state_path(out: Path) -> Path:
+    return out.with_name(out.stem + ".resume.pt")
+
+
+def _train_main(cfg: TrainConfig, vocab: Vocab, train_set: list[Example], val: list[Example], rng: random.Random,
+                start: float, world: int, rank: int) -> EpisodicNet:
+    """Phase 1, keeping the best epoch on `cfg.out`; resumable from the
+    `.resume.pt` file written after every epoch."""
     net = EpisodicNet(MemoryConfig(vocab_size=len(vocab)))
     opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
-    best, bad, start = -1.0, 0, time.perf_counter()
-    for epoch in range(1, cfg.epochs + 1):
+    first, best, bad = 1, -1.0, 0
+    state_file = _state_path(cfg.out)
+    if cfg.resume and state_file.exists():
+        state = torch.load(state_file, map_location="cpu", weights_only=True)
+        net.load_state_dict(state["model"])
+        opt.load_state_dict(state["optimizer"])
+        for group in opt.param_groups:  # a resumed run may lower the rate
+            group["lr"] = cfg.lr
+        first, best, bad = int(state["epoch"]) + 1, float(state["best"]), int(state["bad"])
+        cfg.history[:] = list(state["history"])
+        rng.setstate(_rng_state(state["rng"]))
+        print(f"resuming after epoch {first - 1} (best EM {best:.4f})", flush=True)
+    # E_hall learns in its own phase: its parameters get no gradient here
+    model: Any = DistributedDataParallel(net, find_unused_parameters=True) if world > 1 else net
+    for epoch in range(first, cfg.epochs + 1):
         net.train()
         total, n = 0.0, 0
-        bar = tqdm(batches(train_set, cfg.batch, rng), desc=f"epoch {epoch}", leave=False, mininterval=2, disable=None)
+        chunks = batches(train_set, cfg.batch, rng)
+        chunks = chunks[: len(chunks) // world * world][rank::world]  # equal shares, or DDP would wait forever
+        bar = tqdm(chunks, desc=f"epoch {epoch}", leave=False, mininterval=2, disable=None if rank == 0 else True)
         for chunk in bar:
             batch = collate(vocab, [(e.command, e.objects, e.plan) for e in chunk])
-            _, loss = net(batch)
+            _, loss = model(batch)
             assert loss is not None
             opt.zero_grad()
             loss.backward()
@@ -89,28 +143,38 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
             opt.step()
             total, n = total + loss.item() * len(chunk), n + len(chunk)
             bar.set_postfix(loss=f"{total / n:.4f}")
-        scores = evaluate(net, vocab, val)
-        row = {"epoch": epoch, "phase": "main", "train_loss": total / n, "train_ppl": math.exp(total / n),
-               **{f"val_{k}": v for k, v in scores.items()}, "elapsed_s": time.perf_counter() - start}
-        cfg.history.append(row)
-        print(f"epoch {epoch}: loss {row['train_loss']:.4f} val EM {scores['em']:.4f} F1 {scores['f1']:.4f} "
-              f"ppl {scores['ppl']:.3f} ({row['elapsed_s']:.0f} s)", flush=True)
-        if scores["em"] > best:
-            best, bad = scores["em"], 0
-            checkpoint.save(cfg.out, net, vocab, {"val": scores, "history": cfg.history})
-        else:
-            bad += 1
+        stop = torch.zeros(1)
+        if rank == 0:
+            scores = evaluate(net, vocab, val)
+            row = {"epoch": epoch, "phase": "main", "train_loss": total / n, "train_ppl": math.exp(total / n),
+                   **{f"val_{k}": v for k, v in scores.items()}, "elapsed_s": time.perf_counter() - start}
+            cfg.history.append(row)
+            print(f"epoch {epoch}: loss {row['train_loss']:.4f} val EM {scores['em']:.4f} F1 {scores['f1']:.4f} "
+                  f"ppl {scores['ppl']:.3f} ({row['elapsed_s']:.0f} s)", flush=True)
+            if scores["em"] > best:
+                best, bad = scores["em"], 0
+                checkpoint.save(cfg.out, net, vocab, {"val": scores, "history": cfg.history})
+            else:
+                bad += 1
+            torch.save({"model": net.state_dict(), "optimizer": opt.state_dict(), "epoch": epoch, "best": best,
+                        "bad": bad, "history": cfg.history, "rng": _rng_list(rng.getstate())}, state_file)
             if bad >= cfg.patience:
-                print(f"early stop: no gain for {cfg.patience} epochs")
-                break
-    net, vocab, _ = checkpoint.load(cfg.out)
-    _train_hall(net, vocab, train_set, cfg, rng, start)
-    _train_user(net, vocab, train_set, cfg, rng, start)
-    metrics: dict[str, Any] = {"val": evaluate(net, vocab, val),
-               "val_user": evaluate(net, vocab, user_examples(val), mode="hall"),
-               "history": cfg.history, "train_s": time.perf_counter() - start}
-    checkpoint.save(cfg.out, net, vocab, metrics)
-    return metrics
+                print(f"early stop: no gain for {cfg.patience} epochs", flush=True)
+                stop[0] = 1.0
+        if world > 1:
+            dist.broadcast(stop, src=0)
+        if stop.item():
+            break
+    return net
+
+
+def _rng_list(state: tuple[Any, ...]) -> list[Any]:
+    """random's state as plain lists, so weights_only loading accepts it."""
+    return [state[0], list(state[1]), state[2]]
+
+
+def _rng_state(saved: list[Any]) -> tuple[Any, ...]:
+    return (saved[0], tuple(saved[1]), saved[2])
 
 
 def _train_hall(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: TrainConfig,
@@ -120,7 +184,7 @@ def _train_hall(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: T
         p.requires_grad_(False)
     for p in net.e_hall.parameters():
         p.requires_grad_(True)
-    opt = torch.optim.Adam(net.e_hall.parameters(), lr=cfg.lr)
+    opt = torch.optim.Adam(net.e_hall.parameters(), lr=cfg.hall_lr)
     net.train()
     for epoch in range(1, cfg.hall_epochs + 1):
         total, n = 0.0, 0
@@ -145,7 +209,7 @@ def _train_user(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: T
         return
     tuned = [*net.cell.parameters(), *net.out.parameters(), *net.fixed.parameters(), *net.ptr_out.parameters(),
              *net.att_com.parameters(), *net.init.parameters()]
-    opt = torch.optim.Adam(tuned, lr=cfg.lr / 4)
+    opt = torch.optim.Adam(tuned, lr=cfg.user_lr)
     for epoch in range(1, cfg.user_epochs + 1):
         net.train()
         total, n = 0.0, 0
@@ -175,10 +239,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--limit", type=int, default=None)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--batch", type=int, default=64)
+    ap.add_argument("--resume", action="store_true", help="go on from the last finished epoch (its .resume.pt file)")
+    ap.add_argument("--lr", type=float, default=TrainConfig.lr)
     args = ap.parse_args(argv)
     cfg = TrainConfig(data=args.data, out=args.out, epochs=args.epochs, hall_epochs=args.hall_epochs,
-                      user_epochs=args.user_epochs, limit=args.limit, seed=args.seed, batch=args.batch)
+                      user_epochs=args.user_epochs, limit=args.limit, seed=args.seed, batch=args.batch,
+                      resume=args.resume, lr=args.lr)
     metrics = train(cfg)
+    if not metrics:  # a DDP worker other than rank 0
+        return 0
     print(f"val EM {metrics['val']['em']:.4f}, user-mode EM {metrics['val_user']['em']:.4f}, "
           f"{metrics['train_s']:.0f} s -> {cfg.out}")
     return 0

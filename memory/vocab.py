@@ -131,16 +131,21 @@ def collate(vocab: Vocab, examples: Sequence[tuple[str, Sequence[str], Sequence[
     obj = torch.zeros(b, wo, dtype=torch.long)
     pool = torch.zeros(b, n_entries, wo)
     entry_mask = torch.zeros(b, n_entries, dtype=torch.bool)
+    mult = torch.zeros(b, n_entries, dtype=torch.long)
     for i in range(b):
         com[i, : len(coms[i])] = torch.tensor(coms[i])
         obj[i, : len(objs[i])] = torch.tensor(objs[i])
         for j, e in enumerate(owners[i]):
             if e >= 0:
                 pool[i, e, j] = 1.0
-        entry_mask[i, : len(distinct(examples[i][1]))] = True
+        names = distinct(examples[i][1])
+        entry_mask[i, : len(names)] = True
+        for j, name in enumerate(names):
+            mult[i, j] = min(3, list(examples[i][1]).count(name))
     pool = pool / pool.sum(-1, keepdim=True).clamp(min=1.0)
     batch = {"com": com, "com_len": torch.tensor([len(c) for c in coms]), "obj": obj,
-             "obj_len": torch.tensor([len(o) for o in objs]), "pool": pool, "entry_mask": entry_mask}
+             "obj_len": torch.tensor([len(o) for o in objs]), "pool": pool, "entry_mask": entry_mask,
+             "mult": mult}
     if all(p is not None for _, _, p in examples):
         targets = [[*plan_symbols(p or [], o), EOS] for _, o, p in examples]
         target = torch.full((b, max(map(len, targets))), -100, dtype=torch.long)

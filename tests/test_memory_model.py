@@ -95,3 +95,35 @@ def test_training_pipeline_on_a_tiny_dataset(tmp_path: Path) -> None:
     net, vocab, _ = checkpoint.load(out)
     result = evaluate(net, vocab, [Example("water the yellow pot", OBJECTS, PLAN)])
     assert result["well_formed"] == 1.0
+
+
+@pytest.mark.slow
+def test_training_resumes_after_the_last_finished_epoch(tmp_path: Path) -> None:
+    import random
+
+    from memory.train import _train_main, load_examples
+
+    write_splits(tmp_path / "data", seed=6, size=500, held_out_size=10)
+    examples = load_examples(tmp_path / "data" / "train.tsv")
+    vocab = Vocab.build([e.command for e in examples])
+    cfg = TrainConfig(data=tmp_path / "data", out=tmp_path / "m.pt", epochs=1, batch=32, patience=5)
+    _train_main(cfg, vocab, examples[50:], examples[:50], random.Random(0), 0.0, 1, 0)
+    again = TrainConfig(data=cfg.data, out=cfg.out, epochs=2, batch=32, patience=5, resume=True)
+    _train_main(again, vocab, examples[50:], examples[:50], random.Random(0), 0.0, 1, 0)
+    assert [h["epoch"] for h in again.history] == [1, 2]
+
+
+@pytest.mark.slow
+def test_data_parallel_training_with_two_processes(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    write_splits(tmp_path / "data", seed=4, size=600, held_out_size=10)
+    torchrun = Path(sys.executable).with_name("torchrun")
+    cmd = [str(torchrun), "--nproc_per_node", "2", "--master_port", "29533", "-m", "memory.train",
+           "--data", str(tmp_path / "data"), "--out", str(tmp_path / "ddp.pt"), "--epochs", "1",
+           "--hall-epochs", "1", "--user-epochs", "0", "--batch", "32"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, check=False)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    _, _, payload = checkpoint.load(tmp_path / "ddp.pt")
+    assert payload["metrics"]["world_size"] == 2
