@@ -8,6 +8,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import torch
+import torch.nn.functional as F
 
 from memory.language import Behaviour, sequence_text, split_parts
 from memory.model import EpisodicNet
@@ -77,11 +78,13 @@ def perplexity(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode
     for i in range(0, len(examples), 256):
         chunk = examples[i:i + 256]
         b = collate(vocab, [(e.command, e.objects, e.prefix + e.plan) for e in chunk])
-        for j, e in enumerate(chunk):  # score only the continuation
-            b["target"][j, : 3 * len(e.prefix)] = -100
-        _, loss = net(b, mode=mode)
-        count = int((b["target"] != -100).sum())
-        total, n = total + float(loss) * count, n + count
+        logits, _ = net(b, mode=mode)  # the prefix is teacher-forced like the rest
+        target = b["target"].clone()
+        for j, e in enumerate(chunk):  # but only the continuation is scored
+            target[j, : 3 * len(e.prefix)] = -100
+        loss = F.cross_entropy(logits.reshape(-1, logits.size(-1)), target.reshape(-1), ignore_index=-100,
+                               reduction="sum")
+        total, n = total + float(loss), n + int((target != -100).sum())
     return math.exp(total / max(n, 1))
 
 

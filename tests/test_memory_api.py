@@ -90,3 +90,5 @@ def test_shipped_checkpoint_on_the_iid_test_split(mem: EpisodicMemory, data: Pat
 def test_shipped_checkpoint_in_user_mode(mem: EpisodicMemory, data: Path) -> None:
     rows = {(r["encoder"], r["prefix"]): r for r in ablation(mem.net, mem.vocab, load_examples(data / "test.tsv", 1500))}
     assert rows[("E_hall", True)]["em"] > rows[("zero vector", True)]["em"]
+    # perplexity of the continuation only, the prefix fed as it was
+    assert rows[("E_com given", True)]["ppl"] < 1.1
