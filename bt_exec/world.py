@@ -55,6 +55,9 @@ class WorldObject(_Frozen):
     #: `release` not yet): only with `hand`.
     set_down: bool = False
     contains: tuple[str, ...] = ()
+    #: Held and carried next to these objects or over these tables (what
+    #: `move` achieved; perception reads it from the poses).
+    near: tuple[str, ...] = ()
     watered: bool = False
     toasted: bool = False
     #: An appliance that is on (its button pushed, not yet done).
@@ -286,6 +289,8 @@ def _problems(w: World) -> Iterator[tuple[str, str]]:
             yield f"{f}.set_down", "expected set_down only on a held object (located, not yet released)"
         if o.origin is not None and o.origin not in tables:
             yield f"{f}.origin", f"expected one of the tables ({', '.join(w.tables)}), got '{o.origin}'"
+        if o.near and o.hand is None:
+            yield f"{f}.near", "expected near only on a held object (carried there, not yet set down)"
         if len(set(o.reachable_by)) != len(o.reachable_by):
             yield f"{f}.reachable_by", "expected each hand at most once"
     by_name = {o.name: o for o in w.objects}

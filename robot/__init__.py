@@ -1,6 +1,5 @@
-"""The robot's body in PyBullet: world, arms, perception, motion planning.
-
-It produces `bt_exec.world.World` and implements
-`bt_exec.internal_sim.GeometricCheck`; until it lands, the executive runs on
-the symbolic check alone.
-"""
+"""The robot: a PyBullet world built from the world state, a two-armed
+mobile robot (two Franka Pandas on a base with a torso and a pan-tilt head),
+OMPL arm planning behind closure factories, behaviour execution, perception
+through the head camera and a simulated user whose behaviours the robot
+recognises from poses.  Start at `robot.controller.RobotController`."""

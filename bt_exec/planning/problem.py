@@ -175,6 +175,8 @@ def _facts(world: World, items: tuple[str, ...]) -> Iterable[tuple[str, ...]]:
                 yield ("at", name, table)
         if obj.in_ in kept:
             yield ("in", name, obj.in_)
+        for place in (n for n in obj.near if n in kept or n == world.robot.at):
+            yield ("near", name, place)
         for content in (c for c in obj.contains if c in kept):
             yield ("contains", name, content)
         if obj.watered:

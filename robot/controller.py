@@ -1,0 +1,176 @@
+"""The robot as the executive sees it: one object that owns the live scene,
+the planning copy and its worker, perception, the simulated user and the
+recognizer, and advances them together one control step at a time."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from bt_exec.planning.grounding import GroundAction
+from bt_exec.reasons import Reason
+from bt_exec.world import HANDS, Hand, World
+from memory.language import Behaviour
+from robot.execution import CONTROL_DT, SUBSTEPS, Execution, Planning
+from robot.feasibility import ArmFeasibility
+from robot.geometry import top
+from robot.perception import Perception, in_view
+from robot.scene import TABLE_TOP, Scene, Snapshot
+from robot.user import SimulatedUser, UserRecognizer
+
+if TYPE_CHECKING:
+    from bt_exec.internal_sim import InternalSimulator
+
+LOOK_EVERY = 3.0  # seconds of sim time between camera renders, besides gaze changes
+
+
+@dataclass(frozen=True)
+class Outcome:
+    ok: bool
+    reason: Reason | None
+    sim_time: float
+
+
+@dataclass
+class Timing:
+    """Wall time spent per part, for the benchmarks."""
+
+    physics: float = 0.0
+    perception: float = 0.0
+    user: float = 0.0
+    extra: dict[str, float] = field(default_factory=dict)
+
+
+class RobotController:
+    def __init__(self, world: World, source: str = "<world>", *, planner: str = "RRTConnect",
+                 plan_timeout: float = 1.0, seed: int = 0, user_table: str | None = None) -> None:
+        self.live = Scene(world, source)
+        try:
+            self.planning = Planning(Scene(world, source, planning=True), planner=planner, timeout=plan_timeout,
+                                     seed=seed)
+        except Exception:
+            self.live.close()
+            raise
+        self.seed = seed
+        self.perception = Perception(self.live)
+        self.perception.look_around()
+        self.user = SimulatedUser(self.live, user_table)
+        self.recognizer = UserRecognizer(self.live, self.user.body)
+        self._snapshot = self.live.snapshot()
+        self.feasibility = ArmFeasibility(self.planning, lambda: self._snapshot, seed=seed)
+        self.timing = Timing()
+        self._last_look = 0.0
+        self._gaze: str | None = None
+        self._executions = 0
+        self._sim: InternalSimulator | None = None
+
+    @property
+    def time(self) -> float:
+        return self.live.time
+
+    # -- one control step ------------------------------------------------------
+    def step(self) -> list[Behaviour]:
+        """Advance the user, physics and perception by one control step;
+        returns the user behaviours recognised in it."""
+        t0 = time.perf_counter()
+        self.user.update(CONTROL_DT)
+        t1 = time.perf_counter()
+        self.live.step(SUBSTEPS)
+        t2 = time.perf_counter()
+        seen = self.recognizer.update(CONTROL_DT)
+        if self.live.time - self._last_look >= LOOK_EVERY:
+            self.look()
+        self._snapshot = self.live.snapshot()
+        t3 = time.perf_counter()
+        self.timing.user += t1 - t0
+        self.timing.physics += t2 - t1
+        self.timing.perception += t3 - t2
+        return seen
+
+    def look(self) -> set[str]:
+        self._last_look = self.live.time
+        return self.perception.look()
+
+    def snapshot(self) -> Snapshot:
+        return self._snapshot
+
+    # -- what the executive asks -----------------------------------------------
+    def world(self) -> World:
+        return self.perception.world()
+
+    def user_hand_in_view(self) -> bool:
+        """The turn-taking trigger: the user's hand is over a table and in the
+        head camera's field of view."""
+        return self.recognizer.hand_in_workspace() and in_view(self.live, tuple(self.recognizer.hand_position()))
+
+    def start(self, action: GroundAction) -> Execution:
+        self._executions += 1
+        return Execution(self.live, self.planning, action, seed=self.seed + self._executions)
+
+    def look_at_object(self, name: str | None) -> tuple[float, float, float] | None:
+        """Gaze: the head at an object (or a hand: 'left hand'), None: ahead."""
+        target: tuple[float, float, float] | None = None
+        if name is not None:
+            hand = name.removesuffix(" hand")
+            if hand in HANDS:
+                pos, _ = self.live.robot.ee_pose(hand)
+                target = (float(pos[0]), float(pos[1]), float(pos[2]))
+            elif name in self.live.bodies:
+                x, y, _ = self.live.position(name)
+                target = (x, y, top(self.live, name))
+            elif name == "user":
+                hx, hy, hz = self.recognizer.hand_position()
+                target = (float(hx), float(hy), float(hz))
+        changed = name != self._gaze
+        self._gaze = name
+        self.live.robot.look_at(target)
+        if changed and target is not None:
+            self.look()
+        return target
+
+    def perform(self, behaviour: Behaviour | tuple[str, str, str], *, limit: float = 60.0) -> Outcome:
+        """Check and execute one behaviour to its end (blocking; tests,
+        benchmarks and scripts use it, the executive ticks instead)."""
+        from bt_exec.internal_sim import InternalSimulator
+        sim = self._sim or InternalSimulator(self.feasibility)
+        self._sim = sim
+        verdict = sim.check(self.world(), behaviour)
+        if not verdict.executable or verdict.action is None:
+            return Outcome(False, verdict.reason, 0.0)
+        execution = self.start(verdict.action)
+        self.look_at_object(verdict.action.items[0] if verdict.action.items else None)
+        start = self.live.time
+        while execution.update() == "running":
+            self.step()
+            if self.live.time - start > limit:
+                execution.cancel()
+                break
+        self.look()
+        return Outcome(execution.status == "success", execution.reason, self.live.time - start)
+
+    def set_down_plan(self) -> list[Behaviour]:
+        """What to do before going home: every held object set down on a
+        free spot of the table here and released."""
+        out: list[Behaviour] = []
+        for h in HANDS:
+            held = self.live.held.get(h)
+            if held is not None:
+                out += [Behaviour(held.name, "locate", "table"), Behaviour(held.name, "release", held.name)]
+        return out
+
+    def holding(self) -> dict[Hand, str]:
+        return {h: v.name for h, v in self.live.held.items()}
+
+    def things_on_floor(self) -> list[str]:
+        return [n for n in self.live.bodies if self.live.position(n)[2] < TABLE_TOP - 0.1]
+
+    def rest_arms_error(self) -> float:
+        robot = self.live.robot
+        return max(float(np.max(np.abs(robot.q(h) - robot.arms[h].rest))) for h in HANDS)
+
+    def close(self) -> None:
+        self.planning.close()
+        self.live.close()

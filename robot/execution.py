@@ -1,0 +1,275 @@
+"""Running primitives on the live scene, one control step per `update()`.
+
+Free-space motions are planned in the planning scene by a worker thread
+while `update()` keeps returning RUNNING and the arms hold still, so the
+caller's loop never blocks.  `pause()` stops the arms where they are;
+the next `update()` after `resume()` replans the interrupted motion from
+where the arm stopped.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass
+from enum import StrEnum
+
+import numpy as np
+
+from bt_exec.planning.grounding import GroundAction
+from bt_exec.reasons import Reason, ReasonKind
+from robot.body import ARM_JOINTS
+from robot.kinematics import line_ik, solve_ik
+from robot.motion import CollisionCounter, MotionPlanner, get_collision_fn, get_extend_fn, time_parameterize
+from robot.scene import DT, Scene, Snapshot
+from robot.skills import Drive, Effect, Fingers, Grab, Home, LetGo, Line, Primitive, Reach, Turn, WaitFor, primitives
+
+SUBSTEPS = 4
+CONTROL_DT = DT * SUBSTEPS  # 1/60 s
+DRIVE_SPEED = 0.8  # m/s
+
+
+class ExecStatus(StrEnum):
+    RUNNING = "running"
+    SUCCESS = "success"
+    FAILURE = "failure"
+
+
+@dataclass
+class Planned:
+    trajectory: list[np.ndarray]
+    reason: Reason | None = None
+    planning_time: float = 0.0
+
+
+class Planning:
+    """The planning scene and the one worker that may touch it."""
+
+    def __init__(self, scene: Scene, *, planner: str = "RRTConnect", timeout: float = 1.0, seed: int = 0) -> None:
+        self.scene = scene
+        self.motion = MotionPlanner(scene, planner, timeout=timeout, seed=seed)
+        self.pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="robot-planning")
+        # OMPL calls back into Python for every collision check; with the
+        # default 5 ms GIL switch interval a busy control loop makes each
+        # callback wait a whole interval (a 10x slower planner).
+        sys.setswitchinterval(min(sys.getswitchinterval(), 0.0002))
+        self.lock = threading.Lock()
+        self.planning_time = 0.0
+
+    def submit(self, snap: Snapshot, job: Callable[[Scene], Planned]) -> Future[Planned]:
+        def run() -> Planned:
+            with self.lock:
+                self.scene.apply(snap)
+                out = job(self.scene)
+                self.planning_time += out.planning_time
+                return out
+        return self.pool.submit(run)
+
+    def run_now(self, snap: Snapshot, job: Callable[[Scene], Planned]) -> Planned:
+        return self.submit(snap, job).result()
+
+    def close(self) -> None:
+        self.pool.shutdown(wait=True, cancel_futures=True)
+        self.scene.close()
+
+
+def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[Scene], Planned]:
+    """The job that turns one motion primitive into a joint trajectory."""
+
+    def job(scene: Scene) -> Planned:
+        hand = prim.hand
+        robot = scene.robot
+        counter = CollisionCounter()
+        collision = get_collision_fn(scene, hand, allow=prim.allow, counter=counter)
+        q0 = robot.q(hand)
+        if isinstance(prim, Line):
+            path = line_ik(robot, hand, prim.pos, prim.orn)
+            if path is None:  # no straight line in joint-continuous IK: a short joint-space move instead
+                goal_q = solve_ik(robot, hand, prim.pos, prim.orn, seeds=8, seed_q=q0)
+                if goal_q is None or float(np.max(np.abs(goal_q - q0))) > 1.2:
+                    return Planned([], Reason(ReasonKind.UNREACHABLE, f"the {hand} hand cannot move straight there",
+                                              hand=hand))
+                path = [q0, *get_extend_fn(0.02)(q0, goal_q)]
+            bad = next((q for q in path[1:] if collision(q)), None)
+            robot.set_q(hand, q0)
+            scene.follow_held()
+            if bad is not None:
+                what = counter.last[0] if counter.last else "something"
+                return Planned([], Reason(ReasonKind.NO_PATH, f"the {hand} hand's straight move is blocked by {what}",
+                                          objects=counter.last if what in scene.bodies else (), hand=hand))
+            return Planned(time_parameterize(path, CONTROL_DT, 0.8))
+        if isinstance(prim, Home):
+            goal = robot.arms[hand].rest
+        else:
+            goal_or_none = solve_ik(robot, hand, prim.pos, prim.orn, seeds=8, collision_fn=collision, seed_q=q0)
+            if goal_or_none is None:
+                plain = solve_ik(robot, hand, prim.pos, prim.orn, seeds=8, seed_q=q0)
+                kind = ReasonKind.NO_PATH if plain is not None else ReasonKind.UNREACHABLE
+                why = "every arm pose for it collides" if plain is not None else "no arm pose reaches it"
+                return Planned([], Reason(kind, f"the {hand} hand cannot get there: {why}", hand=hand))
+            goal = goal_or_none
+        result = planning.motion.plan(hand, goal, allow=prim.allow)
+        if not result.ok:
+            return Planned([], Reason(ReasonKind.NO_PATH, f"the {hand} arm: {result.reason}", hand=hand),
+                           result.planning_time)
+        return Planned(time_parameterize(result.path, CONTROL_DT), planning_time=result.planning_time)
+    return job
+
+
+class Execution:
+    """One behaviour being executed on the live scene."""
+
+    def __init__(self, live: Scene, planning: Planning, action: GroundAction, *, seed: int = 0) -> None:
+        self.live, self.planning, self.action = live, planning, action
+        self.rng = np.random.default_rng(seed)
+        self.queue: list[Primitive] | None = None
+        self.current: Primitive | None = None
+        self.status = ExecStatus.RUNNING
+        self.reason: Reason | None = None
+        self.paused = False
+        self._future: Future[Planned] | None = None
+        self._traj: list[np.ndarray] | None = None
+        self._i = 0
+        self._t = 0.0
+        self._turn: list[np.ndarray] | None = None
+
+    # -- control -------------------------------------------------------------
+    def pause(self) -> None:
+        """Stop the arms where they are; the motion is replanned on resume."""
+        self.paused = True
+        self.live.robot.hold_still()
+        self._traj, self._future, self._i = None, None, 0
+
+    def resume(self) -> None:
+        self.paused = False
+
+    def cancel(self) -> None:
+        self.pause()
+        if self.status is ExecStatus.RUNNING:
+            self.status = ExecStatus.FAILURE
+            self.reason = Reason(ReasonKind.PRECONDITION, "cancelled")
+
+    @property
+    def waiting_for_planner(self) -> bool:
+        return self._future is not None and not self._future.done()
+
+    def update(self) -> ExecStatus:
+        """One control step's worth of commands; the caller steps the scene."""
+        if self.status is not ExecStatus.RUNNING:
+            return self.status
+        if self.paused:
+            self.live.robot.hold_still()
+            return self.status
+        if self.queue is None:
+            self.queue = primitives(self.live, self.action, self.rng)
+        if self.current is None:
+            if not self.queue:
+                self.status = ExecStatus.SUCCESS
+                return self.status
+            self.current = self.queue.pop(0)
+            self._t = 0.0
+        done = self._run(self.current)
+        self._t += CONTROL_DT
+        if done:
+            self.current, self._traj, self._future, self._i, self._turn = None, None, None, 0, None
+        return self.status
+
+    def _fail(self, reason: Reason) -> bool:
+        self.status, self.reason = ExecStatus.FAILURE, reason
+        self.live.robot.hold_still()
+        return True
+
+    def _run(self, prim: Primitive) -> bool:
+        live, robot = self.live, self.live.robot
+        if isinstance(prim, Reach | Line | Home):
+            return self._follow(prim)
+        if isinstance(prim, Fingers):
+            robot.drive(prim.hand, robot.q(prim.hand), fingers=prim.width)
+            return self._t >= 0.25
+        if isinstance(prim, Grab):
+            live.attach(prim.hand, prim.name)
+            return True
+        if isinstance(prim, LetGo):
+            if self._t == 0.0:
+                live.detach(prim.hand)
+            return self._t >= prim.settle
+        if isinstance(prim, Turn):
+            return self._turn_wrist(prim)
+        if isinstance(prim, Effect):
+            apply_effect(live, prim)
+            return True
+        if isinstance(prim, WaitFor):
+            a = live.attrs[prim.appliance]
+            if a.running_until is None:
+                return True
+            if self._t > prim.limit:
+                return self._fail(Reason(ReasonKind.NOT_RUNNING, f"'{prim.appliance}' did not finish"))
+            return False
+        if isinstance(prim, Drive):
+            return self._drive(prim)
+        raise AssertionError(prim)
+
+    def _follow(self, prim: Reach | Line | Home) -> bool:
+        robot = self.live.robot
+        if self._traj is None:
+            if self._future is None:
+                self._future = self.planning.submit(self.live.snapshot(), plan_primitive(self.planning, prim))
+            if not self._future.done():
+                robot.hold_still()
+                return False
+            planned = self._future.result()
+            if planned.reason is not None:
+                return self._fail(planned.reason)
+            self._traj, self._i = planned.trajectory, 0
+        if self._i < len(self._traj):
+            robot.drive(prim.hand, self._traj[self._i])
+            self._i += 1
+            return False
+        # settle: until the arm is within 0.03 rad of the end, at most 0.5 s
+        self._i += 1
+        err = float(np.max(np.abs(robot.q(prim.hand) - self._traj[-1]))) if self._traj else 0.0
+        return err < 0.03 or self._i > len(self._traj) + 30
+
+    def _turn_wrist(self, prim: Turn) -> bool:
+        robot = self.live.robot
+        if self._turn is None:
+            q = robot.q(prim.hand)
+            arm = robot.arms[prim.hand]
+            j = len(ARM_JOINTS) - 1
+            sign = 1.0 if q[j] + prim.angle <= arm.upper[j] else -1.0
+            tilted = q.copy()
+            tilted[j] = float(np.clip(q[j] + sign * prim.angle, arm.lower[j], arm.upper[j]))
+            out = time_parameterize([q, tilted], CONTROL_DT, 2.5)
+            out += [tilted] * int(prim.hold / CONTROL_DT)
+            out += time_parameterize([tilted, q], CONTROL_DT, 2.5)
+            self._turn, self._i = out, 0
+        if self._i < len(self._turn):
+            robot.drive(prim.hand, self._turn[self._i])
+            self._i += 1
+            return False
+        return True
+
+    def _drive(self, prim: Drive) -> bool:
+        robot = self.live.robot
+        goal = self.live.tables[prim.table].offset
+        x, y, yaw = robot.pose
+        d = float(np.hypot(goal[0] - x, goal[1] - y))
+        step = DRIVE_SPEED * CONTROL_DT
+        if d <= step:
+            robot.place((goal[0], goal[1], yaw))
+            return True
+        robot.place((x + (goal[0] - x) * step / d, y + (goal[1] - y) * step / d, yaw))
+        robot.hold_still()
+        return False
+
+
+def apply_effect(scene: Scene, e: Effect) -> None:
+    a = scene.attrs[e.target]
+    if e.kind == "contents" and e.subject not in a.contains:
+        a.contains.append(e.subject)
+    elif e.kind == "water":
+        a.watered = True
+    elif e.kind == "start":
+        a.running_until = scene.time + 3.0

@@ -1,0 +1,70 @@
+"""The internal simulator's geometric check (`bt_exec.internal_sim.GeometricCheck`):
+can the arm do this behaviour in the scene as it is, and if not, why?
+
+It runs the behaviour's primitives kinematically in the planning scene,
+inside `saved()` so nothing changes: the approach corridor (what stands in
+front: `obstructed by pepper`), IK for every pose (`unreachable`), and an
+OMPL path for every free-space motion (`no path`)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from bt_exec.planning.grounding import GroundAction
+from bt_exec.reasons import Reason, ReasonKind
+from bt_exec.world import World
+from robot.execution import Planned, Planning, plan_primitive
+from robot.geometry import corridor_blockers
+from robot.scene import Scene, Snapshot
+from robot.skills import Grab, Home, LetGo, Line, Reach, primitives
+
+
+class ArmFeasibility:
+    """A `GeometricCheck` over a planning scene; `snapshot` says what the
+    live scene shows (the caller refreshes it from the main loop)."""
+
+    def __init__(self, planning: Planning, snapshot: Callable[[], Snapshot], *, seed: int = 0) -> None:
+        self.planning, self.snapshot, self.seed = planning, snapshot, seed
+        self.checks = 0
+
+    def check(self, world: World, action: GroundAction) -> Reason | None:
+        self.checks += 1
+        planned = self.planning.run_now(self.snapshot(), lambda scene: self._check(scene, action))
+        return planned.reason
+
+    def _check(self, scene: Scene, action: GroundAction) -> Planned:
+        held = dict(scene.held)
+        try:
+            with scene.saved():
+                return Planned([], self._reason(scene, action))
+        finally:
+            scene.held = held
+
+    def _reason(self, scene: Scene, action: GroundAction) -> Reason | None:
+        missing = [n for n in action.items if n not in scene.bodies and n not in scene.tables and n != "button"]
+        if missing:
+            return Reason(ReasonKind.NOT_FOUND, f"'{missing[0]}' is not in the scene", objects=(missing[0],))
+        if action.action == "grasp":
+            target = action.args[0]
+            blockers = corridor_blockers(scene, target)
+            if blockers:
+                return Reason(ReasonKind.OBSTRUCTED, f"'{target}' is obstructed by {', '.join(map(repr, blockers))}",
+                              objects=blockers, hand=action.hand)
+        if action.hand is not None and action.hand not in scene.held and action.action not in ("grasp", "push"):
+            return None  # the symbolic check owns "not held"
+        rng = np.random.default_rng(self.seed)
+        for prim in primitives(scene, action, rng):
+            if isinstance(prim, Reach | Line | Home):
+                out = plan_primitive(self.planning, prim)(scene)
+                if out.reason is not None:
+                    return out.reason
+                if out.trajectory:
+                    scene.robot.set_q(prim.hand, out.trajectory[-1])
+                    scene.follow_held()
+            elif isinstance(prim, Grab):
+                scene.attach(prim.hand, prim.name)
+            elif isinstance(prim, LetGo):
+                scene.held.pop(prim.hand, None)
+        return None

@@ -1,0 +1,120 @@
+"""Where the hand goes for an object: grasp and approach poses, the
+approach corridor (what stands in the way) and heights of things.  The
+robot faces +x at every table and approaches horizontally along +x, so an
+object in front of another blocks both hands, as in the paper."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from robot.kinematics import side_grasp_orn, top_grasp_orn
+from robot.scene import TABLE_TOP, Scene
+
+APPROACH = 0.12  # pre-grasp distance behind the grasp point
+LIFT = 0.06
+CORRIDOR_HALF_WIDTH = 0.045
+MIN_WIDTH = 0.008  # closed fingers never touch each other
+
+
+@dataclass(frozen=True)
+class Grasp:
+    pos: tuple[float, float, float]
+    orn: tuple[float, ...]
+    width: float  # finger opening when closed on the object
+    side: bool = True  # approached horizontally (else from above)
+
+    @property
+    def pre(self) -> tuple[float, float, float]:
+        if self.side:
+            return (self.pos[0] - APPROACH, self.pos[1], self.pos[2])
+        return (self.pos[0], self.pos[1], self.pos[2] + APPROACH)
+
+    @property
+    def lifted(self) -> tuple[float, float, float]:
+        return (self.pos[0], self.pos[1], self.pos[2] + LIFT)
+
+
+def top(scene: Scene, name: str) -> float:
+    return scene.position(name)[2] + scene.shapes[name].half[2]
+
+
+def bottom(scene: Scene, name: str) -> float:
+    return scene.position(name)[2] - scene.shapes[name].half[2]
+
+
+def side_grasped(scene: Scene, name: str) -> bool:
+    """Tall narrow things are taken from the side (so what stands in front
+    is in the way); wide or short ones from above."""
+    s = scene.shapes[name]
+    return not s.wide and s.height >= 0.095
+
+
+def grasp_for(scene: Scene, name: str) -> Grasp:
+    """Side grasp near the top for tall narrow things; from above for short
+    ones, and at the near rim (fingers across the wall) for wide ones."""
+    x, y, z = scene.position(name)
+    s = scene.shapes[name]
+    if side_grasped(scene, name):
+        gz = max(z, z + s.half[2] - 0.03)
+        return Grasp((x, y, gz), side_grasp_orn(0.0), max(MIN_WIDTH, s.width - 0.004))
+    t = z + s.half[2]
+    if s.wide:
+        rim_x = x - s.half[0] + (s.wall / 2 if s.kind == "open box" else 0.015)
+        return Grasp((rim_x, y, t - 0.012), top_grasp_orn(math.pi / 2), MIN_WIDTH, side=False)
+    return Grasp((x, y, t - min(0.02, s.half[2])), top_grasp_orn(0.0), max(MIN_WIDTH, s.width - 0.004), side=False)
+
+
+def corridor_blockers(scene: Scene, target: str) -> tuple[str, ...]:
+    """Objects standing in the hand's approach to `target` (nearest first)."""
+    if not side_grasped(scene, target):
+        return ()
+    x, y, _ = scene.position(target)
+    s = scene.shapes[target]
+    g = grasp_for(scene, target)
+    near_x = x - s.half[0]
+    lo = (near_x - APPROACH - 0.04, y - CORRIDOR_HALF_WIDTH, TABLE_TOP + 0.01)
+    hi = (near_x - 0.003, y + CORRIDOR_HALF_WIDTH, g.pos[2] + 0.02)
+    held = {h.name for h in scene.held.values()}
+    support = supports_of(scene, target)
+    out: list[tuple[float, str]] = []
+    for name in scene.bodies:
+        if name == target or name in held or name in support:
+            continue
+        bx, by, bz = scene.position(name)
+        h = scene.shapes[name].half
+        if bx + h[0] < lo[0] or bx - h[0] > hi[0] or by + h[1] < lo[1] or by - h[1] > hi[1] \
+                or bz + h[2] < lo[2] or bz - h[2] > hi[2]:
+            continue
+        out.append((x - bx, name))
+    return tuple(n for _, n in sorted(out))
+
+
+def supports_of(scene: Scene, name: str) -> set[str]:
+    """What `name` stands on or in (the tray under it, the box around it)."""
+    x, y, _ = scene.position(name)
+    b = bottom(scene, name)
+    out = set()
+    for other in scene.bodies:
+        if other == name:
+            continue
+        ox, oy, _ = scene.position(other)
+        s = scene.shapes[other]
+        if abs(x - ox) <= s.half[0] + 0.005 and abs(y - oy) <= s.half[1] + 0.005 \
+                and bottom(scene, other) - 0.01 <= b <= top(scene, other) + 0.01:
+            out.add(other)
+    return out
+
+
+def in_corridor_of_any(scene: Scene, xy: tuple[float, float], r: float, ignore: tuple[str, ...] = ()) -> bool:
+    """Would something standing at `xy` block the approach to an object?"""
+    held = {h.name for h in scene.held.values()}
+    for name in scene.bodies:
+        if name in ignore or name in held:
+            continue
+        ox, oy, _ = scene.position(name)
+        s = scene.shapes[name]
+        near_x = ox - s.half[0]
+        if near_x - APPROACH - 0.06 - r <= xy[0] <= near_x and abs(xy[1] - oy) <= CORRIDOR_HALF_WIDTH + r + 0.01:
+            return True
+    return False

@@ -1,0 +1,129 @@
+"""Inverse kinematics for one arm: PyBullet's damped least squares from
+several seeds, each result checked by forward kinematics, joint limits and
+(optionally) collisions.  Runs in a planning scene; leaves the arm where it
+found it."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+import pybullet as p
+
+from bt_exec.world import Hand
+from robot.body import ARM_JOINTS, EE_LINK, Robot
+
+POS_TOL = 0.01  # metres
+ORN_TOL = 0.12  # radians
+
+
+def side_grasp_orn(yaw: float = 0.0, roll: float = 0.0) -> tuple[float, ...]:
+    """The hand horizontal, approaching along `yaw` (world), fingers across;
+    `roll` turns the fingers about the approach axis (vertical for rims)."""
+    return tuple(p.getQuaternionFromEuler([roll, math.pi / 2, yaw]))
+
+
+def top_grasp_orn(yaw: float = 0.0) -> tuple[float, ...]:
+    """The hand pointing down; `yaw` turns the fingers' closing axis from
+    world y (0) towards world x (pi/2)."""
+    return tuple(p.getQuaternionFromEuler([math.pi, 0.0, yaw]))
+
+
+def tilted_orn(yaw: float, angle: float) -> tuple[float, ...]:
+    """The side-grasp hand turned about its approach axis by `angle` (pouring)."""
+    return side_grasp_orn(yaw, angle)
+
+
+def orn_error(a: tuple[float, ...] | np.ndarray, b: tuple[float, ...] | np.ndarray) -> float:
+    dot = abs(float(np.dot(np.asarray(a), np.asarray(b))))
+    return 2 * math.acos(min(1.0, dot))
+
+
+def _ik(robot: Robot, hand: Hand, pos: tuple[float, ...] | np.ndarray, orn: tuple[float, ...] | np.ndarray,
+        rest: list[float] | None, iterations: int = 200) -> np.ndarray | None:
+    """One damped-least-squares solve from the arm's current joints, checked
+    by forward kinematics.  With `rest`, PyBullet's null-space variant pulls
+    towards it (nicer poses, but it stalls in front of the shoulder); without,
+    the plain solver."""
+    arm = robot.arms[hand]
+    c = robot.client
+    if rest is not None:
+        lower = [*arm.lower, 0.0, 0.0]
+        upper = [*arm.upper, 0.04, 0.04]
+        sol = p.calculateInverseKinematics(arm.body, EE_LINK, list(pos), list(orn), lowerLimits=lower,
+                                           upperLimits=upper, jointRanges=[u - lo for u, lo in zip(upper, lower, strict=True)],
+                                           restPoses=[*rest, 0.02, 0.02], maxNumIterations=iterations,
+                                           residualThreshold=1e-5, physicsClientId=c)
+    else:
+        sol = p.calculateInverseKinematics(arm.body, EE_LINK, list(pos), list(orn), maxNumIterations=iterations,
+                                           residualThreshold=1e-5, physicsClientId=c)
+    q: np.ndarray = np.clip(np.array(sol[: len(ARM_JOINTS)]), arm.lower, arm.upper)  # FK judges the clipped pose
+    robot.set_q(hand, q)
+    got_pos, got_orn = robot.ee_pose(hand)
+    if np.linalg.norm(got_pos - np.asarray(pos)) > POS_TOL or orn_error(got_orn, orn) > ORN_TOL:
+        return None
+    return q
+
+
+def _cost(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, near: np.ndarray) -> float:
+    """Prefer configurations away from the joint limits (room to move on)
+    and close to where the arm is."""
+    margin = np.minimum(q - lower, upper - q) / (upper - lower)
+    return float(-4.0 * np.min(margin) + 0.1 * np.linalg.norm(q - near))
+
+
+def line_ik(robot: Robot, hand: Hand, pos: tuple[float, ...] | np.ndarray, orn: tuple[float, ...] | np.ndarray,
+            *, step: float = 0.01) -> list[np.ndarray] | None:
+    """Joint waypoints moving the hand on a straight line to (pos, orn), each
+    solved from the previous one; None when a waypoint has no solution."""
+    before = robot.q(hand)
+    start, start_orn = robot.ee_pose(hand)
+    goal = np.asarray(pos, dtype=float)
+    n = max(1, int(np.ceil(np.linalg.norm(goal - start) / step)))
+    out = [before]
+    try:
+        for k in range(1, n + 1):
+            target = start + (goal - start) * (k / n)
+            t_orn = p.getQuaternionSlerp(list(start_orn), list(orn), k / n)
+            q = _ik(robot, hand, target, t_orn, list(out[-1]), iterations=100)
+            if q is None:
+                robot.set_q(hand, out[-1])
+                q = _ik(robot, hand, target, t_orn, None, iterations=100)
+            if q is None or np.max(np.abs(q - out[-1])) > 0.35:
+                return None
+            out.append(q)
+        if orn_error(robot.ee_pose(hand)[1], orn) > ORN_TOL:
+            return None
+        return out
+    finally:
+        robot.set_q(hand, before)
+
+
+def solve_ik(robot: Robot, hand: Hand, pos: tuple[float, ...] | np.ndarray, orn: tuple[float, ...] | np.ndarray,
+             *, seeds: int = 6, rng: np.random.Generator | None = None,
+             collision_fn: Callable[[np.ndarray], bool] | None = None,
+             seed_q: np.ndarray | None = None) -> np.ndarray | None:
+    """A joint configuration putting the hand at (pos, orn), or None."""
+    arm = robot.arms[hand]
+    rng = rng or np.random.default_rng(0)
+    before = robot.q(hand)
+    starts = [before if seed_q is None else seed_q, arm.rest]
+    starts += [rng.uniform(arm.lower, arm.upper) for _ in range(max(0, seeds - 2))]
+    found: list[tuple[float, np.ndarray]] = []
+    try:
+        for start in starts:
+            for nullspace in (True, False):
+                robot.set_q(hand, start)
+                q = _ik(robot, hand, pos, orn, list(arm.rest) if nullspace else None)
+                if q is None:
+                    continue
+                if collision_fn is not None and collision_fn(q):
+                    continue
+                found.append((_cost(q, arm.lower, arm.upper, starts[0]), q))
+                break
+            if len(found) >= 3:
+                break
+        return min(found, key=lambda f: f[0])[1] if found else None
+    finally:
+        robot.set_q(hand, before)

@@ -1,0 +1,264 @@
+"""Arm motion planning through closure factories, with OMPL behind them.
+
+`sample_fn`, `distance_fn`, `extend_fn` and `collision_fn` describe one arm
+in one planning scene; a back end only sees the closures, so OMPL (the
+default, any geometric planner by name) and the plain RRT of the benchmark
+are interchangeable.  Every query has a time limit; an invalid start or goal
+is a `MotionResult` with a reason, never a hang or an exception.
+"""
+
+from __future__ import annotations
+
+import atexit
+import itertools
+import os
+import sys
+import time
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+import numpy as np
+import pybullet as p
+
+from bt_exec.world import Hand
+from robot.body import ARM_JOINTS
+from robot.errors import PlannerNotFoundError
+from robot.scene import Scene
+
+SampleFn = Callable[[], np.ndarray]
+DistanceFn = Callable[[np.ndarray, np.ndarray], float]
+ExtendFn = Callable[[np.ndarray, np.ndarray], Iterator[np.ndarray]]
+CollisionFn = Callable[[np.ndarray], bool]
+
+OMPL_PLANNERS = ("RRTConnect", "RRT", "RRTstar", "PRM", "KPIECE1", "BKPIECE1", "LBKPIECE1", "BITstar",
+                 "InformedRRTstar", "AORRTC", "FMT", "BFMT", "PRMstar", "SORRTstar")
+MAX_SPEED = 2.0  # rad/s, per joint
+
+
+class MotionStatus(StrEnum):
+    SOLVED = "solved"
+    NO_PATH = "no path"
+    INVALID_START = "invalid start"
+    INVALID_GOAL = "invalid goal"
+    TIMEOUT = "timeout"
+
+
+@dataclass
+class MotionResult:
+    status: MotionStatus
+    path: list[np.ndarray] = field(default_factory=list)
+    reason: str = ""
+    planning_time: float = 0.0
+    checks: int = 0
+    planner: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return self.status is MotionStatus.SOLVED
+
+    @property
+    def length(self) -> float:
+        return float(sum(np.linalg.norm(b - a) for a, b in itertools.pairwise(self.path)))
+
+
+# -- closure factories ---------------------------------------------------------
+def get_sample_fn(scene: Scene, hand: Hand, rng: np.random.Generator) -> SampleFn:
+    arm = scene.robot.arms[hand]
+
+    def sample_fn() -> np.ndarray:
+        return rng.uniform(arm.lower, arm.upper)
+    return sample_fn
+
+
+def get_distance_fn() -> DistanceFn:
+    def distance_fn(a: np.ndarray, b: np.ndarray) -> float:
+        return float(np.linalg.norm(b - a))
+    return distance_fn
+
+
+def get_extend_fn(resolution: float = 0.05) -> ExtendFn:
+    def extend_fn(a: np.ndarray, b: np.ndarray) -> Iterator[np.ndarray]:
+        n = max(1, int(np.ceil(np.max(np.abs(b - a)) / resolution)))
+        for i in range(1, n + 1):
+            yield a + (b - a) * (i / n)
+    return extend_fn
+
+
+@dataclass
+class CollisionCounter:
+    checks: int = 0
+    last: tuple[str, ...] = ()
+
+
+def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
+                     counter: CollisionCounter | None = None, margin: float = 0.001) -> CollisionFn:
+    """True when the arm at `q` touches anything but itself's neighbours: the
+    world's bodies, the other arm, its own links, with the held object
+    carried along (and checked too).  `allow` names objects it may touch
+    (the one it is about to grasp, the surface it sets something on)."""
+    c = scene.client
+    arm = scene.robot.arms[hand]
+    allowed = {scene.bodies[n] for n in allow if n in scene.bodies}
+    allowed |= {scene.tables[n].body for n in allow if n in scene.tables}
+    allowed |= {scene.buttons[n] for n in allow if n in scene.buttons}  # an appliance's button goes with it
+    held = scene.held.get(hand)
+    held_body = scene.bodies[held.name] if held is not None else None
+    held_ok = allowed | {arm.body, scene.robot.base}
+    if held is not None:
+        held_ok |= {b for n, b in scene.bodies.items() if n == held.name}
+    counter = counter if counter is not None else CollisionCounter()
+    names = scene.names
+    other_arms = {a.body for a in scene.robot.arms.values()} - {arm.body}
+    labels = {scene.robot.base: "robot base", **{b: "the other arm" for b in other_arms},
+              **{b: f"the button of {n}" for n, b in scene.buttons.items()}}
+
+    def collision_fn(q: np.ndarray) -> bool:
+        counter.checks += 1
+        p.resetJointStatesMultiDof(arm.body, ARM_JOINTS, [[float(v)] for v in q], physicsClientId=c)
+        if held is not None:
+            scene.follow_held()
+        p.performCollisionDetection(physicsClientId=c)
+        for pt in p.getContactPoints(bodyA=arm.body, physicsClientId=c):
+            other = pt[2]
+            if other in allowed or (other == held_body) or pt[8] > -margin:
+                continue
+            counter.last = (names.get(other, labels.get(other, "itself" if other == arm.body else "the table")),)
+            return True
+        if held_body is not None:
+            for pt in p.getContactPoints(bodyA=held_body, physicsClientId=c):
+                if pt[2] in held_ok or pt[8] > -0.002:
+                    continue
+                counter.last = (names.get(pt[2], labels.get(pt[2], "the table")),)
+                return True
+        return False
+    return collision_fn
+
+
+# -- back ends -----------------------------------------------------------------
+_silenced = False
+
+
+def _silence_ompl() -> None:
+    """OMPL's console log off; nanobind's reference-leak report at interpreter
+    exit (a known artefact of the ompl wheel) kept out of users' terminals."""
+    global _silenced
+    if _silenced:
+        return
+    _silenced = True
+    from ompl import util as ou
+    ou.setLogLevel(ou.LOG_NONE)
+    if os.environ.get("BT_EXEC_SHOW_LEAKS") != "1":
+        atexit.register(_mute_stderr_at_exit)
+
+
+def _mute_stderr_at_exit() -> None:
+    try:
+        sys.stderr.flush()
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 2)
+    except OSError:
+        pass
+
+
+class OmplPlanner:
+    """Any OMPL geometric planner by name, in the arm's joint space."""
+
+    def __init__(self, name: str = "RRTConnect", resolution: float = 0.02) -> None:
+        if name not in OMPL_PLANNERS:
+            raise PlannerNotFoundError(f"unknown OMPL planner '{name}'; available: {', '.join(OMPL_PLANNERS)}")
+        self.name, self.resolution = name, resolution
+
+    def plan(self, start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+             collision_fn: CollisionFn, *, timeout: float = 1.0, simplify: bool = True,
+             seed: int | None = None) -> tuple[list[np.ndarray], bool]:
+        _silence_ompl()
+        from ompl import base as ob
+        from ompl import geometric as og
+        from ompl import util as ou
+        if seed is not None:
+            ou.RNG.setSeed(seed)
+        dim = len(start)
+        space = ob.RealVectorStateSpace(dim)
+        bounds = ob.RealVectorBounds(dim)
+        for i in range(dim):
+            bounds.setLow(i, float(lower[i]))
+            bounds.setHigh(i, float(upper[i]))
+        space.setBounds(bounds)
+        ss = og.SimpleSetup(space)
+        ss.setStateValidityChecker(lambda s: not collision_fn(np.array([s[i] for i in range(dim)])))
+        si = ss.getSpaceInformation()
+        si.setStateValidityCheckingResolution(self.resolution)
+        s0, s1 = space.allocState(), space.allocState()
+        for i in range(dim):
+            s0[i], s1[i] = float(start[i]), float(goal[i])
+        ss.setStartAndGoalStates(s0, s1)
+        ss.setPlanner(getattr(og, self.name)(si))
+        status = ss.solve(timeout)
+        if not ss.haveExactSolutionPath():
+            return [], "Timeout" in str(status) or "timeout" in str(status).lower()
+        if simplify:
+            ss.simplifySolution(min(0.05, timeout))
+        path = ss.getSolutionPath()
+        return [np.array([path.getState(k)[i] for i in range(dim)]) for k in range(path.getStateCount())], False
+
+
+class MotionPlanner:
+    """One arm, one planning scene, one back end: checks the query, then plans."""
+
+    def __init__(self, scene: Scene, backend: str = "RRTConnect", *, timeout: float = 1.0, seed: int = 0) -> None:
+        self.scene, self.timeout = scene, timeout
+        self.backend = OmplPlanner(backend)
+        self.rng = np.random.default_rng(seed)
+        self.seed = seed
+
+    def plan(self, hand: Hand, goal: np.ndarray, *, start: np.ndarray | None = None,
+             allow: Sequence[str] = (), timeout: float | None = None) -> MotionResult:
+        t0 = time.perf_counter()
+        arm = self.scene.robot.arms[hand]
+        counter = CollisionCounter()
+        collision_fn = get_collision_fn(self.scene, hand, allow=allow, counter=counter)
+        q0 = self.scene.robot.q(hand) if start is None else start
+        before = self.scene.robot.q(hand)
+        try:
+            if np.any(goal < arm.lower - 1e-6) or np.any(goal > arm.upper + 1e-6):
+                return MotionResult(MotionStatus.INVALID_GOAL, reason="the goal is outside the joint limits")
+            if collision_fn(q0):
+                return MotionResult(MotionStatus.INVALID_START, reason=f"the start is in collision with {counter.last[0]}",
+                                    checks=counter.checks)
+            if collision_fn(goal):
+                return MotionResult(MotionStatus.INVALID_GOAL, reason=f"the goal is in collision with {counter.last[0]}",
+                                    checks=counter.checks)
+            if not any(collision_fn(q) for q in get_extend_fn(0.03)(q0, goal)):
+                path = [q0, goal]
+                return MotionResult(MotionStatus.SOLVED, path, planning_time=time.perf_counter() - t0,
+                                    checks=counter.checks, planner="direct")
+            self.seed += 1
+            path, timed_out = self.backend.plan(np.clip(q0, arm.lower, arm.upper), goal, arm.lower, arm.upper,
+                                                collision_fn, timeout=timeout or self.timeout, seed=self.seed)
+            elapsed = time.perf_counter() - t0
+            if not path:
+                return MotionResult(MotionStatus.TIMEOUT if timed_out else MotionStatus.NO_PATH,
+                                    reason=f"no collision-free path found in {elapsed:.2f} s", planning_time=elapsed,
+                                    checks=counter.checks, planner=self.backend.name)
+            return MotionResult(MotionStatus.SOLVED, path, planning_time=elapsed, checks=counter.checks,
+                                planner=self.backend.name)
+        finally:
+            self.scene.robot.set_q(hand, before)
+            self.scene.follow_held()
+
+
+def time_parameterize(path: Sequence[np.ndarray], dt: float, max_speed: float = MAX_SPEED) -> list[np.ndarray]:
+    """Samples every `dt` along the path, each segment with a smooth (cosine)
+    speed profile whose peak keeps every joint under `max_speed`."""
+    out: list[np.ndarray] = []
+    for a, b in itertools.pairwise(path):
+        span = float(np.max(np.abs(b - a)))
+        duration = max(dt, 1.6 * span / max_speed)
+        n = max(1, int(np.ceil(duration / dt)))
+        for k in range(1, n + 1):
+            s = 0.5 - 0.5 * np.cos(np.pi * k / n)
+            out.append(a + (b - a) * s)
+    if not out and path:
+        out.append(np.asarray(path[0]))
+    return out

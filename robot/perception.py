@@ -1,0 +1,190 @@
+"""Perception: the world state read back from the simulator.
+
+Objects are perceived through the head camera's segmentation mask
+(PyBullet's TinyRenderer, headless): an object counts when some pixel of it
+is visible from the current gaze, or when it was seen before and has not
+moved since.  Relations (on, in, held, set down, carried near) come from the
+poses; contents and the like from the scene's attributes.  The user's hand
+is never an object.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pybullet as p
+
+from bt_exec.world import HANDS, Obstruction, RobotState, World, WorldObject
+from robot.geometry import bottom, corridor_blockers, supports_of, top
+from robot.scene import TABLE_TOP, Scene
+
+CAMERA_SIZE = (160, 120)
+CAMERA_FOV = 70.0
+MOVED = 0.02  # metres: a seen object that moved more is seen again before it counts
+NEAR = 0.16
+
+
+@dataclass
+class Perception:
+    scene: Scene
+    #: Where each object was when last seen.
+    seen: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+    renders: int = 0
+
+    def look(self) -> set[str]:
+        """Render the head camera's mask; returns the objects visible now."""
+        mask = head_mask(self.scene)
+        self.renders += 1
+        ids = set(np.unique(mask).tolist())
+        visible = {name for body, name in self.scene.names.items() if body in ids}
+        for name in visible:
+            self.seen[name] = self.scene.position(name)
+        return visible
+
+    def look_around(self) -> None:
+        """Look at every table once (the start of a run)."""
+        robot = self.scene.robot
+        for table in self.scene.tables.values():
+            x, y = table.to_world(0.6, 0.0)
+            for dy in (-0.3, 0.0, 0.3):
+                robot.look_at((x, y + dy, TABLE_TOP))
+                self.look()
+        robot.look_at(None)
+
+    def known(self) -> list[str]:
+        held = {h.name for h in self.scene.held.values()}
+        out = []
+        for name in self.scene.bodies:
+            if name in held:
+                out.append(name)
+                continue
+            last = self.seen.get(name)
+            if last is not None and math.dist(last, self.scene.position(name)) <= MOVED:
+                out.append(name)
+        return out
+
+    def world(self, *, everything: bool = False) -> World:
+        """The perceived world state (`everything`: as if all were in view)."""
+        return read_world(self.scene, list(self.scene.bodies) if everything else self.known())
+
+
+def read_world(scene: Scene, names: list[str]) -> World:
+    """The symbolic state of `names` as the poses show it."""
+    held_by = {v.name: h for h, v in scene.held.items()}
+    objects = []
+    here = scene.current_table().name
+    kept = set(names)
+    for name in names:
+        a = scene.attrs[name]
+        x, y, z = scene.position(name)
+        hand = held_by.get(name)
+        place: dict[str, object] = {}
+        if hand is not None:
+            place["hand"] = hand
+            place["set_down"] = _resting(scene, name, kept)
+            place["near"] = tuple(_near(scene, name, kept, here))
+        else:
+            inside = scene.inside_of(name)
+            under = _under(scene, name, kept)
+            if inside is not None and inside in kept:
+                place["in"] = inside
+            elif under is not None:
+                place["on"] = under
+            else:
+                table = scene.table_at(x, y)
+                place["on"] = table.name if table is not None else _nearest_table(scene, x, y)
+        table = scene.table_at(x, y)
+        local = table.to_local(x, y) if table is not None else (x, y)
+        objects.append(WorldObject(
+            name=name, category=a.category, position=(round(local[0], 3), round(local[1], 3), round(z, 3)),
+            origin=a.origin_table, contains=tuple(c for c in a.contains), watered=a.watered, toasted=a.toasted,
+            running=a.running_until is not None,
+            reachable_by=HANDS if hand is not None or _on_table_top(scene, name) else (),
+            **place,
+        ))
+    obstructions = []
+    for name in names:
+        if name in held_by or scene.attrs[name].category in ("toy box", "toaster", "place"):
+            continue
+        for blocker in corridor_blockers(scene, name):
+            if blocker in kept and blocker not in held_by and _same_table(scene, blocker, name):
+                obstructions.append(Obstruction(blocker=blocker, target=name))
+    return World(tables=tuple(scene.tables), robot=RobotState(at=here), objects=tuple(objects),
+                 obstructions=tuple(obstructions))
+
+
+def _same_table(scene: Scene, a: str, b: str) -> bool:
+    ta, tb = scene.table_at(*scene.position(a)[:2]), scene.table_at(*scene.position(b)[:2])
+    return ta is not None and ta == tb
+
+
+def _on_table_top(scene: Scene, name: str) -> bool:
+    x, y, _ = scene.position(name)
+    return scene.table_at(x, y) is not None and bottom(scene, name) > TABLE_TOP - 0.05
+
+
+def _nearest_table(scene: Scene, x: float, y: float) -> str:
+    return min(scene.tables.values(), key=lambda t: math.dist(t.to_world(0.7, 0.0), (x, y))).name
+
+
+def _under(scene: Scene, name: str, kept: set[str]) -> str | None:
+    """The object `name` rests on (a tray, a plate), if any."""
+    b = bottom(scene, name)
+    for other in supports_of(scene, name):
+        if other in kept and scene.shapes[other].kind != "open box" and abs(top(scene, other) - b) < 0.02:
+            return other
+    return None
+
+
+def _resting(scene: Scene, name: str, kept: set[str]) -> bool:
+    """Held, but standing on a surface (located, not yet released)."""
+    b = bottom(scene, name)
+    x, y, _ = scene.position(name)
+    if scene.table_at(x, y) is not None and abs(b - TABLE_TOP) < 0.015:
+        return True
+    return any(abs(top(scene, o) - b) < 0.015 for o in supports_of(scene, name) if o in kept)
+
+
+def _near(scene: Scene, name: str, kept: set[str], here: str) -> list[str]:
+    """What the held `name` has been carried next to or over."""
+    x, y, z = scene.position(name)
+    if _resting(scene, name, kept):
+        return []
+    out = [o for o in kept if o != name and math.hypot(scene.position(o)[0] - x, scene.position(o)[1] - y) < NEAR
+           and z > top(scene, o) - 0.05]
+    table = scene.table_at(x, y)
+    if table is not None and bottom(scene, name) > TABLE_TOP + 0.01:
+        out.append(table.name)
+    return out
+
+
+def view_matrices(scene: Scene) -> tuple[list[float], list[float]]:
+    robot = scene.robot
+    eye = np.array(robot.head_position())
+    forward, up = robot.camera_axes()
+    view = p.computeViewMatrix(list(eye), list(eye + forward), list(up), physicsClientId=scene.client)
+    w, h = CAMERA_SIZE
+    proj = p.computeProjectionMatrixFOV(CAMERA_FOV, w / h, 0.05, 6.0, physicsClientId=scene.client)
+    return list(view), list(proj)
+
+
+def head_mask(scene: Scene) -> np.ndarray:
+    view, proj = view_matrices(scene)
+    w, h = CAMERA_SIZE
+    _, _, _, _, seg = p.getCameraImage(w, h, view, proj, renderer=p.ER_TINY_RENDERER,
+                                       flags=p.ER_NO_SEGMENTATION_MASK * 0, physicsClientId=scene.client)
+    return np.asarray(seg).reshape(h, w) & ((1 << 24) - 1)
+
+
+def in_view(scene: Scene, point: tuple[float, float, float]) -> bool:
+    """Is `point` inside the head camera's field of view?"""
+    view, proj = view_matrices(scene)
+    v = np.array(view).reshape(4, 4).T
+    pr = np.array(proj).reshape(4, 4).T
+    clip = pr @ v @ np.array([*point, 1.0])
+    if clip[3] <= 0:
+        return False
+    ndc = clip[:3] / clip[3]
+    return bool(np.all(np.abs(ndc[:2]) <= 1.0))

@@ -1,0 +1,399 @@
+"""The PyBullet world built from a `World`: tables at places, objects by
+category, the robot, and the symbolic attributes physics cannot show
+(contents, watered, toasted, an appliance running).
+
+Each `Scene` owns its own DIRECT client.  The executive keeps two: the live
+one, stepped by execution, and a planning copy that feasibility checks and
+motion planning use from a worker thread (`sync_from` copies the live state
+into it), so planning never moves what the live world shows.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import pybullet as p
+
+from bt_exec.planning.problem import affordances
+from bt_exec.world import HANDS, Hand, World, WorldObject
+from robot.body import EE_LINK, Robot
+from robot.errors import SceneError
+from robot.shapes import Shape, has_model, shape_of
+
+TABLE_TOP = 0.72
+TABLE_X = 0.70  # table centre ahead of the base at its stand pose
+TABLE_HALF = (0.32, 0.6)
+TABLE_SPACING = 3.0  # tables stand along the world's y axis
+DT = 1.0 / 240.0
+
+
+@dataclass(frozen=True)
+class Table:
+    name: str
+    body: int
+    offset: tuple[float, float]  # world (x, y) of the robot's stand pose at this table
+
+    def to_world(self, x: float, y: float) -> tuple[float, float]:
+        return (self.offset[0] + x, self.offset[1] + y)
+
+    def to_local(self, x: float, y: float) -> tuple[float, float]:
+        return (x - self.offset[0], y - self.offset[1])
+
+    def contains_xy(self, x: float, y: float, margin: float = 0.0) -> bool:
+        lx, ly = self.to_local(x, y)
+        return abs(lx - TABLE_X) <= TABLE_HALF[0] - margin and abs(ly) <= TABLE_HALF[1] - margin
+
+
+@dataclass
+class Attrs:
+    """What an object is beyond its pose (the effects of pour, wait, push)."""
+
+    category: str
+    contains: list[str] = field(default_factory=list)
+    watered: bool = False
+    toasted: bool = False
+    running_until: float | None = None
+    origin_table: str = ""
+    origin_xy: tuple[float, float] = (0.0, 0.0)
+
+
+@dataclass
+class Held:
+    name: str
+    #: Object pose in the end-effector frame.
+    rel_pos: tuple[float, float, float]
+    rel_orn: tuple[float, float, float, float]
+    constraint: int | None = None
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    time: float
+    base: tuple[float, float, float]
+    torso_yaw: float
+    q: dict[Hand, np.ndarray]
+    fingers: dict[Hand, float]
+    poses: dict[str, tuple[tuple[float, ...], tuple[float, ...]]]
+    held: dict[Hand, Held]
+    attrs: dict[str, Attrs]
+
+
+class Scene:
+    def __init__(self, world: World, source: str = "<world>", *, planning: bool = False) -> None:
+        self.client = p.connect(p.DIRECT)
+        self.source = source
+        #: A planning copy: held objects follow the hand kinematically.
+        self.planning = planning
+        self.time = 0.0
+        p.setGravity(0, 0, -9.81, physicsClientId=self.client)
+        p.setTimeStep(DT, physicsClientId=self.client)
+        self.tables: dict[str, Table] = {}
+        self.bodies: dict[str, int] = {}
+        self.names: dict[int, str] = {}
+        self.shapes: dict[str, Shape] = {}
+        self.attrs: dict[str, Attrs] = {}
+        self.buttons: dict[str, int] = {}
+        self.held: dict[Hand, Held] = {}
+        self.user_hand: int | None = None
+        try:
+            self._build(world)
+        except Exception:
+            self.close()
+            raise
+
+    # -- building ------------------------------------------------------------
+    def _build(self, world: World) -> None:
+        c = self.client
+        floor = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
+        self.floor = p.createMultiBody(0, floor, -1, [0, 0, 0], physicsClientId=c)
+        for i, name in enumerate(world.tables):
+            offset = (0.0, TABLE_SPACING * i)
+            half = [TABLE_HALF[0], TABLE_HALF[1], TABLE_TOP / 2]
+            col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
+            vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.75, 0.6, 0.45, 1], physicsClientId=c)
+            body = p.createMultiBody(0, col, vis, [offset[0] + TABLE_X, offset[1], TABLE_TOP / 2], physicsClientId=c)
+            self.tables[name] = Table(name, body, offset)
+        start = self.tables[world.robot.at].offset
+        self.robot = Robot.build(c, (start[0], start[1], 0.0))
+        for i, obj in enumerate(world.objects):
+            if not has_model(obj.category):
+                raise SceneError(self.source, f"objects[{i}].category", f"no model for category '{obj.category}'")
+            self.shapes[obj.name] = shape_of(obj.name, obj.category)
+            self.attrs[obj.name] = Attrs(obj.category, list(obj.contains), obj.watered, obj.toasted,
+                                         None, obj.origin or world.table_of(obj.name) or world.robot.at)
+        rng = np.random.default_rng(0)
+        placed: set[str] = set()
+        for i, obj in enumerate(world.objects):
+            self._place(world, obj, i, placed, rng)
+        for obj in world.objects:
+            if obj.running:
+                self.attrs[obj.name].running_until = 3.0
+            a = self.attrs[obj.name]
+            if obj.hand is None:
+                pos = self.position(obj.name)
+                a.origin_xy = (pos[0], pos[1])
+        for _ in range(30):  # let things settle
+            p.stepSimulation(physicsClientId=c)
+
+    def _place(self, world: World, obj: WorldObject, index: int, placed: set[str], rng: np.random.Generator) -> None:
+        if obj.name in placed:
+            return
+        placed.add(obj.name)
+        shape = self.shapes[obj.name]
+        field_ = f"objects[{index}]"
+        parent = obj.on or obj.in_
+        if obj.hand is not None:
+            self._spawn(obj, shape, (0.0, 0.0, 2.0))
+            self.attach(obj.hand, obj.name, at_hand=True)
+            return
+        assert parent is not None
+        if parent in self.tables:
+            table = self.tables[parent]
+            if obj.position is not None:
+                x, y, z = obj.position
+                if z < TABLE_TOP - 0.01:
+                    raise SceneError(self.source, f"{field_}.position",
+                                     f"z {z:.2f} is inside table '{parent}' (its top is at {TABLE_TOP}); "
+                                     f"expected z >= {TABLE_TOP}")
+                wx, wy = table.to_world(x, y)
+                margin = min(shape.half[0], shape.half[1])
+                if not table.contains_xy(wx, wy, margin=margin):
+                    lo, hi = TABLE_X - TABLE_HALF[0] + margin, TABLE_X + TABLE_HALF[0] - margin
+                    raise SceneError(self.source, f"{field_}.position",
+                                     f"({x:.2f}, {y:.2f}) puts '{obj.name}' off table '{parent}'; expected x in "
+                                     f"[{lo:.2f}, {hi:.2f}] and y in [{-TABLE_HALF[1] + margin:.2f}, "
+                                     f"{TABLE_HALF[1] - margin:.2f}]")
+            else:
+                spot = self.free_spot(parent, shape, rng)
+                if spot is None:
+                    raise SceneError(self.source, field_, f"no free spot for '{obj.name}' on table '{parent}'")
+                wx, wy = spot
+            self._spawn(obj, shape, (wx, wy, TABLE_TOP + shape.half[2] + 0.001))
+            return
+        holder = world.get(parent)
+        assert holder is not None
+        self._place(world, holder, world.objects.index(holder), placed, rng)
+        px, py, pz = self.position(parent)
+        ps = self.shapes[parent]
+        if obj.in_ is not None and ps.kind == "open box":
+            z = pz - ps.half[2] + ps.wall + shape.half[2] + 0.002
+        else:
+            z = pz + ps.half[2] + shape.half[2] + 0.002
+        self._spawn(obj, shape, (px, py, z))
+
+    def _spawn(self, obj: WorldObject, shape: Shape, pos: tuple[float, float, float]) -> None:
+        c = self.client
+        dynamic = "graspable" in affordances(obj)
+        col, vis = _make_shape(c, shape)
+        body = p.createMultiBody(shape.mass if dynamic else 0.0, col, vis, list(pos), physicsClientId=c)
+        p.changeDynamics(body, -1, lateralFriction=0.9, spinningFriction=0.01, physicsClientId=c)
+        self.bodies[obj.name], self.names[body] = body, obj.name
+        if obj.category == "toaster":
+            bcol = p.createCollisionShape(p.GEOM_BOX, halfExtents=[0.012, 0.012, 0.012], physicsClientId=c)
+            bvis = p.createVisualShape(p.GEOM_BOX, halfExtents=[0.012, 0.012, 0.012], rgbaColor=[0.1, 0.1, 0.1, 1],
+                                       physicsClientId=c)
+            bpos = [pos[0] - shape.half[0] + 0.02, pos[1] + shape.half[1] * 0.6, pos[2] + shape.half[2] + 0.012]
+            self.buttons[obj.name] = p.createMultiBody(0, bcol, bvis, bpos, physicsClientId=c)
+
+    # -- state ---------------------------------------------------------------
+    def position(self, name: str) -> tuple[float, float, float]:
+        pos, _ = p.getBasePositionAndOrientation(self.bodies[name], physicsClientId=self.client)
+        return (pos[0], pos[1], pos[2])
+
+    def pose(self, name: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        pos, orn = p.getBasePositionAndOrientation(self.bodies[name], physicsClientId=self.client)
+        return tuple(pos), tuple(orn)
+
+    def set_pose(self, name: str, pos: tuple[float, ...] | np.ndarray, orn: tuple[float, ...] | np.ndarray) -> None:
+        body = self.bodies[name]
+        p.resetBasePositionAndOrientation(body, list(pos), list(orn), physicsClientId=self.client)
+        p.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
+
+    def tilt(self, name: str) -> float:
+        """Angle between the object's up axis and the world's, in radians."""
+        _, orn = self.pose(name)
+        m = p.getMatrixFromQuaternion(orn)
+        return math.acos(max(-1.0, min(1.0, m[8])))
+
+    def table_at(self, x: float, y: float) -> Table | None:
+        return next((t for t in self.tables.values() if t.contains_xy(x, y)), None)
+
+    def current_table(self) -> Table:
+        x, y, _ = self.robot.pose
+        return min(self.tables.values(), key=lambda t: math.dist(t.offset, (x, y)))
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            self._follow_held()
+            p.stepSimulation(physicsClientId=self.client)
+            self.time += DT
+            for appliance, a in self.attrs.items():
+                if a.running_until is not None and self.time >= a.running_until:
+                    a.running_until = None
+                    for name, other in self.attrs.items():
+                        if name != appliance and self.inside_of(name) == appliance:
+                            other.toasted = True
+
+    def inside_of(self, name: str) -> str | None:
+        """The open box `name` stands in, if any (read from the poses)."""
+        x, y, z = self.position(name)
+        for other in self.bodies:
+            s = self.shapes[other]
+            if other == name or s.kind != "open box":
+                continue
+            ox, oy, oz = self.position(other)
+            if abs(x - ox) < s.half[0] and abs(y - oy) < s.half[1] and oz - s.half[2] - 0.01 < z < oz + s.half[2]:
+                return other
+        return None
+
+    @contextmanager
+    def saved(self) -> Iterator[None]:
+        """Restore poses, joints and velocities on exit (a what-if)."""
+        state = p.saveState(physicsClientId=self.client)
+        q = {h: self.robot.q(h) for h in HANDS}
+        try:
+            yield
+        finally:
+            p.restoreState(stateId=state, physicsClientId=self.client)
+            p.removeState(state, physicsClientId=self.client)
+            for h in HANDS:
+                self.robot.set_q(h, q[h])
+
+    def snapshot(self) -> Snapshot:
+        """What the scene shows now, cheap to take (about 50 us) and safe to
+        hand to another thread."""
+        return Snapshot(
+            self.time, self.robot.pose, self.robot.torso_yaw,
+            {h: self.robot.q(h) for h in HANDS}, dict(self.robot.finger_width),
+            {n: self.pose(n) for n in self.bodies},
+            {h: Held(v.name, v.rel_pos, v.rel_orn) for h, v in self.held.items()},
+            {n: replace(a, contains=list(a.contains)) for n, a in self.attrs.items()},
+        )
+
+    def apply(self, snap: Snapshot) -> None:
+        """Make this (planning) scene show a snapshot of the live one."""
+        self.robot.place(snap.base, snap.torso_yaw)
+        for h in HANDS:
+            self.robot.set_q(h, snap.q[h])
+            self.robot.set_fingers(h, snap.fingers[h])
+        for name, (pos, orn) in snap.poses.items():
+            self.set_pose(name, pos, orn)
+        self.held = dict(snap.held)
+        self.time = snap.time
+        self.attrs = {n: replace(a, contains=list(a.contains)) for n, a in snap.attrs.items()}
+
+    def sync_from(self, live: Scene) -> None:
+        self.apply(live.snapshot())
+
+    # -- grasping --------------------------------------------------------------
+    def attach(self, hand: Hand, name: str, *, at_hand: bool = False) -> None:
+        """Hold `name` in `hand`: a fixed constraint at the current relative pose."""
+        arm = self.robot.arms[hand]
+        ee_pos, ee_orn = self.robot.ee_pose(hand)
+        if at_hand:
+            self.set_pose(name, ee_pos, ee_orn)
+        pos, orn = self.pose(name)
+        inv_pos, inv_orn = p.invertTransform(list(ee_pos), list(ee_orn))
+        rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
+        body = self.bodies[name]
+        for link in range(-1, 12):
+            p.setCollisionFilterPair(arm.body, body, link, -1, 0, physicsClientId=self.client)
+        cid = None
+        if not self.planning:
+            cid = p.createConstraint(arm.body, EE_LINK, body, -1, p.JOINT_FIXED, [0, 0, 0], list(rel_pos), [0, 0, 0],
+                                     list(rel_orn), physicsClientId=self.client)
+            p.changeConstraint(cid, maxForce=500, physicsClientId=self.client)
+        self.held[hand] = Held(name, tuple(rel_pos), tuple(rel_orn), cid)
+
+    def detach(self, hand: Hand) -> str | None:
+        held = self.held.pop(hand, None)
+        if held is None:
+            return None
+        if held.constraint is not None:
+            p.removeConstraint(held.constraint, physicsClientId=self.client)
+        return held.name
+
+    def restore_collisions(self, hand: Hand, name: str) -> None:
+        for link in range(-1, 12):
+            p.setCollisionFilterPair(self.robot.arms[hand].body, self.bodies[name], link, -1, 1,
+                                     physicsClientId=self.client)
+
+    def held_pose(self, hand: Hand) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        held = self.held[hand]
+        ee_pos, ee_orn = self.robot.ee_pose(hand)
+        pos, orn = p.multiplyTransforms(list(ee_pos), list(ee_orn), list(held.rel_pos), list(held.rel_orn))
+        return tuple(pos), tuple(orn)
+
+    def _follow_held(self) -> None:
+        """Planning scenes have no constraints: carry held objects kinematically."""
+        for hand, held in self.held.items():
+            if held.constraint is None:
+                pos, orn = self.held_pose(hand)
+                self.set_pose(held.name, pos, orn)
+
+    def follow_held(self) -> None:
+        self._follow_held()
+
+    # -- surfaces --------------------------------------------------------------
+    def free_spot(self, support: str, shape: Shape, rng: np.random.Generator, *,
+                  near: tuple[float, float] | None = None, ignore: tuple[str, ...] = (),
+                  tries: int = 300) -> tuple[float, float] | None:
+        """A free (x, y) on a table or on top of a flat object: sampled,
+        checked against every other object's footprint, nearest `near` first."""
+        r = math.hypot(shape.half[0], shape.half[1])
+        if support in self.tables:
+            t = self.tables[support]
+            lo = (t.offset[0] + TABLE_X - TABLE_HALF[0] + r + 0.02, t.offset[1] - TABLE_HALF[1] + r + 0.02)
+            hi = (t.offset[0] + TABLE_X + 0.05, t.offset[1] + TABLE_HALF[1] - r - 0.02)  # within the arms' reach
+        else:
+            sx, sy, _ = self.position(support)
+            return (sx, sy) if self._is_free((sx, sy), r, (*ignore, support)) else None
+        candidates = rng.uniform(lo, hi, size=(tries, 2))
+        if near is not None:
+            candidates = candidates[np.argsort(np.linalg.norm(candidates - np.array(near), axis=1))]
+        for x, y in candidates:
+            if self._is_free((float(x), float(y)), r, ignore):
+                return (float(x), float(y))
+        return None
+
+    def _is_free(self, xy: tuple[float, float], r: float, ignore: tuple[str, ...]) -> bool:
+        held = {h.name for h in self.held.values()}
+        for name in self.bodies:
+            if name in ignore or name in held:
+                continue
+            ox, oy, _ = self.position(name)
+            s = self.shapes[name]
+            if math.dist(xy, (ox, oy)) < r + math.hypot(s.half[0], s.half[1]) + 0.015:
+                return False
+        return True
+
+    def close(self) -> None:
+        if self.client >= 0 and p.isConnected(self.client):
+            p.disconnect(self.client)
+        self.client = -1
+
+
+def _make_shape(c: int, shape: Shape) -> tuple[int, int]:
+    if shape.kind == "box":
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(shape.half), physicsClientId=c)
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=list(shape.half), rgbaColor=list(shape.rgba),
+                                  physicsClientId=c)
+        return col, vis
+    if shape.kind == "cylinder":
+        col = p.createCollisionShape(p.GEOM_CYLINDER, radius=shape.half[0], height=shape.height, physicsClientId=c)
+        vis = p.createVisualShape(p.GEOM_CYLINDER, radius=shape.half[0], length=shape.height,
+                                  rgbaColor=list(shape.rgba), physicsClientId=c)
+        return col, vis
+    hx, hy, hz = shape.half
+    w = shape.wall
+    halves = [[hx, hy, w / 2], [w / 2, hy, hz], [w / 2, hy, hz], [hx, w / 2, hz], [hx, w / 2, hz]]
+    offsets = [[0, 0, -hz + w / 2], [hx - w / 2, 0, 0], [-hx + w / 2, 0, 0], [0, hy - w / 2, 0], [0, -hy + w / 2, 0]]
+    col = p.createCollisionShapeArray([p.GEOM_BOX] * 5, halfExtents=halves, collisionFramePositions=offsets,
+                                      physicsClientId=c)
+    vis = p.createVisualShapeArray([p.GEOM_BOX] * 5, halfExtents=halves, visualFramePositions=offsets,
+                                   rgbaColors=[list(shape.rgba)] * 5, physicsClientId=c)
+    return col, vis

@@ -1,0 +1,246 @@
+"""Each PDDL action as a list of motion primitives, with poses read from the
+scene when the behaviour starts.
+
+Primitives are plain data; `robot.execution` runs them one control step at
+a time (planning the free-space ones with OMPL in a worker), and the
+feasibility check plans the same list in the planning scene.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from bt_exec.planning.grounding import GroundAction
+from bt_exec.world import Hand
+from robot.geometry import Grasp, bottom, grasp_for, in_corridor_of_any, top
+from robot.kinematics import top_grasp_orn
+from robot.scene import TABLE_TOP, Scene
+
+Point = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Reach:
+    """Free-space motion (OMPL) to a hand pose."""
+
+    hand: Hand
+    pos: Point
+    orn: tuple[float, ...]
+    allow: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Line:
+    """A short straight motion (approach, lift, lower, retreat)."""
+
+    hand: Hand
+    pos: Point
+    orn: tuple[float, ...]
+    allow: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Home:
+    hand: Hand
+    allow: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Turn:
+    """Roll the wrist by `angle` and back (pour, sprinkle, squeeze)."""
+
+    hand: Hand
+    angle: float
+    hold: float = 0.5
+
+
+@dataclass(frozen=True)
+class Fingers:
+    hand: Hand
+    width: float
+
+
+@dataclass(frozen=True)
+class Grab:
+    hand: Hand
+    name: str
+
+
+@dataclass(frozen=True)
+class LetGo:
+    hand: Hand
+    #: Settle time after opening (a thrown object falls).
+    settle: float = 0.3
+
+
+@dataclass(frozen=True)
+class Effect:
+    """The symbolic effect physics cannot show."""
+
+    kind: Literal["contents", "water", "start"]
+    subject: str
+    target: str
+
+
+@dataclass(frozen=True)
+class WaitFor:
+    appliance: str
+    limit: float = 20.0
+
+
+@dataclass(frozen=True)
+class Drive:
+    table: str
+
+
+Primitive = Reach | Line | Home | Turn | Fingers | Grab | LetGo | Effect | WaitFor | Drive
+HOVER = 0.07
+
+
+def primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) -> list[Primitive]:
+    """The primitives of `action` in the scene as it is now."""
+    name, args, hand = action.action, action.args, action.hand
+    if name == "go":
+        return [Home("left"), Home("right"), Drive(args[1])]
+    if name == "wait":
+        return [WaitFor(args[0])]
+    if name == "push":
+        assert hand is not None
+        return _push(scene, hand, args[0])
+    assert hand is not None
+    x = args[0]
+    if name == "grasp":
+        return _grasp(scene, hand, x)
+    if name == "release":
+        opening = min(0.08, scene.robot.finger_width[hand] + 0.02)
+        return [Fingers(hand, opening), LetGo(hand), Line(hand, _back(scene, hand, 0.1), _orn(scene, hand), (x,)),
+                Home(hand)]
+    held_now = _held_offset(scene, hand)
+    if name == "move-to-item":
+        return [Reach(hand, _next_to(scene, args[1], x, held_now), _orn(scene, hand))]
+    if name == "move-to-table":
+        spot = _table_spot(scene, x, args[2], rng)
+        return [Reach(hand, _above(scene, x, spot, TABLE_TOP + HOVER, held_now), _orn(scene, hand))]
+    if name in ("pour", "water", "sprinkle", "squeeze"):
+        y = args[1]
+        angle = {"sprinkle": 2.2, "squeeze": 1.6}.get(name, 1.9)
+        effect: Literal["contents", "water"] = "water" if name == "water" else "contents"
+        return [Reach(hand, _pour_point(scene, y, x, held_now), _orn(scene, hand)), Turn(hand, angle),
+                Effect(effect, x, y)]
+    if name == "put":
+        y = args[1]
+        inside = (scene.position(y)[0], scene.position(y)[1], top(scene, y) - 0.01)
+        return [Reach(hand, _above(scene, x, inside[:2], top(scene, y) + 0.02, held_now), _orn(scene, hand)),
+                Line(hand, _above(scene, x, inside[:2], top(scene, y) - 0.01, held_now), _orn(scene, hand), (y,)),
+                Fingers(hand, 0.08), LetGo(hand, 0.6), Line(hand, _back(scene, hand, 0.1, up=0.04), _orn(scene, hand),
+                                                            (x, y)), Home(hand, (x,))]
+    if name == "throw":
+        y = args[1]
+        above = (scene.position(y)[0], scene.position(y)[1])
+        return [Reach(hand, _above(scene, x, above, top(scene, y) + 0.06, held_now), _orn(scene, hand)),
+                Fingers(hand, 0.08), LetGo(hand, 0.8), Home(hand, (x,))]
+    if name.startswith("locate"):
+        if name == "locate-back":
+            a = scene.attrs[x]
+            spot = a.origin_xy if _free(scene, a.origin_xy, x) else _table_spot(scene, x, a.origin_table, rng, a.origin_xy)
+            z = TABLE_TOP
+            support: tuple[str, ...] = (a.origin_table,)
+        elif name == "locate-table":
+            held_pos = scene.position(x)
+            spot = _table_spot(scene, x, args[2], rng, (held_pos[0], held_pos[1]))
+            z, support = TABLE_TOP, (args[2],)
+        else:
+            s = args[1]
+            spot = (scene.position(s)[0], scene.position(s)[1])
+            z, support = top(scene, s), (s,)
+        orn = _orn(scene, hand)
+        return [Reach(hand, _above(scene, x, spot, z + 0.05, held_now), orn),
+                Line(hand, _above(scene, x, spot, z + 0.004, held_now), orn, support)]
+    raise AssertionError(f"no skill for {name}")
+
+
+def _grasp(scene: Scene, hand: Hand, x: str) -> list[Primitive]:
+    g: Grasp = grasp_for(scene, x)
+    support = tuple(n for n in scene.bodies if n != x and abs(bottom(scene, x) - top(scene, n)) < 0.01)
+    allow_table = (scene.attrs[x].origin_table,) if scene.shapes[x].wide else ()
+    opening = 0.08 if scene.shapes[x].wide else min(0.08, g.width + 0.025)
+    return [Fingers(hand, opening), Reach(hand, g.pre, g.orn, allow_table), Line(hand, g.pos, g.orn, (x, *allow_table)),
+            Fingers(hand, g.width), Grab(hand, x),
+            Line(hand, g.lifted, g.orn, (x, *support, *scene.tables))]
+
+
+def _push(scene: Scene, hand: Hand, appliance: str) -> list[Primitive]:
+    bx, by, bz = _button(scene, appliance)  # on top of the appliance, at its front
+    orn = top_grasp_orn(0.0)
+    return [Fingers(hand, 0.01), Reach(hand, (bx, by, bz + 0.08), orn),
+            Line(hand, (bx, by, bz + 0.008), orn, (appliance,)), Effect("start", appliance, appliance),
+            Line(hand, (bx, by, bz + 0.1), orn, (appliance,)), Home(hand)]
+
+
+def _button(scene: Scene, appliance: str) -> Point:
+    import pybullet as p
+    pos, _ = p.getBasePositionAndOrientation(scene.buttons[appliance], physicsClientId=scene.client)
+    return (pos[0], pos[1], pos[2])
+
+
+def _orn(scene: Scene, hand: Hand) -> tuple[float, ...]:
+    _, orn = scene.robot.ee_pose(hand)
+    return tuple(orn)
+
+
+def _back(scene: Scene, hand: Hand, d: float, up: float = 0.0) -> Point:
+    pos, _ = scene.robot.ee_pose(hand)
+    return (float(pos[0]) - d, float(pos[1]), float(pos[2]) + up)
+
+
+def _held_offset(scene: Scene, hand: Hand) -> np.ndarray:
+    """The held object's centre minus the hand's position, in the world."""
+    held = scene.held.get(hand)
+    ee, _ = scene.robot.ee_pose(hand)
+    if held is None:
+        return np.zeros(3)
+    offset: np.ndarray = np.asarray(scene.position(held.name)) - np.asarray(ee)
+    return offset
+
+
+def _above(scene: Scene, x: str, xy: tuple[float, float], surface: float, offset: np.ndarray) -> Point:
+    """The hand pose that puts the held `x`'s bottom at `surface` over `xy`."""
+    cz = surface + scene.shapes[x].half[2]
+    return (xy[0] - float(offset[0]), xy[1] - float(offset[1]), cz - float(offset[2]))
+
+
+def _next_to(scene: Scene, y: str, x: str, offset: np.ndarray) -> Point:
+    """Carried to `y`: over it, a little towards the robot."""
+    yx, yy, _ = scene.position(y)
+    return _above(scene, x, (yx - 0.03, yy), top(scene, y) + 0.04, offset)
+
+
+def _pour_point(scene: Scene, y: str, x: str, offset: np.ndarray) -> Point:
+    """Over the target, high enough that the tilted object clears it."""
+    yx, yy, _ = scene.position(y)
+    return _above(scene, x, (yx - 0.03, yy), top(scene, y) + HOVER, offset)
+
+
+def _free(scene: Scene, xy: tuple[float, float], x: str) -> bool:
+    r = math.hypot(*scene.shapes[x].half[:2])
+    return scene._is_free(xy, r, (x,))
+
+
+def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
+                near: tuple[float, float] | None = None) -> tuple[float, float]:
+    """A free spot that blocks nobody's approach, nearest `near`."""
+    shape = scene.shapes[x]
+    r = math.hypot(shape.half[0], shape.half[1])
+    for _ in range(5):
+        spot = scene.free_spot(table, shape, rng, near=near, ignore=(x,))
+        if spot is not None and not in_corridor_of_any(scene, spot, r, (x,)):
+            return spot
+    spot = scene.free_spot(table, shape, rng, near=near, ignore=(x,))
+    if spot is None:
+        t = scene.tables[table]
+        return t.to_world(0.5, 0.0)
+    return spot

@@ -1,0 +1,190 @@
+"""The robot in PyBullet: building scenes, grasping every category, the
+paper's obstruction, pouring, toasting, throwing, driving, the simulated
+user's behaviours recognised from poses, pausing and resuming."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+
+from bt_exec.reasons import ReasonKind
+from bt_exec.world import World
+from memory.catalogue import categories
+from memory.language import Behaviour as B
+from robot.controller import RobotController
+from robot.errors import SceneError
+from robot.execution import ExecStatus
+from robot.motion import MotionPlanner, MotionStatus
+from robot.scene import Scene
+from robot.shapes import has_model
+from tests.conftest import example, world
+
+GRASPABLE = {"toy": "red arc toy", "pot": "yellow pot", "sprinkler": "red sprinkler", "bread": "bagel",
+             "plate": "white plate", "bowl": "green bowl", "cereal": "cereal box", "milk": "milk carton",
+             "shaker": "salt", "squeezer": "ketchup", "drink": "orange juice", "sauce": "soy sauce",
+             "container": "blue cup", "other": "flower"}
+
+
+def controller(w: World) -> Iterator[RobotController]:
+    c = RobotController(w)
+    try:
+        yield c
+    finally:
+        c.close()
+
+
+def run(c: RobotController, *behaviours: tuple[str, str, str]) -> None:
+    for b in behaviours:
+        out = c.perform(b)
+        assert out.ok, f"{b}: {out.reason}"
+
+
+def test_every_category_has_a_model() -> None:
+    assert all(has_model(c) for c in categories())
+
+
+@pytest.mark.parametrize("bad, expected", [
+    ({"name": "salt", "category": "shaker", "on": "table", "position": [0.5, 0.0, 0.5]}, "inside table 'table'"),
+    ({"name": "salt", "category": "shaker", "on": "table", "position": [1.5, 0.0, 0.8]}, "off table 'table'"),
+])
+def test_bad_placements_are_one_line_errors(bad: dict[str, object], expected: str) -> None:
+    with pytest.raises(SceneError) as err:
+        Scene(world([bad]), "w.yaml")
+    assert expected in str(err.value) and str(err.value).startswith("w.yaml: objects[0].position: ")
+    assert "\n" not in str(err.value)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("category", sorted(GRASPABLE))
+def test_picks_up_each_category_and_sets_it_back(category: str) -> None:
+    name = GRASPABLE[category]
+    w = world([{"name": name, "category": category, "on": "table", "position": [0.55, -0.1, 0.8]},
+               {"name": "tray", "category": "place", "on": "table", "position": [0.55, 0.3, 0.75]}])
+    for c in controller(w):
+        start = np.array(c.live.position(name))
+        run(c, (name, "grasp", name))
+        assert c.holding() and c.live.position(name)[2] > start[2] + 0.03
+        run(c, (name, "locate", name), (name, "release", name))
+        assert not c.holding()
+        end = np.array(c.live.position(name))
+        assert np.linalg.norm(end[:2] - start[:2]) < 0.03 and abs(end[2] - start[2]) < 0.01
+        assert c.world().get(name).on == "table"  # type: ignore[union-attr]
+
+
+@pytest.mark.slow
+def test_obstructed_by_pepper_then_pours_milk_into_the_bowl() -> None:
+    w, _ = example("obstruction")
+    for c in controller(w):
+        out = c.perform(("milk carton", "grasp", "milk carton"))
+        assert not out.ok and out.reason is not None
+        assert out.reason.kind is ReasonKind.OBSTRUCTED and out.reason.objects == ("pepper",)
+        perceived = c.world()
+        assert perceived.blockers_of("milk carton") == ("pepper",)
+        run(c, ("pepper", "grasp", "pepper"), ("pepper", "move", "table"), ("pepper", "locate", "table"),
+            ("pepper", "release", "pepper"))
+        assert c.world().blockers_of("milk carton") == ()
+        run(c, ("milk carton", "grasp", "milk carton"), ("milk carton", "move", "bowl"),
+            ("milk carton", "pour", "bowl"), ("milk carton", "locate", "milk carton"),
+            ("milk carton", "release", "milk carton"))
+        after = c.world()
+        assert "milk carton" in after.get("bowl").contains  # type: ignore[union-attr]
+        assert after.get("milk carton").on == "table" and not c.holding()  # type: ignore[union-attr]
+        assert not c.things_on_floor()
+
+
+@pytest.mark.slow
+def test_toasts_bread_and_throws_a_toy() -> None:
+    w = world([{"name": "bagel", "category": "bread", "on": "table", "position": [0.45, -0.25, 0.8]},
+               {"name": "toaster", "category": "toaster", "on": "table", "position": [0.55, 0.0, 0.8]},
+               {"name": "white plate", "category": "plate", "on": "table", "position": [0.5, -0.45, 0.75]},
+               {"name": "red arc toy", "category": "toy", "on": "table", "position": [0.42, 0.22, 0.75]},
+               {"name": "toy box a", "category": "toy box", "on": "table", "position": [0.6, 0.42, 0.75]}])
+    for c in controller(w):
+        run(c, ("bagel", "grasp", "bagel"), ("bagel", "locate", "toaster"), ("bagel", "put", "toaster"))
+        assert c.world().get("bagel").in_ == "toaster"  # type: ignore[union-attr]
+        run(c, ("button", "push", "button"))
+        assert c.world().get("toaster").running  # type: ignore[union-attr]
+        run(c, ("toaster", "wait", "toaster"))
+        assert c.world().get("bagel").toasted  # type: ignore[union-attr]
+        run(c, ("red arc toy", "grasp", "red arc toy"), ("red arc toy", "throw", "toy box a"))
+        assert c.world().get("red arc toy").in_ == "toy box a"  # type: ignore[union-attr]
+
+
+@pytest.mark.slow
+def test_drives_to_the_other_table_and_picks_there() -> None:
+    w, _ = example("other_table")
+    for c in controller(w):
+        out = c.perform(("wine sauce", "grasp", "wine sauce"))
+        assert not out.ok and out.reason is not None and out.reason.kind is ReasonKind.OTHER_TABLE
+        run(c, ("side table", "go", "side table"))
+        assert c.world().robot.at == "side table"
+        run(c, ("wine sauce", "grasp", "wine sauce"))
+        assert c.world().get("wine sauce").hand is not None  # type: ignore[union-attr]
+
+
+@pytest.mark.slow
+def test_recognises_the_scripted_users_behaviours() -> None:
+    w, _ = example("obstruction")
+    script = [B("cereal box", "grasp", "cereal box"), B("cereal box", "move", "bowl"), B("cereal box", "pour", "bowl"),
+              B("cereal box", "locate", "cereal box"), B("cereal box", "release", "cereal box"),
+              B("blue bottle", "grasp", "blue bottle"), B("blue bottle", "move", "table"),
+              B("blue bottle", "locate", "table"), B("blue bottle", "release", "blue bottle")]
+    for c in controller(w):
+        c.user.perform(script)
+        seen_in_view = False
+        for _ in range(3000):
+            c.step()
+            seen_in_view |= c.user_hand_in_view()
+            if not c.user.busy:
+                break
+        assert c.recognizer.behaviours == script
+        assert seen_in_view and not c.user_hand_in_view()
+        assert "cereal box" in c.world().get("bowl").contains  # type: ignore[union-attr]
+
+
+@pytest.mark.slow
+def test_pauses_mid_motion_and_resumes() -> None:
+    w, _ = example("obstruction")
+    for c in controller(w):
+        verdict_world = c.world()
+        from bt_exec.planning.grounding import ground
+        action = ground(verdict_world, B("cereal box", "grasp", "cereal box"))
+        ex = c.start(action)  # type: ignore[arg-type]
+        moving = False
+        for _ in range(600):
+            ex.update()
+            c.step()
+            if ex._traj is not None and ex._i > 20:
+                moving = True
+                break
+        assert moving
+        ex.pause()
+        q = {h: c.live.robot.q(h) for h in ("left", "right")}
+        for _ in range(60):
+            assert ex.update() is ExecStatus.RUNNING
+            c.step()
+        drift = max(float(np.max(np.abs(c.live.robot.q(h) - q[h]))) for h in q)
+        assert drift < 0.05, "the arms kept moving while paused"
+        ex.resume()
+        for _ in range(3000):
+            if ex.update() is not ExecStatus.RUNNING:
+                break
+            c.step()
+        assert ex.status is ExecStatus.SUCCESS and "cereal box" in c.holding().values()
+
+
+def test_motion_query_from_a_start_in_collision_returns_a_reason() -> None:
+    w, _ = example("obstruction")
+    s = Scene(w, planning=True)
+    try:
+        planner = MotionPlanner(s, timeout=0.2)
+        arm = s.robot.arms["right"]
+        bad = np.zeros(7)
+        bad[1], bad[3] = 1.6, -0.3  # reaching down through the table
+        result = planner.plan("right", arm.rest, start=bad)
+        assert result.status is MotionStatus.INVALID_START and "collision" in result.reason
+        assert planner.plan("right", arm.rest).ok
+    finally:
+        s.close()
