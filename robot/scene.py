@@ -164,9 +164,9 @@ class Scene:
                 if not table.contains_xy(wx, wy, margin=margin):
                     lo, hi = TABLE_X - TABLE_HALF[0] + margin, TABLE_X + TABLE_HALF[0] - margin
                     raise SceneError(self.source, f"{field_}.position",
-                                     f"({x:.2f}, {y:.2f}) puts '{obj.name}' off table '{parent}'; expected x in "
-                                     f"[{lo:.2f}, {hi:.2f}] and y in [{-TABLE_HALF[1] + margin:.2f}, "
-                                     f"{TABLE_HALF[1] - margin:.2f}]")
+                                     f"({x:.3f}, {y:.3f}) puts '{obj.name}' off table '{parent}'; expected x in "
+                                     f"[{lo:.3f}, {hi:.3f}] and y in [{-TABLE_HALF[1] + margin:.3f}, "
+                                     f"{TABLE_HALF[1] - margin:.3f}]")
             else:
                 spot = self.free_spot(parent, shape, rng)
                 if spot is None:
