@@ -15,6 +15,7 @@ Baseline: `birrt` of the pybullet-planning package when it is installed
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import math
 import platform
@@ -173,7 +174,7 @@ def main() -> None:
                                                      timeout=args.timeout, seed=qi + 1)
                     path = path or None
                 elapsed = time.perf_counter() - t0
-                length = float(sum(np.linalg.norm(b - a) for a, b in zip(path, path[1:], strict=False))) if path else 0.0
+                length = float(sum(np.linalg.norm(b - a) for a, b in itertools.pairwise(path))) if path else 0.0
                 rows[name].append({"query": qi, "clutter": qi % 9, "solved": path is not None, "time_s": elapsed,
                                    "length_rad": length, "checks": counter.checks})
         finally:
