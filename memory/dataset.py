@@ -96,13 +96,16 @@ HELD_OUT_PAIRS: dict[str, list[tuple[str, str]]] = {
     "drink on request": [("grape juice", "green cup"), ("sprite", "red cup")],
 }
 #: Categories whose objects may be added as clutter without changing the plan.
+#: Mixed tables (toys beside a breakfast, a tray beside a bowl) are what the
+#: paper's experiments show; in user-behaviour mode only the user's part
+#: tells such families apart, so the memory must see them.
 CLUTTER: dict[str, tuple[str, ...]] = {
-    "toys": ("bread", "plate", "cereal", "milk", "shaker", "drink", "pot"),
-    "watering": ("toy", "bread", "cereal", "milk", "shaker", "plate"),
-    "toast": ("toy", "cereal", "milk", "pot", "shaker", "drink"),
-    "cereal": ("toy", "bread", "pot", "shaker", "drink", "plate"),
+    "toys": ("bread", "plate", "cereal", "milk", "shaker", "drink", "pot", "bowl", "place"),
+    "watering": ("toy", "bread", "cereal", "milk", "shaker", "plate", "bowl"),
+    "toast": ("toy", "cereal", "milk", "pot", "shaker", "drink", "bowl"),
+    "cereal": ("toy", "toy box", "bread", "pot", "shaker", "drink", "plate", "place"),
     "drinks": ("toy", "bread", "pot", "plate", "cereal"),
-    "tidy": ("toy", "bread", "pot", "plate"),
+    "tidy": ("toy", "toy box", "bread", "pot", "plate", "bowl"),
     "drink on request": ("toy", "bread", "pot", "plate", "cereal"),
 }
 
@@ -160,8 +163,8 @@ class Generator:
 
     # -- object lists ------------------------------------------------------
     def _clutter(self, family: str, objects: list[str]) -> list[str]:
-        if self.rng.random() < 0.35:
-            for _ in range(self.rng.randint(1, 3)):
+        if self.rng.random() < 0.45:
+            for _ in range(self.rng.randint(1, 4)):
                 cat = self.rng.choice(CLUTTER[family])
                 name = self.rng.choice(CAT[cat])
                 if name not in objects and not any(is_a(name, c) for c in _CORE[family]):

@@ -52,6 +52,8 @@ class TrainConfig:
     val: int = 2000
     threads: int = 2
     resume: bool = False
+    #: Fine-tune: start from this checkpoint's weights and vocabulary.
+    init: Path | None = None
     history: list[dict[str, Any]] = field(default_factory=list)
 
 
@@ -84,9 +86,13 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
     examples = load_examples(cfg.data / "train.tsv", cfg.limit)
     n_val = min(cfg.val, len(examples) // 10)
     val, train_set = examples[:n_val], examples[n_val:]
-    vocab = Vocab.build([e.command for e in train_set])
+    init_net = None
+    if cfg.init is not None:
+        init_net, vocab, _ = checkpoint.load(cfg.init)
+    else:
+        vocab = Vocab.build([e.command for e in train_set])
     start = time.perf_counter()
-    net = _train_main(cfg, vocab, train_set, val, rng, start, world, rank)
+    net = _train_main(cfg, vocab, train_set, val, rng, start, world, rank, init_net)
     if rank == 0 and not cfg.out.exists():  # a resumed run that never beat its best: keep what it has
         checkpoint.save(cfg.out, net, vocab, {"history": cfg.history})
     if world > 1:
@@ -108,10 +114,10 @@ def _state_path(out: Path) -> Path:
 
 
 def _train_main(cfg: TrainConfig, vocab: Vocab, train_set: list[Example], val: list[Example], rng: random.Random,
-                start: float, world: int, rank: int) -> EpisodicNet:
+                start: float, world: int, rank: int, init: EpisodicNet | None = None) -> EpisodicNet:
     """Phase 1, keeping the best epoch on `cfg.out`; resumable from the
-    `.resume.pt` file written after every epoch."""
-    net = EpisodicNet(MemoryConfig(vocab_size=len(vocab)))
+    `.resume.pt` file written after every epoch; fine-tunes `init` if given."""
+    net = init if init is not None else EpisodicNet(MemoryConfig(vocab_size=len(vocab)))
     opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
     first, best, bad = 1, -1.0, 0
     state_file = _state_path(cfg.out)
@@ -241,10 +247,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--batch", type=int, default=64)
     ap.add_argument("--resume", action="store_true", help="go on from the last finished epoch (its .resume.pt file)")
     ap.add_argument("--lr", type=float, default=TrainConfig.lr)
+    ap.add_argument("--init", type=Path, default=None, help="fine-tune this checkpoint (keeps its vocabulary)")
     args = ap.parse_args(argv)
     cfg = TrainConfig(data=args.data, out=args.out, epochs=args.epochs, hall_epochs=args.hall_epochs,
                       user_epochs=args.user_epochs, limit=args.limit, seed=args.seed, batch=args.batch,
-                      resume=args.resume, lr=args.lr)
+                      resume=args.resume, lr=args.lr, init=args.init)
     metrics = train(cfg)
     if not metrics:  # a DDP worker other than rank 0
         return 0

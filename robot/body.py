@@ -151,7 +151,7 @@ class Robot:
         """Position-control targets for one arm (and its fingers)."""
         arm = self.arms[hand]
         p.setJointMotorControlArray(arm.body, ARM_JOINTS, p.POSITION_CONTROL, targetPositions=list(map(float, q)),
-                                    forces=[200.0] * 7, positionGains=[0.3] * 7, physicsClientId=self.client)
+                                    forces=[200.0] * 7, positionGains=[0.8] * 7, physicsClientId=self.client)
         width = self.finger_width[hand] if fingers is None else fingers
         self.finger_width[hand] = width
         p.setJointMotorControlArray(arm.body, FINGER_JOINTS, p.POSITION_CONTROL, targetPositions=[width / 2] * 2,

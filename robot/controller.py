@@ -151,6 +151,23 @@ class RobotController:
         self.look()
         return Outcome(execution.status == "success", execution.reason, self.live.time - start)
 
+    def move_object(self, name: str, xy: tuple[float, float]) -> None:
+        """A disturbance: someone puts `name` at (x, y) of its table."""
+        scene = self.live
+        table = scene.table_at(*scene.position(name)[:2]) or scene.current_table()
+        wx, wy = table.to_world(*xy)
+        scene.set_pose(name, (wx, wy, TABLE_TOP + scene.shapes[name].half[2] + 0.002), (0, 0, 0, 1))
+
+    def remove_object(self, name: str) -> None:
+        """A disturbance: someone takes `name` away."""
+        for hand, held in list(self.live.held.items()):
+            if held.name == name:
+                self.live.detach(hand)
+        self.live.remove(name)
+        self.planning.scene.remove(name)
+        self.perception.seen.pop(name, None)
+        self.recognizer.tracks.pop(name, None)
+
     def set_down_plan(self) -> list[Behaviour]:
         """What to do before going home: every held object set down on a
         free spot of the table here and released."""

@@ -75,6 +75,35 @@ class Planning:
         self.scene.close()
 
 
+def plan_turn(prim: Turn) -> Callable[[Scene], Planned]:
+    """Tilt the wrist (pour), towards the side where the held object's sweep
+    hits nothing; there and back, with a hold in between."""
+
+    def job(scene: Scene) -> Planned:
+        robot = scene.robot
+        q = robot.q(prim.hand)
+        arm = robot.arms[prim.hand]
+        j = len(ARM_JOINTS) - 1
+        collision = get_collision_fn(scene, prim.hand)
+        for sign in (1.0, -1.0):
+            end = float(np.clip(q[j] + sign * prim.angle, arm.lower[j], arm.upper[j]))
+            if abs(end - q[j]) < 0.8 * prim.angle:
+                continue  # the joint limit leaves too little tilt this way
+            tilted = q.copy()
+            tilted[j] = end
+            sweep = [q + (tilted - q) * k / 8 for k in range(1, 9)]
+            free = not any(collision(s) for s in sweep)
+            robot.set_q(prim.hand, q)
+            scene.follow_held()
+            if free:
+                out = time_parameterize([q, tilted], CONTROL_DT, 2.5)
+                out += [tilted] * int(prim.hold / CONTROL_DT)
+                out += time_parameterize([tilted, q], CONTROL_DT, 2.5)
+                return Planned(out)
+        return Planned([], Reason(ReasonKind.NO_PATH, f"no room to tilt what the {prim.hand} hand holds", hand=prim.hand))
+    return job
+
+
 def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[Scene], Planned]:
     """The job that turns one motion primitive into a joint trajectory."""
 
@@ -133,7 +162,6 @@ class Execution:
         self._traj: list[np.ndarray] | None = None
         self._i = 0
         self._t = 0.0
-        self._turn: list[np.ndarray] | None = None
 
     # -- control -------------------------------------------------------------
     def pause(self) -> None:
@@ -173,7 +201,7 @@ class Execution:
         done = self._run(self.current)
         self._t += CONTROL_DT
         if done:
-            self.current, self._traj, self._future, self._i, self._turn = None, None, None, 0, None
+            self.current, self._traj, self._future, self._i = None, None, None, 0
         return self.status
 
     def _fail(self, reason: Reason) -> bool:
@@ -196,7 +224,7 @@ class Execution:
                 live.detach(prim.hand)
             return self._t >= prim.settle
         if isinstance(prim, Turn):
-            return self._turn_wrist(prim)
+            return self._follow(prim)
         if isinstance(prim, Effect):
             apply_effect(live, prim)
             return True
@@ -211,11 +239,12 @@ class Execution:
             return self._drive(prim)
         raise AssertionError(prim)
 
-    def _follow(self, prim: Reach | Line | Home) -> bool:
+    def _follow(self, prim: Reach | Line | Home | Turn) -> bool:
         robot = self.live.robot
         if self._traj is None:
             if self._future is None:
-                self._future = self.planning.submit(self.live.snapshot(), plan_primitive(self.planning, prim))
+                job = plan_turn(prim) if isinstance(prim, Turn) else plan_primitive(self.planning, prim)
+                self._future = self.planning.submit(self.live.snapshot(), job)
             if not self._future.done():
                 robot.hold_still()
                 return False
@@ -231,25 +260,6 @@ class Execution:
         self._i += 1
         err = float(np.max(np.abs(robot.q(prim.hand) - self._traj[-1]))) if self._traj else 0.0
         return err < 0.03 or self._i > len(self._traj) + 30
-
-    def _turn_wrist(self, prim: Turn) -> bool:
-        robot = self.live.robot
-        if self._turn is None:
-            q = robot.q(prim.hand)
-            arm = robot.arms[prim.hand]
-            j = len(ARM_JOINTS) - 1
-            sign = 1.0 if q[j] + prim.angle <= arm.upper[j] else -1.0
-            tilted = q.copy()
-            tilted[j] = float(np.clip(q[j] + sign * prim.angle, arm.lower[j], arm.upper[j]))
-            out = time_parameterize([q, tilted], CONTROL_DT, 2.5)
-            out += [tilted] * int(prim.hold / CONTROL_DT)
-            out += time_parameterize([tilted, q], CONTROL_DT, 2.5)
-            self._turn, self._i = out, 0
-        if self._i < len(self._turn):
-            robot.drive(prim.hand, self._turn[self._i])
-            self._i += 1
-            return False
-        return True
 
     def _drive(self, prim: Drive) -> bool:
         robot = self.live.robot

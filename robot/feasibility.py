@@ -15,10 +15,10 @@ import numpy as np
 from bt_exec.planning.grounding import GroundAction
 from bt_exec.reasons import Reason, ReasonKind
 from bt_exec.world import World
-from robot.execution import Planned, Planning, plan_primitive
+from robot.execution import Planned, Planning, plan_primitive, plan_turn
 from robot.geometry import corridor_blockers
 from robot.scene import Scene, Snapshot
-from robot.skills import Grab, Home, LetGo, Line, Reach, primitives
+from robot.skills import Grab, Home, LetGo, Line, Reach, Turn, primitives
 
 
 class ArmFeasibility:
@@ -63,6 +63,10 @@ class ArmFeasibility:
                 if out.trajectory:
                     scene.robot.set_q(prim.hand, out.trajectory[-1])
                     scene.follow_held()
+            elif isinstance(prim, Turn):
+                out = plan_turn(prim)(scene)
+                if out.reason is not None:
+                    return out.reason
             elif isinstance(prim, Grab):
                 scene.attach(prim.hand, prim.name)
             elif isinstance(prim, LetGo):

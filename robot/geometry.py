@@ -73,7 +73,7 @@ def corridor_blockers(scene: Scene, target: str) -> tuple[str, ...]:
     s = scene.shapes[target]
     g = grasp_for(scene, target)
     near_x = x - s.half[0]
-    lo = (near_x - APPROACH - 0.04, y - CORRIDOR_HALF_WIDTH, TABLE_TOP + 0.01)
+    lo = (near_x - APPROACH - 0.04, y - CORRIDOR_HALF_WIDTH, TABLE_TOP + 0.03)  # the hand passes over trays
     hi = (near_x - 0.003, y + CORRIDOR_HALF_WIDTH, g.pos[2] + 0.02)
     held = {h.name for h in scene.held.values()}
     support = supports_of(scene, target)

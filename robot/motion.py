@@ -33,6 +33,7 @@ CollisionFn = Callable[[np.ndarray], bool]
 
 OMPL_PLANNERS = ("RRTConnect", "RRT", "RRTstar", "PRM", "KPIECE1", "BKPIECE1", "LBKPIECE1", "BITstar",
                  "InformedRRTstar", "AORRTC", "FMT", "BFMT", "PRMstar", "SORRTstar")
+HELD_CLEARANCE = 0.012  # metres
 MAX_SPEED = 2.0  # rad/s, per joint
 
 
@@ -127,7 +128,9 @@ def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
             return True
         if held_body is not None:
             for pt in p.getContactPoints(bodyA=held_body, physicsClientId=c):
-                if pt[2] in held_ok or pt[8] > -0.002:
+                # a held object keeps HELD_CLEARANCE from everything it is not set on:
+                # execution tracks the plan to a few millimetres, not exactly
+                if pt[2] in held_ok or pt[8] > HELD_CLEARANCE:
                     continue
                 counter.last = (names.get(pt[2], labels.get(pt[2], "the table")),)
                 return True
@@ -164,7 +167,7 @@ def _mute_stderr_at_exit() -> None:
 class OmplPlanner:
     """Any OMPL geometric planner by name, in the arm's joint space."""
 
-    def __init__(self, name: str = "RRTConnect", resolution: float = 0.02) -> None:
+    def __init__(self, name: str = "RRTConnect", resolution: float = 0.004) -> None:
         if name not in OMPL_PLANNERS:
             raise PlannerNotFoundError(f"unknown OMPL planner '{name}'; available: {', '.join(OMPL_PLANNERS)}")
         self.name, self.resolution = name, resolution

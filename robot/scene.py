@@ -371,6 +371,16 @@ class Scene:
                 return False
         return True
 
+    def remove(self, name: str) -> None:
+        body = self.bodies.pop(name)
+        self.names.pop(body, None)
+        self.shapes.pop(name, None)
+        self.attrs.pop(name, None)
+        button = self.buttons.pop(name, None)
+        p.removeBody(body, physicsClientId=self.client)
+        if button is not None:
+            p.removeBody(button, physicsClientId=self.client)
+
     def close(self) -> None:
         if self.client >= 0 and p.isConnected(self.client):
             p.disconnect(self.client)

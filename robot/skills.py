@@ -99,6 +99,7 @@ class Drive:
 
 Primitive = Reach | Line | Home | Turn | Fingers | Grab | LetGo | Effect | WaitFor | Drive
 HOVER = 0.07
+POUR_HEIGHT = 0.12
 
 
 def primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) -> list[Primitive]:
@@ -106,6 +107,8 @@ def primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) -> 
     name, args, hand = action.action, action.args, action.hand
     if name == "go":
         return [Home("left"), Home("right"), Drive(args[1])]
+    if name == "rest":  # the initial state's arms (going home)
+        return [Home("left"), Home("right")]
     if name == "wait":
         return [WaitFor(args[0])]
     if name == "push":
@@ -123,7 +126,7 @@ def primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) -> 
     if name == "move-to-item":
         return [Reach(hand, _next_to(scene, args[1], x, held_now), _orn(scene, hand))]
     if name == "move-to-table":
-        spot = _table_spot(scene, x, args[2], rng)
+        spot = _table_spot(scene, x, args[2], rng, hand=hand)
         return [Reach(hand, _above(scene, x, spot, TABLE_TOP + HOVER, held_now), _orn(scene, hand))]
     if name in ("pour", "water", "sprinkle", "squeeze"):
         y = args[1]
@@ -222,7 +225,7 @@ def _next_to(scene: Scene, y: str, x: str, offset: np.ndarray) -> Point:
 def _pour_point(scene: Scene, y: str, x: str, offset: np.ndarray) -> Point:
     """Over the target, high enough that the tilted object clears it."""
     yx, yy, _ = scene.position(y)
-    return _above(scene, x, (yx - 0.03, yy), top(scene, y) + HOVER, offset)
+    return _above(scene, x, (yx - 0.03, yy), top(scene, y) + POUR_HEIGHT, offset)
 
 
 def _free(scene: Scene, xy: tuple[float, float], x: str) -> bool:
@@ -231,16 +234,26 @@ def _free(scene: Scene, xy: tuple[float, float], x: str) -> bool:
 
 
 def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
-                near: tuple[float, float] | None = None) -> tuple[float, float]:
-    """A free spot that blocks nobody's approach, nearest `near`."""
+                near: tuple[float, float] | None = None, hand: Hand | None = None) -> tuple[float, float]:
+    """A free spot in easy reach that blocks nobody's approach, nearest
+    `near` (else on the hand's side).  Deterministic: the feasibility check
+    and the execution pick the same spot."""
     shape = scene.shapes[x]
     r = math.hypot(shape.half[0], shape.half[1])
-    for _ in range(5):
+    t = scene.tables[table]
+    if near is None:
+        side = -0.3 if hand == "right" else 0.3
+        near = t.to_world(0.5, side)
+    best: tuple[float, tuple[float, float]] | None = None
+    for lx in np.arange(0.48, 0.63, 0.03):  # the arms' comfortable band
+        for ly in np.arange(-0.48, 0.49, 0.03):
+            xy = t.to_world(float(lx), float(ly))
+            if not scene._is_free(xy, r, (x,)) or in_corridor_of_any(scene, xy, r, (x,)):
+                continue
+            d = math.dist(xy, near)
+            if best is None or d < best[0]:
+                best = (d, xy)
+    if best is None:
         spot = scene.free_spot(table, shape, rng, near=near, ignore=(x,))
-        if spot is not None and not in_corridor_of_any(scene, spot, r, (x,)):
-            return spot
-    spot = scene.free_spot(table, shape, rng, near=near, ignore=(x,))
-    if spot is None:
-        t = scene.tables[table]
-        return t.to_world(0.5, 0.0)
-    return spot
+        return spot if spot is not None else t.to_world(0.5, 0.0)
+    return best[1]

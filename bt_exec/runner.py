@@ -1,0 +1,255 @@
+"""Runs a scenario headless: the robot, the simulated user and the tree,
+one control step (1/60 s of sim time) per tick, until every event has
+happened and the robot has nothing left to do, or the time limit."""
+
+from __future__ import annotations
+
+import json
+import statistics
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import py_trees
+
+from bt_exec import expectations, keys
+from bt_exec.context import ExecutiveContext, Settings
+from bt_exec.eventlog import EventLog
+from bt_exec.internal_sim import InternalSimulator
+from bt_exec.jobs import Worker
+from bt_exec.planning.repair import RepairPlanner
+from bt_exec.scenario import Scenario, TimelineEvent
+from bt_exec.scheduler import TaskScheduler
+from bt_exec.tree.base import initialise_blackboard
+from bt_exec.tree.build import build_tree, find, write_dot
+from bt_exec.tree.command import CommandIntake
+from bt_exec.tree.perceive import Perceive
+from memory.language import parse_behaviour
+
+SETTLE_S = 0.5  # sim seconds of calm that end a run
+
+
+@dataclass
+class Report:
+    scenario: str
+    success: bool
+    expectations: list[dict[str, Any]]
+    behaviours_executed: list[str]
+    repairs: list[dict[str, Any]]
+    pauses: list[float]
+    sim_time_s: float
+    wall_time_s: float
+    ticks: int
+    timed_out: bool
+    tick_ms: dict[str, float] = field(default_factory=dict)
+    time_share: dict[str, float] = field(default_factory=dict)
+    user_behaviours: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+class ScenarioRunner:
+    def __init__(self, scenario: Scenario, source: str = "<scenario>", *, memory: Any = None,
+                 out: Path | None = None, snapshots: bool = False, echo: Callable[[str], None] | None = None,
+                 seed: int | None = None, engine: str = "pyperplan") -> None:
+        from memory.episodic import EpisodicMemory
+        from robot.controller import RobotController
+
+        self.scenario, self.source, self.out, self.snapshots = scenario, source, out, snapshots
+        self.seed = scenario.seed if seed is None else seed
+        self.robot = RobotController(scenario.world, source, seed=self.seed)
+        self.log = EventLog(clock=lambda: self.robot.time, echo=echo)
+        self.ctx = ExecutiveContext(
+            robot=self.robot, memory=memory if memory is not None else EpisodicMemory.load(),
+            scheduler=TaskScheduler(clock=lambda: self.robot.time),
+            simulator=InternalSimulator(self.robot.feasibility), repairer=RepairPlanner(engine), worker=Worker(),
+            log=self.log, settings=Settings(quiet_period=scenario.quiet_period), home=scenario.world.robot.at)
+        py_trees.blackboard.Blackboard.clear()
+        initialise_blackboard()
+        self.root = build_tree()
+        self.tree = py_trees.trees.BehaviourTree(self.root)
+        self.tree.setup(context=self.ctx)
+        self.perceive = find(self.root, Perceive)
+        self.commands = find(self.root, CommandIntake)
+        self.bb = py_trees.blackboard.Client(name="runner", namespace=keys.NAMESPACE)
+        for key in keys.ALL:
+            self.bb.register_key(key=key, access=py_trees.common.Access.WRITE)
+        self._pending = sorted(scenario.timeline, key=lambda e: e.at)
+        self._tick_s: list[tuple[float, bool]] = []
+        self._snap = 0
+        if snapshots and out is not None:
+            self.ctx.on_boundary.append(self._snapshot)
+
+    # -- the loop ----------------------------------------------------------------
+    def run(self, progress: bool = False) -> Report:
+        wall0 = time.perf_counter()
+        limit = self.scenario.time_limit
+        bar = None
+        if progress:
+            from tqdm import tqdm
+            bar = tqdm(total=round(limit), unit="sim s", leave=False, dynamic_ncols=True)
+            self.log.echo = bar.write if self.log.echo is not None else None
+        if self.snapshots and self.out is not None:
+            self._snapshot(None)
+        calm_since: float | None = None
+        timed_out = True
+        try:
+            while self.robot.time < limit:
+                self._apply_events()
+                in_flight = self.ctx.worker.in_flight > 0 or self._planning()
+                t0 = time.perf_counter()
+                self.tree.tick()
+                self._tick_s.append((time.perf_counter() - t0, in_flight))
+                self.perceive.see(self.robot.step())
+                if bar is not None and int(self.robot.time) > bar.n:
+                    bar.update(int(self.robot.time) - bar.n)
+                if self._calm():
+                    calm_since = self.robot.time if calm_since is None else calm_since
+                    if self.robot.time - calm_since >= SETTLE_S:
+                        timed_out = False
+                        break
+                else:
+                    calm_since = None
+        finally:
+            if bar is not None:
+                bar.close()
+        wall = time.perf_counter() - wall0
+        report = self._report(wall, timed_out)
+        if self.snapshots and self.out is not None:
+            self._snapshot(None, final=True)
+        if self.out is not None:
+            self._write(report)
+        return report
+
+    def close(self) -> None:
+        self.tree.shutdown()
+        self.ctx.worker.close()
+        self.robot.close()
+
+    def _planning(self) -> bool:
+        from bt_exec.tree.robot_turn import Execute
+        ex = find(self.root, Execute)
+        return ex.execution is not None and ex.execution.waiting_for_planner
+
+    def _calm(self) -> bool:
+        bb, ctx = self.bb, self.ctx
+        if self._pending or self.robot.user.busy or bb.get(keys.USER_ACTIVE) or bb.get(keys.USER_BEHAVIOURS):
+            return False
+        if bb.get(keys.PENDING_COMMANDS) or self.commands.busy or ctx.worker.in_flight:
+            return False
+        if bb.get(keys.REPAIR_PENDING) is not None or bb.get(keys.EXECUTING) is not None:
+            return False
+        if ctx.scheduler.stopped:
+            return bool(bb.get(keys.WENT_HOME))
+        return len(ctx.scheduler) == 0
+
+    def _apply_events(self) -> None:
+        while self._pending and self._pending[0].at <= self.robot.time:
+            self._apply(self._pending.pop(0))
+
+    def _apply(self, e: TimelineEvent) -> None:
+        if e.command is not None:
+            self.bb.set(keys.PENDING_COMMANDS, [*self.bb.get(keys.PENDING_COMMANDS), e.command])
+        elif e.user is not None:
+            self.log.add("disturbance", f"the user starts: {', '.join(e.user)}", user=e.user)
+            self.robot.user.perform(e.behaviours)
+        elif e.disturbance is not None:
+            d = e.disturbance
+            if d.move is not None and d.to is not None:
+                self.robot.move_object(d.move, d.to)
+                self.log.add("disturbance", f"{d.move} moved to {list(d.to)}", move=d.move, to=list(d.to))
+            elif d.remove is not None:
+                self.robot.remove_object(d.remove)
+                self.log.add("disturbance", f"{d.remove} taken away", remove=d.remove)
+
+    # -- results -------------------------------------------------------------------
+    def _report(self, wall: float, timed_out: bool) -> Report:
+        from robot.perception import read_world
+
+        truth = read_world(self.robot.live, list(self.robot.live.bodies))
+        floor = self.robot.things_on_floor()
+        results = []
+        for e in self.scenario.expected_end():
+            ok, detail = expectations.check(e, truth, floor)
+            results.append({"expectation": e.text, "ok": ok, "detail": detail})
+        results += self._run_expectations()
+        if timed_out:
+            results.append({"expectation": f"finishes within {self.scenario.time_limit} s", "ok": False,
+                            "detail": f"still busy at {self.robot.time:.1f} s"})
+        ticks = [t for t, _ in self._tick_s]
+        busy = [t for t, f in self._tick_s if f]
+        idle = [t for t, f in self._tick_s if not f]
+        shares = dict(self.ctx.worker.busy)
+        shares["motion planning"] = self.robot.planning.planning_time
+        shares["physics"] = self.robot.timing.physics
+        shares["perception"] = self.robot.timing.perception
+        return Report(
+            scenario=self.scenario.name, success=all(r["ok"] for r in results), expectations=results,
+            behaviours_executed=list(self.ctx.executed), repairs=[e for e in self.log.events if e["kind"] == "repair"],
+            pauses=[e["t"] for e in self.log.of("pause")], sim_time_s=round(self.robot.time, 3),
+            wall_time_s=round(wall, 3), ticks=len(ticks), timed_out=timed_out,
+            tick_ms={"p50": _pct(ticks, 50), "p99": _pct(ticks, 99), "p50_job_in_flight": _pct(busy, 50),
+                     "p99_job_in_flight": _pct(busy, 99), "p50_idle": _pct(idle, 50), "p99_idle": _pct(idle, 99)},
+            time_share={k: round(v / wall, 4) for k, v in shares.items()},
+            user_behaviours=[str(b) for b in self.robot.recognizer.behaviours],
+        )
+
+    def _run_expectations(self) -> list[dict[str, Any]]:
+        run = self.scenario.expect.run
+        out: list[dict[str, Any]] = []
+        executed = [str(parse_behaviour(b)) for b in self.ctx.executed]
+        if run.order:
+            want = [str(parse_behaviour(b)) for b in run.order]
+            it = iter(executed)
+            ok = all(any(x == w for x in it) for w in want)
+            out.append({"expectation": "in order: " + "; ".join(want), "ok": ok,
+                        "detail": "executed: " + "; ".join(executed)})
+        for b in run.absent:
+            text = str(parse_behaviour(b))
+            out.append({"expectation": f"never: {text}", "ok": text not in executed, "detail": ""})
+        flags = {"repaired": ("a repair happened", bool(self.log.of("repair"))),
+                 "paused": ("the robot paused while the user acted", bool(self.log.of("pause"))),
+                 "stopped": ('"no executable behaviour"', bool(self.log.of("stopped")))}
+        for key, (text, happened) in flags.items():
+            want_flag = getattr(run, key)
+            if want_flag is not None:
+                out.append({"expectation": text if want_flag else f"not: {text}", "ok": happened == want_flag,
+                            "detail": "it did" if happened else "it did not"})
+        if run.user is not None:
+            seen = [str(b) for b in self.robot.recognizer.behaviours]
+            want_user = [str(parse_behaviour(b)) for b in run.user]
+            out.append({"expectation": "recognised: " + "; ".join(want_user), "ok": seen == want_user,
+                        "detail": "recognised: " + "; ".join(seen)})
+        return out
+
+    def _write(self, report: Report) -> None:
+        assert self.out is not None
+        self.out.mkdir(parents=True, exist_ok=True)
+        events = list(self.log.events)
+        for ev in self.ctx.scheduler.events:
+            events.append({"t": round(ev.time, 3), "kind": "scheduler", "text": f"{ev.kind}: {ev.detail}",
+                           **ev.to_dict()})
+        events.sort(key=lambda e: e["t"])
+        with (self.out / "events.jsonl").open("w", encoding="utf-8") as f:
+            for e in events:
+                f.write(json.dumps(e, default=str) + "\n")
+        (self.out / "report.json").write_text(json.dumps(report.to_dict(), indent=1, default=str), encoding="utf-8")
+        write_dot(self.root, self.out / "tree.dot")
+
+    def _snapshot(self, b: Any, final: bool = False) -> None:
+        from robot.render import save_png
+        assert self.out is not None
+        label = "end" if final else ("start" if b is None else str(b).replace(" ", "_"))
+        save_png(self.robot.live, self.out / "snapshots" / f"{self._snap:03d}_{label}.png", size=(480, 360))
+        self._snap += 1
+
+
+def _pct(values: list[float], q: int) -> float:
+    if not values:
+        return 0.0
+    if len(values) == 1:
+        return round(1000 * values[0], 3)
+    return round(1000 * statistics.quantiles(values, n=100, method="inclusive")[q - 1], 3)

@@ -1,0 +1,214 @@
+"""Scenario files: a world, a timeline of events in sim time and the
+expectations a run must meet.  `bt-exec schema` prints the JSON Schema;
+`bt-exec validate` checks a file without running it.
+
+Every problem is one `ScenarioError` line: file, line (where known), field
+and what was expected.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from bt_exec import expectations
+from bt_exec.errors import InputError
+from bt_exec.world import World, _Yaml12Loader, load_yaml
+from memory.errors import BehaviourError
+from memory.language import Behaviour, parse_behaviour
+
+
+class ScenarioError(InputError):
+    """A scenario file that cannot be run."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Disturbance(_Strict):
+    """Someone else changes the world: `move` an object to `to` (x, y on its
+    table), or `remove` it."""
+
+    move: str | None = None
+    to: tuple[float, float] | None = None
+    remove: str | None = None
+
+    @model_validator(mode="after")
+    def _one(self) -> Disturbance:
+        if (self.move is None) == (self.remove is None):
+            raise ValueError("expected exactly one of move (with to) or remove")
+        if self.move is not None and self.to is None:
+            raise ValueError("expected to: [x, y] with move")
+        return self
+
+
+class TimelineEvent(_Strict):
+    at: float = Field(ge=0, description="sim time in seconds")
+    command: str | None = Field(default=None, description="what the user says (text for speech-to-text)")
+    user: list[str] | None = Field(default=None, description="the user's behaviours, performed by the simulated hand")
+    disturbance: Disturbance | None = None
+
+    @model_validator(mode="after")
+    def _one(self) -> TimelineEvent:
+        given = [k for k in ("command", "user", "disturbance") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"expected exactly one of command, user, disturbance; got {', '.join(given) or 'none'}")
+        if self.command is not None and not self.command.strip():
+            raise ValueError("expected a command with words")
+        for text in self.user or []:
+            try:
+                parse_behaviour(text)
+            except BehaviourError as exc:
+                raise ValueError(f"user: {exc}") from None
+        return self
+
+    @property
+    def behaviours(self) -> list[Behaviour]:
+        return [parse_behaviour(t) for t in self.user or []]
+
+
+class RunExpectations(_Strict):
+    order: list[str] = Field(default_factory=list, description="behaviours the robot executes, in this order")
+    absent: list[str] = Field(default_factory=list, description="behaviours the robot never executes")
+    repaired: bool | None = Field(default=None, description="a repair happened (true) or none did (false)")
+    paused: bool | None = Field(default=None, description="the robot paused while the user acted")
+    stopped: bool | None = Field(default=None, description='"no executable behaviour" happened')
+    user: list[str] | None = Field(default=None, description="the user behaviours the robot recognised")
+
+    @model_validator(mode="after")
+    def _behaviours(self) -> RunExpectations:
+        for key in ("order", "absent", "user"):
+            for text in getattr(self, key) or []:
+                try:
+                    parse_behaviour(text)
+                except BehaviourError as exc:
+                    raise ValueError(f"{key}: {exc}") from None
+        return self
+
+
+class Expectations(_Strict):
+    end: list[str] = Field(default_factory=list, description="predicates on the end state")
+    run: RunExpectations = Field(default_factory=RunExpectations)
+
+    @model_validator(mode="after")
+    def _parse(self) -> Expectations:
+        for i, text in enumerate(self.end):
+            try:
+                expectations.parse(text)
+            except ValueError as exc:
+                raise ValueError(f"end[{i}]: {exc}") from None
+        return self
+
+
+class Scenario(_Strict):
+    name: str
+    description: str = ""
+    world: World
+    timeline: list[TimelineEvent] = Field(default_factory=list)
+    expect: Expectations = Field(default_factory=Expectations)
+    time_limit: float = Field(gt=0, description="sim seconds")
+    quiet_period: float = Field(default=2.0, gt=0, description="sim seconds of stillness that end the user's turn")
+    seed: int = 0
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Scenario:
+        for i, e in enumerate(self.timeline):
+            if e.at > self.time_limit:
+                raise ValueError(f"timeline[{i}].at: {e.at} s is after the time limit ({self.time_limit} s); "
+                                 "expected every event within it")
+        known = set(self.world.names) | set(self.world.tables) | {"table", "button"}
+        for i, text in enumerate(self.expect.end):
+            for name in expectations.parse(text).names:
+                if name not in known:
+                    raise ValueError(f"expect.end[{i}]: '{name}' is not an object or table of the world")
+        for key in ("order", "absent", "user"):
+            for j, text in enumerate(getattr(self.expect.run, key) or []):
+                for name in parse_behaviour(text).names:
+                    if name not in known:
+                        raise ValueError(f"expect.run.{key}[{j}]: '{name}' is not an object or table of the world")
+        for i, e in enumerate(self.timeline):
+            for name in [n for b in e.behaviours for n in b.names]:
+                if name not in known:
+                    raise ValueError(f"timeline[{i}].user: '{name}' is not an object of the world")
+            d = e.disturbance
+            for moved in (d.move, d.remove) if d else ():
+                if moved is not None and moved not in self.world.names:
+                    raise ValueError(f"timeline[{i}].disturbance: '{moved}' is not an object of the world")
+        return self
+
+    def expected_end(self) -> list[expectations.Expectation]:
+        return [expectations.parse(t) for t in self.expect.end]
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    path = Path(path)
+    try:
+        data = load_yaml(path)
+    except InputError as exc:
+        raise ScenarioError(exc.source, exc.field, exc.expected) from None
+    if not isinstance(data, dict):
+        raise ScenarioError(str(path), "", "expected a mapping with name, world, timeline, expect and time_limit")
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as exc:
+        field, message = _first_error(exc)
+        line = _line_of(path, field)
+        raise ScenarioError(str(path) + (f":{line}" if line else ""), field, message) from None
+
+
+def schema() -> dict[str, Any]:
+    return Scenario.model_json_schema()
+
+
+def _first_error(exc: ValidationError) -> tuple[str, str]:
+    err = exc.errors()[0]
+    loc = [p for p in err["loc"]]
+    field = ""
+    for part in loc:
+        field += f"[{part}]" if isinstance(part, int) else (f".{part}" if field else str(part))
+    msg = str(err["msg"]).removeprefix("Value error, ")
+    if err["type"] == "extra_forbidden":
+        msg = "unknown key; expected only the keys of the scenario format (bt-exec schema prints them)"
+    elif err["type"] == "missing":
+        msg = "missing; this key is required"
+    m = re.match(r"^((?:[a-z_]+(?:\[\d+\])?)(?:\.[a-z_]+(?:\[\d+\])?)*): (.*)$", msg)
+    if m and err["type"] == "value_error":  # the validator named a deeper field
+        inner, msg = m.group(1), m.group(2)
+        field = inner if inner.split(".")[0].split("[")[0] in Scenario.model_fields else \
+            (f"{field}.{inner}" if field else inner)
+    elif err["type"] not in ("extra_forbidden", "missing", "value_error"):
+        msg = f"{msg.lower()} (got {err.get('input')!r})"
+    return field, msg
+
+
+def _line_of(path: Path, field: str) -> int | None:
+    """The line of `field` (a.b[2].c) in the YAML file, as far as it exists."""
+    try:
+        node = yaml.compose(path.read_text(encoding="utf-8"), Loader=_Yaml12Loader)
+    except (OSError, yaml.YAMLError):
+        return None
+    line = None
+    for part in re.findall(r"[^.\[\]]+|\[\d+\]", field):
+        if node is None:
+            break
+        if part.startswith("["):
+            i = int(part[1:-1])
+            if not isinstance(node, yaml.SequenceNode) or i >= len(node.value):
+                break
+            node = node.value[i]
+        else:
+            if not isinstance(node, yaml.MappingNode):
+                break
+            match = next(((k, v) for k, v in node.value if k.value == part), None)
+            if match is None:
+                break
+            node = match[1]
+            line = match[0].start_mark.line + 1
+            continue
+        line = node.start_mark.line + 1
+    return line

@@ -1,0 +1,80 @@
+"""After "no executable behaviour": the robot returns to its initial state,
+first setting down whatever it holds on a free spot (it never loses an
+object), then arms to rest and the base back to its first table."""
+
+from __future__ import annotations
+
+from py_trees.common import Status
+
+from bt_exec import keys
+from bt_exec.planning.grounding import GroundAction
+from bt_exec.tree.base import ExecutiveBehaviour
+from memory.language import Behaviour
+from robot.execution import ExecStatus, Execution
+
+
+class GoHome(ExecutiveBehaviour):
+    READS = (keys.WENT_HOME,)
+    WRITES = (keys.WENT_HOME, keys.GAZE_TARGET)
+
+    def __init__(self, name: str = "Go home") -> None:
+        super().__init__(name)
+        self._queue: list[GroundAction] = []
+        self._execution: Execution | None = None
+        self._started = False
+
+    def initialise(self) -> None:
+        self._queue, self._execution, self._started = [], None, False
+
+    def _plan_the_way_home(self) -> None:
+        robot = self.ctx.robot
+        table = robot.live.current_table().name
+        self._queue = []
+        for hand, name in robot.holding().items():
+            self._queue += [GroundAction(Behaviour(name, "locate", "table"), "locate-table", (name, hand, table), hand),
+                            GroundAction(Behaviour(name, "release", name), "release", (name, hand), hand)]
+        if table != self.ctx.home:
+            self._queue.append(GroundAction(Behaviour(self.ctx.home, "go", self.ctx.home), "go", (table, self.ctx.home)))
+        self._queue.append(GroundAction(Behaviour("robot", "go", "rest"), "rest", ()))
+        self.ctx.log.add("home", "going to the initial state" + (", setting down " + ", ".join(
+            robot.holding().values()) if robot.holding() else ""))
+
+    def update(self) -> Status:
+        if not self.ctx.scheduler.stopped or self.bb.get(keys.WENT_HOME):
+            return Status.FAILURE
+        if not self._started:
+            self._started = True
+            self._plan_the_way_home()
+        if self._execution is None:
+            if not self._queue:
+                self.bb.set(keys.WENT_HOME, True)
+                self.ctx.log.add("home", "at the initial state")
+                return Status.SUCCESS
+            action = self._queue.pop(0)
+            self._execution = self.ctx.robot.start(action)
+            self.bb.set(keys.GAZE_TARGET, f"{action.hand} hand" if action.hand else None)
+            self.ctx.log.add("started", str(action.behaviour), behaviour=list(action.behaviour), action=str(action),
+                             home=True)
+        status = self._execution.update()
+        if status is ExecStatus.RUNNING:
+            self.feedback_message = f"going home: {self._execution.action.behaviour}"
+            return Status.RUNNING
+        action = self._execution.action
+        b = action.behaviour
+        if status is ExecStatus.SUCCESS:
+            self.ctx.log.add("finished", str(b), behaviour=list(b), home=True)
+        else:
+            self.ctx.log.add("failed", f"{b}: {self._execution.reason}", behaviour=list(b), home=True)
+            if action.action == "locate-table" and action.hand is not None:
+                # never drop it: back at its original place instead
+                name = action.args[0]
+                origin = self.ctx.robot.live.attrs[name].origin_table
+                self._queue.insert(0, GroundAction(Behaviour(name, "locate", name), "locate-back",
+                                                   (name, action.hand, origin), action.hand))
+        self._execution = None
+        return Status.RUNNING
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status is Status.INVALID and self._execution is not None:
+            self._execution.cancel()
+            self._execution = None

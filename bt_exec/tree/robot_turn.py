@@ -1,0 +1,149 @@
+"""The robot's turn: the scheduler's first behaviour goes to the internal
+simulator (symbolic check, then the robot's geometric check) in the worker;
+executable, the arms execute it; not, it waits for Repair."""
+
+from __future__ import annotations
+
+from py_trees.common import Status
+
+from bt_exec import keys
+from bt_exec.internal_sim import Verdict
+from bt_exec.jobs import Job
+from bt_exec.tree.base import ExecutiveBehaviour
+from bt_exec.world import World
+from memory.language import Behaviour
+from robot.execution import ExecStatus, Execution
+
+
+class HasNext(ExecutiveBehaviour):
+    """SUCCESS when there is a next behaviour and no repair is waiting."""
+
+    READS = (keys.REPAIR_PENDING,)
+
+    def update(self) -> Status:
+        b = self.ctx.scheduler.next()
+        if b is None or self.bb.get(keys.REPAIR_PENDING) is not None:
+            self.feedback_message = "nothing to do" if b is None else "waiting for a repair"
+            return Status.FAILURE
+        self.feedback_message = str(b)
+        return Status.SUCCESS
+
+
+def already_done(world: World, b: Behaviour) -> bool:
+    """An interrupted behaviour whose effect already holds (the hand closed
+    on the object before the pause): nothing left to execute."""
+    obj = world.get(b.subject)
+    if obj is None:
+        return False
+    if b.verb == "grasp":
+        return obj.hand is not None
+    if b.verb == "locate":
+        return obj.hand is not None and obj.set_down
+    return False
+
+
+class CheckNext(ExecutiveBehaviour):
+    READS = (keys.WORLD,)
+    WRITES = (keys.VERDICT, keys.REPAIR_PENDING)
+
+    def __init__(self, name: str = "Internal simulation") -> None:
+        super().__init__(name)
+        self._job: Job[Verdict] | None = None
+        self._b: Behaviour | None = None
+
+    def initialise(self) -> None:
+        self._job, self._b = None, None
+
+    def update(self) -> Status:
+        world: World = self.bb.get(keys.WORLD)
+        if self._job is None:
+            b = self.ctx.scheduler.next()
+            if b is None:
+                return Status.FAILURE
+            if already_done(world, b):
+                self.ctx.log.add("finished", f"{b} (done before the interruption)", behaviour=list(b))
+                self.ctx.scheduler.performed(b)
+                return Status.FAILURE  # nothing to execute; the next tick takes the next one
+            self._b = b
+            self._job = self.ctx.worker.submit("internal simulation", self.ctx.simulator.check, world, b)
+        if not self._job.done():
+            self.feedback_message = f"checking {self._b}"
+            return Status.RUNNING
+        verdict = self._job.result()
+        self._job = None
+        self.ctx.log.add("verdict", f"{verdict.behaviour}: " + ("executable" if verdict.executable else
+                                                                 f"not executable, {verdict.reason}"),
+                         **verdict.to_dict())
+        if verdict.executable:
+            self.bb.set(keys.VERDICT, verdict)
+            return Status.SUCCESS
+        self.bb.set(keys.REPAIR_PENDING, verdict)
+        return Status.FAILURE
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status is Status.INVALID and self._job is not None:
+            self._job.cancel()
+            self._job = None
+
+
+def gaze_for(b: Behaviour, hand: str | None) -> str | None:
+    """Paper Fig. 2: the object of the behaviour; the hand during locate and release."""
+    if b.verb in ("locate", "release") and hand is not None:
+        return f"{hand} hand"
+    if b.verb == "go":
+        return None
+    return b.subject if b.object == b.subject else b.object
+
+
+class Execute(ExecutiveBehaviour):
+    READS = (keys.VERDICT,)
+    WRITES = (keys.VERDICT, keys.REPAIR_PENDING, keys.EXECUTING, keys.GAZE_TARGET)
+
+    def __init__(self, name: str = "Execute") -> None:
+        super().__init__(name)
+        self.execution: Execution | None = None
+        self._b: Behaviour | None = None
+
+    def initialise(self) -> None:
+        verdict: Verdict | None = self.bb.get(keys.VERDICT)
+        self.execution = None
+        if verdict is None or verdict.action is None:
+            return
+        self._b = verdict.behaviour
+        self.execution = self.ctx.robot.start(verdict.action)
+        self.bb.set(keys.EXECUTING, self._b)
+        self.bb.set(keys.GAZE_TARGET, gaze_for(self._b, verdict.action.hand))
+        self.ctx.log.add("started", str(self._b), behaviour=list(self._b), action=str(verdict.action),
+                         hand=verdict.action.hand)
+
+    def update(self) -> Status:
+        if self.execution is None or self._b is None:
+            return Status.FAILURE
+        status = self.execution.update()
+        if status is ExecStatus.RUNNING:
+            self.feedback_message = f"executing {self._b}" + (" (planning)" if self.execution.waiting_for_planner else "")
+            return Status.RUNNING
+        b, execution = self._b, self.execution
+        self.bb.set(keys.VERDICT, None)
+        self.bb.set(keys.EXECUTING, None)
+        if status is ExecStatus.SUCCESS:
+            self.ctx.scheduler.performed(b)
+            self.ctx.executed.append(str(b))
+            self.ctx.log.add("finished", str(b), behaviour=list(b))
+            self.ctx.robot.look()
+            for callback in self.ctx.on_boundary:
+                callback(b)  # type: ignore[operator]
+            return Status.SUCCESS
+        reason = execution.reason
+        self.ctx.log.add("failed", f"{b}: {reason}", behaviour=list(b), reason=reason.to_dict() if reason else None)
+        self.bb.set(keys.REPAIR_PENDING, Verdict(b, False, execution.action, reason))
+        return Status.FAILURE
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status is Status.INVALID and self.execution is not None and self._b is not None:
+            if self.execution.status is ExecStatus.RUNNING:
+                self.execution.cancel()  # the arms stop where they are; the behaviour stays scheduled
+                self.ctx.log.add("interrupted", str(self._b), behaviour=list(self._b))
+            self.bb.set(keys.EXECUTING, None)
+            self.bb.set(keys.VERDICT, None)
+        self.execution = None

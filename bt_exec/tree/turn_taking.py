@@ -1,0 +1,105 @@
+"""Turn-taking (paper Sec. II): while the user acts the robot pauses and
+watches; once the user has been still for the quiet period, the memory's
+user-behaviour mode infers the continuation and the scheduler puts it in
+front."""
+
+from __future__ import annotations
+
+from py_trees.common import Status
+
+from bt_exec import keys
+from bt_exec.jobs import Job
+from bt_exec.tree.base import ExecutiveBehaviour
+from memory.errors import EpisodicMemoryError
+from memory.language import Behaviour
+
+
+class UsersTurn(ExecutiveBehaviour):
+    """SUCCESS while it is the user's turn: acting, or done with behaviours
+    whose intention has not been inferred yet."""
+
+    READS = (keys.USER_ACTIVE, keys.USER_BEHAVIOURS)
+
+    def update(self) -> Status:
+        if self.bb.get(keys.USER_ACTIVE) or self.bb.get(keys.USER_BEHAVIOURS):
+            return Status.SUCCESS
+        return Status.FAILURE
+
+
+class WatchUser(ExecutiveBehaviour):
+    """RUNNING while the user acts (the arms stay where they stopped, the
+    gaze on the user's object); SUCCESS once the user is still."""
+
+    READS = (keys.USER_ACTIVE, keys.USER_OBJECT)
+    WRITES = (keys.GAZE_TARGET,)
+
+    def __init__(self, name: str = "Watch user") -> None:
+        super().__init__(name)
+        self._since: float | None = None
+
+    def update(self) -> Status:
+        robot = self.ctx.robot
+        if self.bb.get(keys.USER_ACTIVE):
+            if self._since is None:
+                self._since = robot.time
+                self.ctx.log.add("pause", "the user acts: the robot pauses and watches")
+            robot.live.robot.hold_still()
+            self.bb.set(keys.GAZE_TARGET, self.bb.get(keys.USER_OBJECT) or "user")
+            self.feedback_message = f"watching the user ({robot.time - self._since:.1f} s)"
+            return Status.RUNNING
+        if self._since is not None:
+            self._since = None
+            self.ctx.log.add("resume", "the user has been still for the quiet period")
+        self.feedback_message = "the user is still"
+        return Status.SUCCESS
+
+
+class InferIntent(ExecutiveBehaviour):
+    """The memory's continuation of the user's behaviours, in a worker."""
+
+    READS = (keys.WORLD,)
+    WRITES = (keys.USER_BEHAVIOURS,)
+
+    def __init__(self, name: str = "Infer intention") -> None:
+        super().__init__(name)
+        self._job: Job[list[Behaviour]] | None = None
+        self._prefix: list[Behaviour] = []
+
+    def initialise(self) -> None:
+        self._job = None
+
+    def update(self) -> Status:
+        prefix = list(self.bb.get(keys.USER_BEHAVIOURS))
+        if not prefix:
+            return Status.SUCCESS
+        if self._job is None:
+            objects = list(self.bb.get(keys.WORLD).names)
+            self._prefix = prefix
+            self._job = self.ctx.worker.submit("memory", self._ask, prefix, objects)
+        if not self._job.done():
+            self.feedback_message = "inferring the user's intention"
+            return Status.RUNNING
+        try:
+            continuation = self._job.result()
+        except EpisodicMemoryError as exc:
+            self.ctx.log.add("sequence", f"no intention inferred: {exc}")
+            continuation = []
+        self._job = None
+        self.bb.set(keys.USER_BEHAVIOURS, [])
+        text = ", ".join(map(str, continuation)) or "nothing to continue"
+        self.ctx.log.add("sequence", f"intention from {len(self._prefix)} user behaviours: {text}",
+                         source="intention", user=[list(b) for b in self._prefix],
+                         behaviours=[list(b) for b in continuation])
+        if continuation:
+            self.ctx.scheduler.receive(continuation, source="intention")
+        return Status.SUCCESS
+
+    def _ask(self, prefix: list[Behaviour], objects: list[str]) -> list[Behaviour]:
+        names = set(objects) | {"table", "button"}
+        usable = [b for b in prefix if all(n in names for n in b.names)]
+        return self.ctx.memory.from_user_behaviors(usable, objects) if usable else []
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status is Status.INVALID and self._job is not None:
+            self._job.cancel()  # the user moved again: ask later with the longer prefix
+            self._job = None
