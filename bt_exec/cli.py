@@ -56,7 +56,77 @@ def _parser() -> argparse.ArgumentParser:
     ask.add_argument("--checkpoint", type=Path, default=None)
     ask.add_argument("--json", action="store_true")
     ask.set_defaults(run=_cmd_ask)
+
+    run = sub.add_parser("run", help="run a scenario headless; exit 0 only when every expectation holds")
+    run.add_argument("scenario", type=Path, help="scenario YAML file")
+    run.add_argument("--out", type=Path, help="write events.jsonl, report.json and tree.dot here")
+    run.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
+    run.add_argument("--snapshots", action="store_true", help="PNGs of the scene at each behaviour boundary (needs --out)")
+    run.add_argument("--engine", default="pyperplan", choices=available_engines())
+    run.add_argument("--quiet", action="store_true", help="no live log, only the summary")
+    run.set_defaults(run=_cmd_run)
+    val = sub.add_parser("validate", help="check scenario files against the schema without running them")
+    val.add_argument("scenarios", type=Path, nargs="+")
+    val.set_defaults(run=_cmd_validate)
+    sch = sub.add_parser("schema", help="print the scenario format's JSON Schema")
+    sch.set_defaults(run=_cmd_schema)
+    dot = sub.add_parser("dot", help="export the executive's behaviour tree (Graphviz dot; SVG/PNG with Graphviz)")
+    dot.add_argument("--out", type=Path, default=None, help="file to write (default: print the dot text)")
+    dot.set_defaults(run=_cmd_dot)
     return parser
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from bt_exec.runner import ScenarioRunner
+    from bt_exec.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    if args.snapshots and args.out is None:
+        raise InputError("--snapshots", "", "expected --out DIR to write the snapshots to")
+    echo = None if args.quiet else print
+    runner = ScenarioRunner(scenario, str(args.scenario), out=args.out, snapshots=args.snapshots, echo=echo,
+                            seed=args.seed, engine=args.engine)
+    try:
+        report = runner.run(progress=not args.quiet and sys.stderr.isatty())
+    finally:
+        runner.close()
+    for e in report.expectations:
+        print(f"  {'ok  ' if e['ok'] else 'FAIL'} {e['expectation']}" + ("" if e["ok"] else f"  ({e['detail']})"))
+    print(f"{scenario.name}: {'success' if report.success else 'FAILED'} in {report.sim_time_s:.1f} s sim, "
+          f"{report.wall_time_s:.1f} s wall; {len(report.behaviours_executed)} behaviours, "
+          f"{len(report.repairs)} repairs, {len(report.pauses)} pauses" + (f"; outputs in {args.out}" if args.out else ""))
+    return EXIT_OK if report.success else EXIT_FAILED
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from bt_exec.scenario import load_scenario
+
+    for path in args.scenarios:
+        s = load_scenario(path)
+        print(f"{path}: ok ({s.name}: {len(s.world.objects)} objects, {len(s.timeline)} events, "
+              f"{len(s.expect.end)} end expectations)")
+    return EXIT_OK
+
+
+def _cmd_schema(args: argparse.Namespace) -> int:
+    from bt_exec.scenario import schema
+
+    print(json.dumps(schema(), indent=1))
+    return EXIT_OK
+
+
+def _cmd_dot(args: argparse.Namespace) -> int:
+    from bt_exec.tree.build import build_tree, write_dot
+
+    root = build_tree()
+    if args.out is None:
+        import py_trees
+
+        print(py_trees.display.dot_tree(root).to_string())
+        return EXIT_OK
+    for path in write_dot(root, args.out):
+        print(f"wrote {path}")
+    return EXIT_OK
 
 
 def _delegate(module: str) -> Any:

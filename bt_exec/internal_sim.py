@@ -17,7 +17,7 @@ from bt_exec.planning.domain import UP_LOCK, HomeDomain, load_domain
 from bt_exec.planning.grounding import GroundAction, ground
 from bt_exec.planning.problem import BuiltProblem, build_problem, relevant_items
 from bt_exec.reasons import Reason, ReasonKind
-from bt_exec.world import World
+from bt_exec.world import Hand, World
 from memory.language import Behaviour, as_behaviour
 
 
@@ -58,10 +58,11 @@ class InternalSimulator:
         self.geometry: GeometricCheck = geometry or SymbolicOnly()
         self.domain = domain or load_domain()
 
-    def check(self, world: World, behaviour: Behaviour | tuple[str, str, str]) -> Verdict:
-        """The verdict on `behaviour` as the next thing the robot does in `world`."""
+    def check(self, world: World, behaviour: Behaviour | tuple[str, str, str], prefer: Hand | None = None) -> Verdict:
+        """The verdict on `behaviour` as the next thing the robot does in
+        `world` (`prefer`: the hand a grasp should take if it can)."""
         b = as_behaviour(behaviour)
-        ga = ground(world, b)
+        ga = ground(world, b, prefer)
         if isinstance(ga, Reason):
             return Verdict(b, False, reason=ga)
         with UP_LOCK:
@@ -114,6 +115,10 @@ def explain(built: BuiltProblem, ga: GroundAction, failed: Iterable[Literal]) ->
     if "in-hand" in by and b.verb == "grasp":
         return Reason(ReasonKind.ALREADY_HELD, f"'{b.subject}' is already in a hand", objects=(b.subject,),
                       conditions=conds)
+    if "in-hand" in by:
+        y = by["in-hand"].args[0]
+        return Reason(ReasonKind.PRECONDITION, f"'{y}' is still in a hand; it must stand on its own first",
+                      objects=(y,), conditions=conds)
     if "robot-at" in by or "at" in by:
         return _table_reason(world, ga, conds)
     if "holding" in by:

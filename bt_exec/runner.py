@@ -55,9 +55,14 @@ class ScenarioRunner:
     def __init__(self, scenario: Scenario, source: str = "<scenario>", *, memory: Any = None,
                  out: Path | None = None, snapshots: bool = False, echo: Callable[[str], None] | None = None,
                  seed: int | None = None, engine: str = "pyperplan") -> None:
+        import torch
+
         from memory.episodic import EpisodicMemory
         from robot.controller import RobotController
 
+        # memory queries run beside the control loop: one intra-op thread, so
+        # they never take both cores away from the ticks
+        torch.set_num_threads(1)
         self.scenario, self.source, self.out, self.snapshots = scenario, source, out, snapshots
         self.seed = scenario.seed if seed is None else seed
         self.robot = RobotController(scenario.world, source, seed=self.seed)
@@ -65,7 +70,8 @@ class ScenarioRunner:
         self.ctx = ExecutiveContext(
             robot=self.robot, memory=memory if memory is not None else EpisodicMemory.load(),
             scheduler=TaskScheduler(clock=lambda: self.robot.time),
-            simulator=InternalSimulator(self.robot.feasibility), repairer=RepairPlanner(engine), worker=Worker(),
+            simulator=InternalSimulator(self.robot.feasibility), repairer=RepairPlanner(engine),
+            worker=Worker(clock=lambda: self.robot.time),
             log=self.log, settings=Settings(quiet_period=scenario.quiet_period), home=scenario.world.robot.at)
         py_trees.blackboard.Blackboard.clear()
         initialise_blackboard()
@@ -98,12 +104,7 @@ class ScenarioRunner:
         timed_out = True
         try:
             while self.robot.time < limit:
-                self._apply_events()
-                in_flight = self.ctx.worker.in_flight > 0 or self._planning()
-                t0 = time.perf_counter()
-                self.tree.tick()
-                self._tick_s.append((time.perf_counter() - t0, in_flight))
-                self.perceive.see(self.robot.step())
+                self.step()
                 if bar is not None and int(self.robot.time) > bar.n:
                     bar.update(int(self.robot.time) - bar.n)
                 if self._calm():
@@ -124,6 +125,18 @@ class ScenarioRunner:
             self._write(report)
         return report
 
+    def step(self) -> None:
+        """One control step: due timeline events, one tick of the tree, then
+        the user, physics and perception advance 1/60 s."""
+        self._apply_events()
+        self.ctx.worker.settle()
+        self.robot.planning.settle(self.robot.time)
+        in_flight = self.ctx.worker.pending > 0 or self._planning()
+        t0 = time.perf_counter()
+        self.tree.tick()
+        self._tick_s.append((time.perf_counter() - t0, in_flight))
+        self.perceive.see(self.robot.step())
+
     def close(self) -> None:
         self.tree.shutdown()
         self.ctx.worker.close()
@@ -138,7 +151,7 @@ class ScenarioRunner:
         bb, ctx = self.bb, self.ctx
         if self._pending or self.robot.user.busy or bb.get(keys.USER_ACTIVE) or bb.get(keys.USER_BEHAVIOURS):
             return False
-        if bb.get(keys.PENDING_COMMANDS) or self.commands.busy or ctx.worker.in_flight:
+        if bb.get(keys.PENDING_COMMANDS) or self.commands.busy or ctx.worker.pending:
             return False
         if bb.get(keys.REPAIR_PENDING) is not None or bb.get(keys.EXECUTING) is not None:
             return False

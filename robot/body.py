@@ -22,12 +22,22 @@ FINGER_JOINTS = (9, 10)
 EE_LINK = 11  # panda_grasptarget, between the fingertips
 MOUNT_Z = 0.55
 MOUNT: dict[Hand, tuple[float, float]] = {"left": (-0.05, 0.24), "right": (-0.05, -0.24)}
-#: Folded and out of the way, the hand in front of the torso.
+#: The arms are mounted turned outwards: a Panda reaching straight along its
+#: own base's x axis, hand level, is near a singularity (IK stalls in a
+#: strip in front of each shoulder); turned, that strip leaves the table.
+MOUNT_YAW: dict[Hand, float] = {"left": 0.6, "right": -0.6}
+#: Folded and out to the sides: out of the head camera's view of the table.
 REST_Q: dict[Hand, tuple[float, ...]] = {
-    "left": (0.3, -1.0, 0.0, -2.7, 0.0, 1.8, 0.785),
-    "right": (-0.3, -1.0, 0.0, -2.7, 0.0, 1.8, 0.785),
+    "left": (1.0 - 0.6, -0.5, 0.0, -2.6, 0.0, 2.4, 0.785),
+    "right": (-1.0 + 0.6, -0.5, 0.0, -2.6, 0.0, 2.4, 0.785),
 }
-HEAD_HEIGHT = 1.35
+#: A working pose in front of the robot: IK's null space pulls towards it
+#: (the rest pose, out to the side, would pull solutions into odd elbows).
+NOMINAL_Q: dict[Hand, tuple[float, ...]] = {
+    "left": (0.3 - 0.6, -0.6, 0.0, -2.4, 0.0, 1.9, 0.785),
+    "right": (-0.3 + 0.6, -0.6, 0.0, -2.4, 0.0, 1.9, 0.785),
+}
+HEAD_HEIGHT = 1.45
 
 
 @dataclass
@@ -37,6 +47,7 @@ class Arm:
     lower: np.ndarray
     upper: np.ndarray
     rest: np.ndarray
+    nominal: np.ndarray
 
     @property
     def span(self) -> np.ndarray:
@@ -75,7 +86,7 @@ class Robot:
             info = [p.getJointInfo(body, j, physicsClientId=client) for j in ARM_JOINTS]
             lower = np.array([i[8] for i in info])
             upper = np.array([i[9] for i in info])
-            arms[hand] = Arm(hand, body, lower, upper, np.array(REST_Q[hand]))
+            arms[hand] = Arm(hand, body, lower, upper, np.array(REST_Q[hand]), np.array(NOMINAL_Q[hand]))
             for link in range(-1, 2):
                 p.setCollisionFilterPair(body, base, link, -1, 0, physicsClientId=client)
         robot = cls(client, base, head, arms)
@@ -95,8 +106,8 @@ class Robot:
         c = self.client
         p.resetBasePositionAndOrientation(self.base, self._to_world(-0.2, 0, 0.27, yaw),
                                           p.getQuaternionFromEuler([0, 0, yaw]), physicsClientId=c)
-        arm_yaw = yaw + self.torso_yaw
         for hand, arm in self.arms.items():
+            arm_yaw = yaw + self.torso_yaw + MOUNT_YAW[hand]
             mx, my = MOUNT[hand]
             pos = self._to_world(mx * math.cos(self.torso_yaw) - my * math.sin(self.torso_yaw),
                                  mx * math.sin(self.torso_yaw) + my * math.cos(self.torso_yaw), MOUNT_Z, yaw)

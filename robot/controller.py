@@ -65,6 +65,7 @@ class RobotController:
         self._last_look = 0.0
         self._gaze: str | None = None
         self._executions = 0
+        self._look_requested = False
         self._sim: InternalSimulator | None = None
 
     @property
@@ -81,7 +82,7 @@ class RobotController:
         self.live.step(SUBSTEPS)
         t2 = time.perf_counter()
         seen = self.recognizer.update(CONTROL_DT)
-        if self.live.time - self._last_look >= LOOK_EVERY:
+        if self._look_requested or self.live.time - self._last_look >= LOOK_EVERY:
             self.look()
         self._snapshot = self.live.snapshot()
         t3 = time.perf_counter()
@@ -91,8 +92,15 @@ class RobotController:
         return seen
 
     def look(self) -> set[str]:
+        """Render the head camera now (about 40 ms)."""
         self._last_look = self.live.time
+        self._look_requested = False
         return self.perception.look()
+
+    def request_look(self) -> None:
+        """Render at the end of this control step (the tree never renders:
+        a tick stays short)."""
+        self._look_requested = True
 
     def snapshot(self) -> Snapshot:
         return self._snapshot
@@ -107,8 +115,13 @@ class RobotController:
         return self.recognizer.hand_in_workspace() and in_view(self.live, tuple(self.recognizer.hand_position()))
 
     def start(self, action: GroundAction) -> Execution:
+        """The execution of `action`; an arm it does not use that a pause left
+        out in the workspace goes back to rest first (holding what it holds)."""
         self._executions += 1
-        return Execution(self.live, self.planning, action, seed=self.seed + self._executions)
+        robot = self.live.robot
+        park = tuple(h for h in HANDS if h != action.hand and action.action not in ("go", "rest")
+                     and float(np.max(np.abs(robot.q(h) - robot.arms[h].rest))) > 0.5)
+        return Execution(self.live, self.planning, action, seed=self.seed + self._executions, park=park)
 
     def look_at_object(self, name: str | None) -> tuple[float, float, float] | None:
         """Gaze: the head at an object (or a hand: 'left hand'), None: ahead."""
@@ -128,7 +141,7 @@ class RobotController:
         self._gaze = name
         self.live.robot.look_at(target)
         if changed and target is not None:
-            self.look()
+            self.request_look()
         return target
 
     def perform(self, behaviour: Behaviour | tuple[str, str, str], *, limit: float = 60.0) -> Outcome:
@@ -145,6 +158,7 @@ class RobotController:
         start = self.live.time
         while execution.update() == "running":
             self.step()
+            self.planning.settle(self.live.time)
             if self.live.time - start > limit:
                 execution.cancel()
                 break

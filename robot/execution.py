@@ -13,15 +13,16 @@ import sys
 import threading
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import StrEnum
 
 import numpy as np
 
 from bt_exec.planning.grounding import GroundAction
 from bt_exec.reasons import Reason, ReasonKind
+from bt_exec.world import Hand
 from robot.body import ARM_JOINTS
-from robot.kinematics import line_ik, solve_ik
+from robot.kinematics import line_ik, orn_error, solve_ik
 from robot.motion import CollisionCounter, MotionPlanner, get_collision_fn, get_extend_fn, time_parameterize
 from robot.scene import DT, Scene, Snapshot
 from robot.skills import Drive, Effect, Fingers, Grab, Home, LetGo, Line, Primitive, Reach, Turn, WaitFor, primitives
@@ -29,6 +30,9 @@ from robot.skills import Drive, Effect, Fingers, Grab, Home, LetGo, Line, Primit
 SUBSTEPS = 4
 CONTROL_DT = DT * SUBSTEPS  # 1/60 s
 DRIVE_SPEED = 0.8  # m/s
+#: Turns of the hand about the vertical a pose may take (radians): level
+#: hands straight ahead of a shoulder are near a singularity.
+TURNS = (0.0, 0.2, -0.2, 0.45, -0.45, 0.7, -0.7)
 
 
 class ExecStatus(StrEnum):
@@ -42,6 +46,22 @@ class Planned:
     trajectory: list[np.ndarray]
     reason: Reason | None = None
     planning_time: float = 0.0
+    prims: list[Primitive] = field(default_factory=list)
+
+
+LATENCY_S = 0.15  # sim seconds from asking for a plan to seeing it
+
+
+@dataclass
+class Pending:
+    future: Future[Planned]
+    ready_at: float  # sim time
+
+    def done(self, now: float) -> bool:
+        return self.future.done() and now >= self.ready_at
+
+    def result(self) -> Planned:
+        return self.future.result()
 
 
 class Planning:
@@ -57,18 +77,30 @@ class Planning:
         sys.setswitchinterval(min(sys.getswitchinterval(), 0.0002))
         self.lock = threading.Lock()
         self.planning_time = 0.0
+        self._pending: list[Pending] = []
 
-    def submit(self, snap: Snapshot, job: Callable[[Scene], Planned]) -> Future[Planned]:
+    def submit(self, snap: Snapshot, job: Callable[[Scene], Planned]) -> Pending:
+        """Plan in the worker; the result shows `LATENCY_S` of sim time later
+        (reproducible runs: see `settle`)."""
         def run() -> Planned:
             with self.lock:
                 self.scene.apply(snap)
                 out = job(self.scene)
                 self.planning_time += out.planning_time
                 return out
-        return self.pool.submit(run)
+        pending = Pending(self.pool.submit(run), snap.time + LATENCY_S)
+        self._pending.append(pending)
+        return pending
+
+    def settle(self, now: float) -> None:
+        """Wait for every plan due by sim time `now` (the caller's loop does
+        this between ticks, so what a run does never depends on wall time)."""
+        for p in [p for p in self._pending if p.ready_at <= now]:
+            p.future.exception()
+            self._pending.remove(p)
 
     def run_now(self, snap: Snapshot, job: Callable[[Scene], Planned]) -> Planned:
-        return self.submit(snap, job).result()
+        return self.submit(snap, job).future.result()
 
     def close(self) -> None:
         self.pool.shutdown(wait=True, cancel_futures=True)
@@ -84,10 +116,10 @@ def plan_turn(prim: Turn) -> Callable[[Scene], Planned]:
         q = robot.q(prim.hand)
         arm = robot.arms[prim.hand]
         j = len(ARM_JOINTS) - 1
-        collision = get_collision_fn(scene, prim.hand)
-        for sign in (1.0, -1.0):
-            end = float(np.clip(q[j] + sign * prim.angle, arm.lower[j], arm.upper[j]))
-            if abs(end - q[j]) < 0.8 * prim.angle:
+        collision = get_collision_fn(scene, prim.hand, allow=(prim.target,) if prim.target else ())
+        for angle, sign in ((prim.angle, 1.0), (prim.angle, -1.0), (0.75 * prim.angle, 1.0), (0.75 * prim.angle, -1.0)):
+            end = float(np.clip(q[j] + sign * angle, arm.lower[j], arm.upper[j]))
+            if abs(end - q[j]) < 0.8 * angle:
                 continue  # the joint limit leaves too little tilt this way
             tilted = q.copy()
             tilted[j] = end
@@ -111,16 +143,27 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
         hand = prim.hand
         robot = scene.robot
         counter = CollisionCounter()
-        collision = get_collision_fn(scene, hand, allow=prim.allow, counter=counter)
+        # short straight moves (approach, lift, retreat) go close to things on purpose
+        clearance = 0.0 if isinstance(prim, Line) else 0.008
+        collision = get_collision_fn(scene, hand, allow=prim.allow, counter=counter, clearance=clearance)
         q0 = robot.q(hand)
         if isinstance(prim, Line):
-            path = line_ik(robot, hand, prim.pos, prim.orn)
-            if path is None:  # no straight line in joint-continuous IK: a short joint-space move instead
-                goal_q = solve_ik(robot, hand, prim.pos, prim.orn, seeds=8, seed_q=q0)
-                if goal_q is None or float(np.max(np.abs(goal_q - q0))) > 1.2:
+            # keep the turn about the vertical that the motion before it chose
+            ee_orn = robot.ee_pose(hand)[1]
+            orn = min((prim.orn if t == 0.0 else _turned(prim.orn, t) for t in TURNS),
+                      key=lambda o: orn_error(o, ee_orn))
+            path = line_ik(robot, hand, prim.pos, orn)
+            if path is None:  # no straight line in joint-continuous IK: a joint-space move instead
+                goal_q = solve_ik(robot, hand, prim.pos, orn, seeds=8, seed_q=q0, collision_fn=collision)
+                if goal_q is None:
                     return Planned([], Reason(ReasonKind.UNREACHABLE, f"the {hand} hand cannot move straight there",
                                               hand=hand))
                 path = [q0, *get_extend_fn(0.02)(q0, goal_q)]
+            touching = set(counter.last) if collision(q0) else set()  # contacts the move starts in may stay
+            counter.last = ()
+            if touching:
+                collision = get_collision_fn(scene, hand, allow=prim.allow, counter=counter, ignore_labels=touching,
+                                             clearance=clearance)
             bad = next((q for q in path[1:] if collision(q)), None)
             robot.set_q(hand, q0)
             scene.follow_held()
@@ -132,7 +175,12 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
         if isinstance(prim, Home):
             goal = robot.arms[hand].rest
         else:
-            goal_or_none = solve_ik(robot, hand, prim.pos, prim.orn, seeds=8, collision_fn=collision, seed_q=q0)
+            goal_or_none = None
+            for turn in TURNS:  # the approach may turn about the vertical
+                orn = prim.orn if turn == 0.0 else _turned(prim.orn, turn)
+                goal_or_none = solve_ik(robot, hand, prim.pos, orn, seeds=8, collision_fn=collision, seed_q=q0)
+                if goal_or_none is not None:
+                    break
             if goal_or_none is None:
                 plain = solve_ik(robot, hand, prim.pos, prim.orn, seeds=8, seed_q=q0)
                 kind = ReasonKind.NO_PATH if plain is not None else ReasonKind.UNREACHABLE
@@ -147,18 +195,27 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
     return job
 
 
+def _turned(orn: tuple[float, ...], yaw: float) -> tuple[float, ...]:
+    import pybullet as p
+    _, out = p.multiplyTransforms([0, 0, 0], p.getQuaternionFromEuler([0, 0, yaw]), [0, 0, 0], list(orn))
+    return tuple(out)
+
+
 class Execution:
     """One behaviour being executed on the live scene."""
 
-    def __init__(self, live: Scene, planning: Planning, action: GroundAction, *, seed: int = 0) -> None:
+    def __init__(self, live: Scene, planning: Planning, action: GroundAction, *, seed: int = 0,
+                 park: tuple[Hand, ...] = ()) -> None:
         self.live, self.planning, self.action = live, planning, action
+        #: Arms to bring back to rest first (one left wherever a pause stopped it).
+        self.park = park
         self.rng = np.random.default_rng(seed)
         self.queue: list[Primitive] | None = None
         self.current: Primitive | None = None
         self.status = ExecStatus.RUNNING
         self.reason: Reason | None = None
         self.paused = False
-        self._future: Future[Planned] | None = None
+        self._future: Pending | None = None
         self._traj: list[np.ndarray] | None = None
         self._i = 0
         self._t = 0.0
@@ -181,7 +238,7 @@ class Execution:
 
     @property
     def waiting_for_planner(self) -> bool:
-        return self._future is not None and not self._future.done()
+        return self._future is not None and not self._future.done(self.live.time)
 
     def update(self) -> ExecStatus:
         """One control step's worth of commands; the caller steps the scene."""
@@ -191,7 +248,16 @@ class Execution:
             self.live.robot.hold_still()
             return self.status
         if self.queue is None:
-            self.queue = primitives(self.live, self.action, self.rng)
+            # the poses come from the planning copy of this moment, in the worker: no tick waits for them
+            if self._future is None:
+                action, rng = self.action, self.rng
+                self._future = self.planning.submit(
+                    self.live.snapshot(), lambda scene: Planned([], prims=primitives(scene, action, rng)))
+            if not self._future.done(self.live.time):
+                self.live.robot.hold_still()
+                return self.status
+            self.queue = [*(Home(h) for h in self.park), *self._future.result().prims]
+            self._future = None
         if self.current is None:
             if not self.queue:
                 self.status = ExecStatus.SUCCESS
@@ -245,7 +311,7 @@ class Execution:
             if self._future is None:
                 job = plan_turn(prim) if isinstance(prim, Turn) else plan_primitive(self.planning, prim)
                 self._future = self.planning.submit(self.live.snapshot(), job)
-            if not self._future.done():
+            if not self._future.done(self.live.time):
                 robot.hold_still()
                 return False
             planned = self._future.result()

@@ -11,10 +11,12 @@ from dataclasses import dataclass
 from robot.kinematics import side_grasp_orn, top_grasp_orn
 from robot.scene import TABLE_TOP, Scene
 
-APPROACH = 0.12  # pre-grasp distance behind the grasp point
+APPROACH = 0.09  # pre-grasp distance behind the grasp point
 LIFT = 0.06
 CORRIDOR_HALF_WIDTH = 0.045
-MIN_WIDTH = 0.008  # closed fingers never touch each other
+SIDE_CLEARANCE = 0.036  # grasp height above an object's bottom: the side-turned hand is 6 cm thick
+MIN_WIDTH = 0.008
+FINGER_DEPTH = 0.035  # closed fingers never touch each other
 
 
 @dataclass(frozen=True)
@@ -44,10 +46,12 @@ def bottom(scene: Scene, name: str) -> float:
 
 
 def side_grasped(scene: Scene, name: str) -> bool:
-    """Tall narrow things are taken from the side (so what stands in front
-    is in the way); wide or short ones from above."""
+    """Narrow things at least 9 cm tall are taken from the side (so what
+    stands in front is in the way: the paper's pepper); wide or short ones,
+    and anything inside a box or appliance, from above (the side-turned
+    hand is 6 cm thick and would touch the table)."""
     s = scene.shapes[name]
-    return not s.wide and s.height >= 0.095
+    return not s.wide and s.height >= 0.09 and scene.inside_of(name) is None
 
 
 def grasp_for(scene: Scene, name: str) -> Grasp:
@@ -56,13 +60,39 @@ def grasp_for(scene: Scene, name: str) -> Grasp:
     x, y, z = scene.position(name)
     s = scene.shapes[name]
     if side_grasped(scene, name):
-        gz = max(z, z + s.half[2] - 0.03)
-        return Grasp((x, y, gz), side_grasp_orn(0.0), max(MIN_WIDTH, s.width - 0.004))
+        # near the top of tall things; low things high enough that the hand clears the surface below
+        gz = max(z, z + s.half[2] - 0.03, z - s.half[2] + SIDE_CLEARANCE)
+        # the finger pads 3.5 cm past the near face: deep objects are held by their front, the palm off them
+        gx = min(x, x - s.half[0] + FINGER_DEPTH)
+        return Grasp((gx, y, gz), side_grasp_orn(0.0), max(MIN_WIDTH, s.width - 0.004))
     t = z + s.half[2]
     if s.wide:
         rim_x = x - s.half[0] + (s.wall / 2 if s.kind == "open box" else 0.015)
         return Grasp((rim_x, y, t - 0.012), top_grasp_orn(math.pi / 2), MIN_WIDTH, side=False)
-    return Grasp((x, y, t - min(0.02, s.half[2])), top_grasp_orn(0.0), max(MIN_WIDTH, s.width - 0.004), side=False)
+    gz = t - min(0.02, s.half[2])
+    yaw = 0.0 if _hand_clear(scene, name, (x, y, gz), along_y=True) or \
+        not _hand_clear(scene, name, (x, y, gz), along_y=False) else math.pi / 2
+    width = s.width if yaw == 0.0 else 2 * s.half[0]
+    return Grasp((x, y, gz), top_grasp_orn(yaw), max(MIN_WIDTH, width - 0.004), side=False)
+
+
+HAND_HALF = (0.035, 0.11)  # the Panda hand's footprint seen from above: thin across, long along the fingers
+
+
+def _hand_clear(scene: Scene, target: str, at: tuple[float, float, float], *, along_y: bool) -> bool:
+    """Does a top-down hand at `at`, fingers opening along y (or x), miss
+    everything that stands higher than the fingertips?"""
+    hx, hy = (HAND_HALF[0], HAND_HALF[1]) if along_y else (HAND_HALF[1], HAND_HALF[0])
+    for other in scene.bodies:
+        if other == target:
+            continue
+        ox, oy, _ = scene.position(other)
+        h = scene.shapes[other].half
+        if top(scene, other) < at[2] - 0.01:
+            continue
+        if abs(ox - at[0]) < h[0] + hx and abs(oy - at[1]) < h[1] + hy:
+            return False
+    return True
 
 
 def corridor_blockers(scene: Scene, target: str) -> tuple[str, ...]:

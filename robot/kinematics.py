@@ -68,9 +68,9 @@ def _ik(robot: Robot, hand: Hand, pos: tuple[float, ...] | np.ndarray, orn: tupl
 
 def _cost(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, near: np.ndarray) -> float:
     """Prefer configurations away from the joint limits (room to move on)
-    and close to where the arm is."""
+    and close to the arm's working pose (elbow up, wrist in front)."""
     margin = np.minimum(q - lower, upper - q) / (upper - lower)
-    return float(-4.0 * np.min(margin) + 0.1 * np.linalg.norm(q - near))
+    return float(-4.0 * np.min(margin[:6]) + 0.3 * np.linalg.norm((q - near)[:6]))  # the last joint only turns the hand
 
 
 def line_ik(robot: Robot, hand: Hand, pos: tuple[float, ...] | np.ndarray, orn: tuple[float, ...] | np.ndarray,
@@ -108,21 +108,21 @@ def solve_ik(robot: Robot, hand: Hand, pos: tuple[float, ...] | np.ndarray, orn:
     arm = robot.arms[hand]
     rng = rng or np.random.default_rng(0)
     before = robot.q(hand)
-    starts = [before if seed_q is None else seed_q, arm.rest]
+    starts = [arm.nominal, before if seed_q is None else seed_q]
     starts += [rng.uniform(arm.lower, arm.upper) for _ in range(max(0, seeds - 2))]
     found: list[tuple[float, np.ndarray]] = []
     try:
         for start in starts:
             for nullspace in (True, False):
                 robot.set_q(hand, start)
-                q = _ik(robot, hand, pos, orn, list(arm.rest) if nullspace else None)
+                q = _ik(robot, hand, pos, orn, list(arm.nominal) if nullspace else None)
                 if q is None:
                     continue
                 if collision_fn is not None and collision_fn(q):
                     continue
-                found.append((_cost(q, arm.lower, arm.upper, starts[0]), q))
+                found.append((_cost(q, arm.lower, arm.upper, arm.nominal), q))
                 break
-            if len(found) >= 3:
+            if len(found) >= 5:
                 break
         return min(found, key=lambda f: f[0])[1] if found else None
     finally:

@@ -33,8 +33,8 @@ CollisionFn = Callable[[np.ndarray], bool]
 
 OMPL_PLANNERS = ("RRTConnect", "RRT", "RRTstar", "PRM", "KPIECE1", "BKPIECE1", "LBKPIECE1", "BITstar",
                  "InformedRRTstar", "AORRTC", "FMT", "BFMT", "PRMstar", "SORRTstar")
-HELD_CLEARANCE = 0.012  # metres
-MAX_SPEED = 2.0  # rad/s, per joint
+HELD_CLEARANCE = 0.015  # metres
+MAX_SPEED = 1.5  # rad/s, per joint
 
 
 class MotionStatus(StrEnum):
@@ -93,7 +93,8 @@ class CollisionCounter:
 
 
 def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
-                     counter: CollisionCounter | None = None, margin: float = 0.001) -> CollisionFn:
+                     counter: CollisionCounter | None = None, margin: float = 0.001,
+                     ignore_labels: set[str] | None = None, clearance: float = 0.008) -> CollisionFn:
     """True when the arm at `q` touches anything but itself's neighbours: the
     world's bodies, the other arm, its own links, with the held object
     carried along (and checked too).  `allow` names objects it may touch
@@ -113,6 +114,9 @@ def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
     other_arms = {a.body for a in scene.robot.arms.values()} - {arm.body}
     labels = {scene.robot.base: "robot base", **{b: "the other arm" for b in other_arms},
               **{b: f"the button of {n}" for n, b in scene.buttons.items()}}
+    if ignore_labels:  # e.g. "the other arm" when the move starts touching it: moving away is fine
+        allowed |= {b for b, label in labels.items() if label in ignore_labels}
+        allowed |= {b for b, n in names.items() if n in ignore_labels}
 
     def collision_fn(q: np.ndarray) -> bool:
         counter.checks += 1
@@ -122,7 +126,11 @@ def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
         p.performCollisionDetection(physicsClientId=c)
         for pt in p.getContactPoints(bodyA=arm.body, physicsClientId=c):
             other = pt[2]
-            if other in allowed or (other == held_body) or pt[8] > -margin:
+            if other in allowed or (other == held_body):
+                continue
+            # objects keep `clearance` from the arm in free-space motions (execution tracks the
+            # plan to millimetres, not exactly); the table, the robot and the other arm may touch
+            if pt[8] > (clearance if other in names else -margin):
                 continue
             counter.last = (names.get(other, labels.get(other, "itself" if other == arm.body else "the table")),)
             return True

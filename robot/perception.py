@@ -21,7 +21,7 @@ from robot.geometry import bottom, corridor_blockers, supports_of, top
 from robot.scene import TABLE_TOP, Scene
 
 CAMERA_SIZE = (160, 120)
-CAMERA_FOV = 70.0
+CAMERA_FOV = 80.0
 MOVED = 0.02  # metres: a seen object that moved more is seen again before it counts
 NEAR = 0.16
 
@@ -47,10 +47,10 @@ class Perception:
         """Look at every table once (the start of a run)."""
         robot = self.scene.robot
         for table in self.scene.tables.values():
-            x, y = table.to_world(0.6, 0.0)
-            for dy in (-0.3, 0.0, 0.3):
-                robot.look_at((x, y + dy, TABLE_TOP))
-                self.look()
+            for lx in (0.45, 0.7):
+                for ly in (-0.4, 0.0, 0.4):
+                    robot.look_at((*table.to_world(lx, ly), TABLE_TOP))
+                    self.look()
         robot.look_at(None)
 
     def known(self) -> list[str]:
@@ -152,8 +152,15 @@ def _near(scene: Scene, name: str, kept: set[str], here: str) -> list[str]:
     x, y, z = scene.position(name)
     if _resting(scene, name, kept):
         return []
-    out = [o for o in kept if o != name and math.hypot(scene.position(o)[0] - x, scene.position(o)[1] - y) < NEAR
-           and z > top(scene, o) - 0.05]
+    out = []
+    for o in kept:
+        if o == name:
+            continue
+        ox, oy, _ = scene.position(o)
+        h = scene.shapes[o].half
+        # over it or beside it: within NEAR of its footprint, not below its top
+        if abs(ox - x) < h[0] + NEAR / 2 and abs(oy - y) < h[1] + NEAR / 2 and z > top(scene, o) - 0.05:
+            out.append(o)
     table = scene.table_at(x, y)
     if table is not None and bottom(scene, name) > TABLE_TOP + 0.01:
         out.append(table.name)

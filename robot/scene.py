@@ -58,7 +58,9 @@ class Attrs:
     toasted: bool = False
     running_until: float | None = None
     origin_table: str = ""
-    origin_xy: tuple[float, float] = (0.0, 0.0)
+    #: Where `X locate X` puts it back; None for things held from the start
+    #: (a free spot is chosen when it is first set down).
+    origin_xy: tuple[float, float] | None = None
 
 
 @dataclass
@@ -68,6 +70,8 @@ class Held:
     rel_pos: tuple[float, float, float]
     rel_orn: tuple[float, float, float, float]
     constraint: int | None = None
+    #: The hand's orientation when it took the object (carrying keeps it).
+    grasp_orn: tuple[float, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -99,6 +103,7 @@ class Scene:
         self.buttons: dict[str, int] = {}
         self.held: dict[Hand, Held] = {}
         self.user_hand: int | None = None
+        self._positions: dict[str, tuple[float, float, float]] = {}
         try:
             self._build(world)
         except Exception:
@@ -136,8 +141,24 @@ class Scene:
             if obj.hand is None:
                 pos = self.position(obj.name)
                 a.origin_xy = (pos[0], pos[1])
+
+        self._check_overlaps(world)
         for _ in range(30):  # let things settle
             p.stepSimulation(physicsClientId=c)
+
+    def _check_overlaps(self, world: World) -> None:
+        """Two objects placed into each other would fly apart at the first step."""
+        standing = [o for o in world.objects if o.hand is None and o.on in self.tables and o.position is not None]
+        for i, a in enumerate(standing):
+            for b in standing[i + 1:]:
+                (ax, ay, _), (bx, by, _) = self.position(a.name), self.position(b.name)
+                sa, sb = self.shapes[a.name], self.shapes[b.name]
+                if abs(ax - bx) < sa.half[0] + sb.half[0] - 0.002 and abs(ay - by) < sa.half[1] + sb.half[1] - 0.002:
+                    index = world.objects.index(b)
+                    raise SceneError(self.source, f"objects[{index}].position",
+                                     f"'{b.name}' overlaps '{a.name}' (footprints {2 * sb.half[0]:.2f} x "
+                                     f"{2 * sb.half[1]:.2f} m and {2 * sa.half[0]:.2f} x {2 * sa.half[1]:.2f} m); "
+                                     "expected them apart (or one on or in the other)")
 
     def _place(self, world: World, obj: WorldObject, index: int, placed: set[str], rng: np.random.Generator) -> None:
         if obj.name in placed:
@@ -201,14 +222,20 @@ class Scene:
 
     # -- state ---------------------------------------------------------------
     def position(self, name: str) -> tuple[float, float, float]:
-        pos, _ = p.getBasePositionAndOrientation(self.bodies[name], physicsClientId=self.client)
-        return (pos[0], pos[1], pos[2])
+        """Cached until the next physics step or pose change: perception asks
+        for the same positions many times per tick."""
+        cached = self._positions.get(name)
+        if cached is None:
+            pos, _ = p.getBasePositionAndOrientation(self.bodies[name], physicsClientId=self.client)
+            cached = self._positions[name] = (pos[0], pos[1], pos[2])
+        return cached
 
     def pose(self, name: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
         pos, orn = p.getBasePositionAndOrientation(self.bodies[name], physicsClientId=self.client)
         return tuple(pos), tuple(orn)
 
     def set_pose(self, name: str, pos: tuple[float, ...] | np.ndarray, orn: tuple[float, ...] | np.ndarray) -> None:
+        self._positions.pop(name, None)
         body = self.bodies[name]
         p.resetBasePositionAndOrientation(body, list(pos), list(orn), physicsClientId=self.client)
         p.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
@@ -230,6 +257,7 @@ class Scene:
         for _ in range(n):
             self._follow_held()
             p.stepSimulation(physicsClientId=self.client)
+            self._positions.clear()
             self.time += DT
             for appliance, a in self.attrs.items():
                 if a.running_until is not None and self.time >= a.running_until:
@@ -258,6 +286,7 @@ class Scene:
         try:
             yield
         finally:
+            self._positions.clear()
             p.restoreState(stateId=state, physicsClientId=self.client)
             p.removeState(state, physicsClientId=self.client)
             for h in HANDS:
@@ -270,7 +299,7 @@ class Scene:
             self.time, self.robot.pose, self.robot.torso_yaw,
             {h: self.robot.q(h) for h in HANDS}, dict(self.robot.finger_width),
             {n: self.pose(n) for n in self.bodies},
-            {h: Held(v.name, v.rel_pos, v.rel_orn) for h, v in self.held.items()},
+            {h: Held(v.name, v.rel_pos, v.rel_orn, None, v.grasp_orn) for h, v in self.held.items()},
             {n: replace(a, contains=list(a.contains)) for n, a in self.attrs.items()},
         )
 
@@ -307,7 +336,7 @@ class Scene:
             cid = p.createConstraint(arm.body, EE_LINK, body, -1, p.JOINT_FIXED, [0, 0, 0], list(rel_pos), [0, 0, 0],
                                      list(rel_orn), physicsClientId=self.client)
             p.changeConstraint(cid, maxForce=500, physicsClientId=self.client)
-        self.held[hand] = Held(name, tuple(rel_pos), tuple(rel_orn), cid)
+        self.held[hand] = Held(name, tuple(rel_pos), tuple(rel_orn), cid, tuple(ee_orn))
 
     def detach(self, hand: Hand) -> str | None:
         held = self.held.pop(hand, None)
@@ -372,6 +401,7 @@ class Scene:
         return True
 
     def remove(self, name: str) -> None:
+        self._positions.pop(name, None)
         body = self.bodies.pop(name)
         self.names.pop(body, None)
         self.shapes.pop(name, None)

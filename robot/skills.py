@@ -17,7 +17,7 @@ import numpy as np
 from bt_exec.planning.grounding import GroundAction
 from bt_exec.world import Hand
 from robot.geometry import Grasp, bottom, grasp_for, in_corridor_of_any, top
-from robot.kinematics import top_grasp_orn
+from robot.kinematics import orn_error, side_grasp_orn, top_grasp_orn
 from robot.scene import TABLE_TOP, Scene
 
 Point = tuple[float, float, float]
@@ -56,6 +56,8 @@ class Turn:
     hand: Hand
     angle: float
     hold: float = 0.5
+    #: The receptacle poured into: touching it while tilting is fine.
+    target: str = ""
 
 
 @dataclass(frozen=True)
@@ -120,7 +122,7 @@ def primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) -> 
         return _grasp(scene, hand, x)
     if name == "release":
         opening = min(0.08, scene.robot.finger_width[hand] + 0.02)
-        return [Fingers(hand, opening), LetGo(hand), Line(hand, _back(scene, hand, 0.1), _orn(scene, hand), (x,)),
+        return [Fingers(hand, opening), LetGo(hand), Line(hand, _back(scene, hand, 0.03, up=0.08), _orn(scene, hand), (x,)),
                 Home(hand)]
     held_now = _held_offset(scene, hand)
     if name == "move-to-item":
@@ -132,7 +134,7 @@ def primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) -> 
         y = args[1]
         angle = {"sprinkle": 2.2, "squeeze": 1.6}.get(name, 1.9)
         effect: Literal["contents", "water"] = "water" if name == "water" else "contents"
-        return [Reach(hand, _pour_point(scene, y, x, held_now), _orn(scene, hand)), Turn(hand, angle),
+        return [Reach(hand, _pour_point(scene, y, x, held_now), _orn(scene, hand)), Turn(hand, angle, target=y),
                 Effect(effect, x, y)]
     if name == "put":
         y = args[1]
@@ -149,7 +151,10 @@ def primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) -> 
     if name.startswith("locate"):
         if name == "locate-back":
             a = scene.attrs[x]
-            spot = a.origin_xy if _free(scene, a.origin_xy, x) else _table_spot(scene, x, a.origin_table, rng, a.origin_xy)
+            if a.origin_xy is not None and _free(scene, a.origin_xy, x):
+                spot = a.origin_xy
+            else:
+                spot = _table_spot(scene, x, a.origin_table, rng, a.origin_xy, hand=hand)
             z = TABLE_TOP
             support: tuple[str, ...] = (a.origin_table,)
         elif name == "locate-table":
@@ -158,7 +163,8 @@ def primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) -> 
             z, support = TABLE_TOP, (args[2],)
         else:
             s = args[1]
-            spot = (scene.position(s)[0], scene.position(s)[1])
+            spot = _surface_spot(scene, s, x) if scene.attrs[s].category in FLAT else \
+                (scene.position(s)[0], scene.position(s)[1])
             z, support = top(scene, s), (s,)
         orn = _orn(scene, hand)
         return [Reach(hand, _above(scene, x, spot, z + 0.05, held_now), orn),
@@ -170,6 +176,9 @@ def _grasp(scene: Scene, hand: Hand, x: str) -> list[Primitive]:
     g: Grasp = grasp_for(scene, x)
     support = tuple(n for n in scene.bodies if n != x and abs(bottom(scene, x) - top(scene, n)) < 0.01)
     allow_table = (scene.attrs[x].origin_table,) if scene.shapes[x].wide else ()
+    inside = scene.inside_of(x)
+    if inside is not None:  # taken out of the toaster: the fingers go in
+        allow_table = (*allow_table, inside)
     opening = 0.08 if scene.shapes[x].wide else min(0.08, g.width + 0.025)
     return [Fingers(hand, opening), Reach(hand, g.pre, g.orn, allow_table), Line(hand, g.pos, g.orn, (x, *allow_table)),
             Fingers(hand, g.width), Grab(hand, x),
@@ -190,9 +199,19 @@ def _button(scene: Scene, appliance: str) -> Point:
     return (pos[0], pos[1], pos[2])
 
 
+_CANONICAL = (side_grasp_orn(0.0), side_grasp_orn(0.0, math.pi / 2), top_grasp_orn(0.0), top_grasp_orn(math.pi / 2))
+
+
 def _orn(scene: Scene, hand: Hand) -> tuple[float, ...]:
-    _, orn = scene.robot.ee_pose(hand)
-    return tuple(orn)
+    """The hand's grasp orientation (side or top, as it took the object),
+    snapped to the canonical one: a motion stopped half-way leaves the wrist
+    anywhere, and the next pose should not inherit that."""
+    held = scene.held.get(hand)
+    if held is not None and held.grasp_orn is not None:
+        orn: tuple[float, ...] | np.ndarray = held.grasp_orn
+    else:
+        orn = scene.robot.ee_pose(hand)[1]
+    return min(_CANONICAL, key=lambda c: orn_error(c, orn))
 
 
 def _back(scene: Scene, hand: Hand, d: float, up: float = 0.0) -> Point:
@@ -201,13 +220,15 @@ def _back(scene: Scene, hand: Hand, d: float, up: float = 0.0) -> Point:
 
 
 def _held_offset(scene: Scene, hand: Hand) -> np.ndarray:
-    """The held object's centre minus the hand's position, in the world."""
+    """The held object's centre minus the hand's position, in the world,
+    once the hand has its carrying orientation (`_orn`); a pause or the
+    rest pose may have left the wrist turned, the grip is what counts."""
     held = scene.held.get(hand)
-    ee, _ = scene.robot.ee_pose(hand)
     if held is None:
         return np.zeros(3)
-    offset: np.ndarray = np.asarray(scene.position(held.name)) - np.asarray(ee)
-    return offset
+    import pybullet as p
+    pos, _ = p.multiplyTransforms([0, 0, 0], list(_orn(scene, hand)), list(held.rel_pos), [0, 0, 0, 1])
+    return np.asarray(pos)
 
 
 def _above(scene: Scene, x: str, xy: tuple[float, float], surface: float, offset: np.ndarray) -> Point:
@@ -217,9 +238,47 @@ def _above(scene: Scene, x: str, xy: tuple[float, float], surface: float, offset
 
 
 def _next_to(scene: Scene, y: str, x: str, offset: np.ndarray) -> Point:
-    """Carried to `y`: over it, a little towards the robot."""
+    """Carried to `y`: over a free part of it when it is something to set
+    things on (a tray), else over it, a little towards the robot."""
+    if scene.attrs[y].category in FLAT:
+        return _above(scene, x, _surface_spot(scene, y, x), top(scene, y) + 0.04, offset)
     yx, yy, _ = scene.position(y)
     return _above(scene, x, (yx - 0.03, yy), top(scene, y) + 0.04, offset)
+
+
+FLAT = ("place", "plate")
+
+
+def _surface_spot(scene: Scene, support: str, x: str) -> tuple[float, float]:
+    """The free point of a tray or plate nearest its centre (things already
+    standing on it keep their place)."""
+    sx, sy, _ = scene.position(support)
+    h = scene.shapes[support].half
+    r = math.hypot(*scene.shapes[x].half[:2])
+    best: tuple[float, tuple[float, float]] | None = None
+    for dx in np.linspace(-max(0.0, h[0] - 0.03), max(0.0, h[0] - 0.03), 5):
+        for dy in np.linspace(-max(0.0, h[1] - 0.03), max(0.0, h[1] - 0.03), 7):
+            xy = (sx + float(dx), sy + float(dy))
+            if scene._is_free(xy, r, (x, support)) and _hand_room(scene, xy, x, (support,)):
+                d = math.hypot(dx, dy)
+                if best is None or d < best[0]:
+                    best = (d, xy)
+    return best[1] if best is not None else (sx, sy)
+
+
+def _hand_room(scene: Scene, xy: tuple[float, float], x: str, ignore: tuple[str, ...] = ()) -> bool:
+    """Room for the side-turned hand, which sticks out 11 cm to either side
+    of what it holds and a little behind it."""
+    for other in scene.bodies:
+        if other == x or other in ignore or other in {h.name for h in scene.held.values()}:
+            continue
+        ox, oy, _ = scene.position(other)
+        h = scene.shapes[other].half
+        if scene.attrs[other].category in FLAT and top(scene, other) < TABLE_TOP + 0.03:
+            continue  # the hand passes over trays and plates
+        if abs(ox - xy[0]) < h[0] + 0.07 and abs(oy - xy[1]) < h[1] + 0.12:
+            return False
+    return True
 
 
 def _pour_point(scene: Scene, y: str, x: str, offset: np.ndarray) -> Point:
@@ -248,7 +307,8 @@ def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
     for lx in np.arange(0.48, 0.63, 0.03):  # the arms' comfortable band
         for ly in np.arange(-0.48, 0.49, 0.03):
             xy = t.to_world(float(lx), float(ly))
-            if not scene._is_free(xy, r, (x,)) or in_corridor_of_any(scene, xy, r, (x,)):
+            if not scene._is_free(xy, r, (x,)) or in_corridor_of_any(scene, xy, r, (x,)) or \
+                    not _hand_room(scene, xy, x):
                 continue
             d = math.dist(xy, near)
             if best is None or d < best[0]:

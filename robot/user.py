@@ -107,13 +107,32 @@ class SimulatedUser:
             self.scene.set_pose(self.holding, self.pos + self.hold_offset, orn)
 
     def _grab(self, name: str) -> None:
+        self._ghost(name, True)
         self.holding = name
         self._origin[name] = np.asarray(self.scene.position(name))
         self.hold_offset = np.asarray(self.scene.position(name)) - self.pos
 
     def _drop(self) -> None:
+        if self.holding is not None:
+            self._ghost(self.holding, False)
         self.holding = None
         self.tilt = 0.0
+
+    def _ghost(self, name: str, on: bool) -> None:
+        """What the user carries passes through the robot and the other
+        objects (a real user steers around a paused arm and what it holds;
+        the kinematic hand would shove them instead); it still lands on the
+        table."""
+        s = self.scene
+        body = s.bodies.get(name)
+        if body is None:
+            return
+        for arm in s.robot.arms.values():
+            for link in range(-1, 12):
+                p.setCollisionFilterPair(arm.body, body, link, -1, 0 if on else 1, physicsClientId=s.client)
+        for other, other_body in s.bodies.items():
+            if other != name and s.attrs[other].category not in ("place", "plate"):
+                p.setCollisionFilterPair(other_body, body, -1, -1, 0 if on else 1, physicsClientId=s.client)
 
     def _waypoints(self, b: Behaviour) -> list[_Waypoint]:
         s = self.scene
@@ -188,8 +207,7 @@ class SimulatedUser:
         s = self.scene
         if y in s.bodies:
             yx, yy, _ = s.position(y)
-            return np.array([yx + s.shapes[y].half[0] + s.shapes[x].half[0] + 0.01, yy,
-                             top(s, y) + s.shapes[x].half[2] + 0.05])
+            return np.array([yx, yy, top(s, y) + s.shapes[x].half[2] + 0.1])  # right over it
         spot = self.spots.get(x)
         if spot is None:
             spot = self.spots[x] = self._clear_spot(x)
@@ -223,6 +241,7 @@ class UserRecognizer:
         self.last_move: str | None = None
         self.poured: set[str] = set()
         self.hand_seen_at = -1.0
+        self.grip = 0.0  # hand-to-object distance when it took the object
 
     def hand_position(self) -> np.ndarray:
         pos, _ = p.getBasePositionAndOrientation(self.hand_body, physicsClientId=self.scene.client)
@@ -253,6 +272,7 @@ class UserRecognizer:
                     continue
                 if pos[2] - tr.rest[2] > 0.02 and np.linalg.norm(hand - pos) < 0.15:
                     self.holding, self.origin = name, tr.rest.copy()
+                    self.grip = float(np.linalg.norm(hand - pos))
                     self.state, self.last_move = "holding", None
                     self.poured.clear()
                     new.append(Behaviour(name, "grasp", name))
@@ -264,7 +284,18 @@ class UserRecognizer:
             tr = self.tracks[x]
             pos = tr.last
             tilt = s.tilt(x)
-            if self.state == "holding":
+            if self.state == "holding" and np.linalg.norm(hand - pos) > self.grip + 0.06:
+                self.state = "dropped"  # the hand let go in the air
+            if self.state == "dropped":
+                if tr.still_for > 0.3:
+                    box = s.inside_of(x)
+                    if box is not None:
+                        new.append(Behaviour(x, "throw", box))
+                    else:
+                        new += [Behaviour(x, "locate", self._support(x, pos)), Behaviour(x, "release", x)]
+                    tr.rest = pos.copy()
+                    self.holding, self.state = None, "idle"
+            elif self.state == "holding":
                 if tilt > 1.0:
                     y = self._nearest(x, pos, receptacle=True)
                     if y is not None and y not in self.poured:
@@ -288,7 +319,7 @@ class UserRecognizer:
                         new.append(Behaviour(x, "move", y))
                         self.last_move = y
             elif self.state == "located":
-                if np.linalg.norm(hand - pos) > 0.1:
+                if np.linalg.norm(hand - pos) > self.grip + 0.06:
                     new.append(Behaviour(x, "release", x))
                     tr.rest = pos.copy()
                     self.holding, self.state = None, "idle"

@@ -9,15 +9,15 @@ world:
   tables: [table]
   robot: {at: table}
   objects:
-    - {name: red arc toy, category: toy, on: table, position: [0.47, -0.2, 0.75]}
-    - {name: green square toy, category: toy, on: table, position: [0.45, 0.15, 0.75]}
-    - {name: blue cylinder toy, category: toy, on: table, position: [0.47, -0.38, 0.75]}
-    - {name: toy box a, category: toy box, on: table, position: [0.62, -0.42, 0.75]}
-    - {name: toy box b, category: toy box, on: table, position: [0.62, -0.12, 0.75]}
-    - {name: toy box c, category: toy box, on: table, position: [0.62, 0.45, 0.75]}
-    - {name: cereal box, category: cereal, on: table, position: [0.6, 0.22, 0.85]}
-    - {name: milk carton, category: milk, on: table, position: [0.5, 0.38, 0.82]}
-    - {name: bowl, category: bowl, on: table, position: [0.45, 0.0, 0.76]}
+    - {name: red arc toy, category: toy, on: table, position: [0.45, -0.46, 0.75]}
+    - {name: green square toy, category: toy, on: table, position: [0.45, -0.3, 0.75]}
+    - {name: blue cylinder toy, category: toy, on: table, position: [0.45, -0.14, 0.75]}
+    - {name: toy box a, category: toy box, on: table, position: [0.63, -0.48, 0.75]}
+    - {name: toy box b, category: toy box, on: table, position: [0.64, -0.27, 0.75]}
+    - {name: toy box c, category: toy box, on: table, position: [0.63, -0.06, 0.75]}
+    - {name: bowl, category: bowl, on: table, position: [0.45, 0.18, 0.76]}
+    - {name: cereal box, category: cereal, on: table, position: [0.6, 0.3, 0.85]}
+    - {name: milk carton, category: milk, on: table, position: [0.47, 0.44, 0.82]}
 timeline:
   - {at: 0.5, command: Arrange toys}
   - at: 6.0

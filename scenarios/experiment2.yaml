@@ -8,15 +8,15 @@ world:
   tables: [table]
   robot: {at: table}
   objects:
-    - {name: tray, category: place, on: table, position: [0.55, 0.32, 0.75]}
-    - {name: blue bottle, category: container, on: table, position: [0.62, 0.12, 0.8]}
+    - {name: tray, category: place, on: table, position: [0.55, 0.4, 0.75]}
+    - {name: blue bottle, category: container, on: table, position: [0.64, -0.02, 0.8]}
     - {name: pepper, category: shaker, on: table, position: [0.45, -0.12, 0.78]}
     - {name: milk carton, category: milk, on: table, position: [0.6, -0.14, 0.82]}
-    - {name: bowl, category: bowl, on: table, position: [0.5, 0.0, 0.76]}
+    - {name: bowl, category: bowl, on: table, position: [0.5, 0.1, 0.76]}
     - {name: cereal box, category: cereal, on: table, position: [0.58, -0.34, 0.85]}
 timeline:
   - {at: 0.5, command: Make me a cereal}
-  - at: 60
+  - at: 110
     user: [cereal box grasp cereal box, cereal box move tray, cereal box locate tray, cereal box release cereal box]
 expect:
   end:
@@ -39,4 +39,4 @@ expect:
       - milk carton locate tray
       - milk carton release milk carton
     user: [cereal box grasp cereal box, cereal box move tray, cereal box locate tray, cereal box release cereal box]
-time_limit: 150
+time_limit: 220

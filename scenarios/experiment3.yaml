@@ -1,7 +1,7 @@
 name: Experiment 3 (paper Fig. 10 c-d)
 description: >
-  Two tables (the word `table` in plans is the one the robot stands at).  The user places a cup in front of the robot and says
-  nothing; the robot infers a drink request, drives to the side table,
+  Two tables (the word `table` in plans is the one the robot stands at).
+  The user places a cup in front of the robot and says nothing; the robot infers a drink request, drives to the side table,
   sets aside the pepper that hides the blue bottle, brings the bottle,
   pours into the cup and puts the bottle back where it was.
 world:
@@ -9,10 +9,8 @@ world:
   robot: {at: dining table}
   objects:
     - {name: cup, category: container, on: dining table, position: [0.56, 0.42, 0.78]}
-    - {name: milk carton, category: milk, on: dining table, position: [0.6, -0.3, 0.82]}
-    - {name: cereal box, category: cereal, on: dining table, position: [0.62, -0.45, 0.85]}
+    - {name: bowl, category: bowl, on: dining table, position: [0.6, -0.3, 0.76]}
     - {name: pepper, category: shaker, on: side table, position: [0.45, 0.05, 0.78]}
-    - {name: wine sauce, category: sauce, on: side table, position: [0.58, -0.25, 0.8]}
     - {name: blue bottle, category: container, on: side table, position: [0.6, 0.06, 0.82]}
 timeline:
   - at: 1.0

@@ -36,22 +36,26 @@ class GroundAction:
 
 
 def choose_hand(world: World, name: str) -> Hand:
-    """The free hand nearest `name`, preferring one that reaches it unblocked;
-    with both hands full, the nearest hand (the one a repair should free)."""
+    """The free hand nearest `name`, among the hands that reach it (a free
+    hand that cannot reach is no use: the repair frees one that can),
+    preferring one whose approach is unblocked; with both hands full, the
+    nearest hand (the one a repair should free)."""
     obj = world.get(name)
     reach = obj.reachable_by if obj is not None else HANDS
     free = world.free_hands()
 
     def key(h: Hand) -> tuple[bool, bool, bool, float, int]:
-        return (h not in free, h not in reach, bool(world.blockers_of(name, h)),
+        return (h not in reach, h not in free, bool(world.blockers_of(name, h)),
                 world.hand_distance(name, h), HANDS.index(h) * -1)
 
     return min(HANDS, key=key)
 
 
-def ground(world: World, behaviour: Behaviour) -> GroundAction | Reason:
+def ground(world: World, behaviour: Behaviour, prefer: Hand | None = None) -> GroundAction | Reason:
     """The action for `behaviour` in `world`, or why there is none (an object
-    that does not exist, an object of the wrong kind for the verb)."""
+    that does not exist, an object of the wrong kind for the verb).  A grasp
+    takes the `prefer`red hand when it is free and reaches the object (the
+    executive prefers the hand on the side the object is going to)."""
     b = behaviour
     here = world.robot.at
     subject = _resolve(world, b.subject, b.verb)
@@ -74,7 +78,9 @@ def ground(world: World, behaviour: Behaviour) -> GroundAction | Reason:
     if subject in world.tables:
         return _wrong_kind(subject, "an object, not a table")
     if b.verb == "grasp":
-        hand = choose_hand(world, subject)
+        obj = world.get(subject)
+        usable = prefer is not None and prefer in world.free_hands() and obj is not None and prefer in obj.reachable_by
+        hand = prefer if usable and prefer is not None else choose_hand(world, subject)
         return GroundAction(b, "grasp", (subject, hand, world.table_of(subject) or here), hand)
     hand = world.hand_holding(subject) or choose_hand(world, subject)
     at = target if target in world.tables else (world.table_of(target) or here)

@@ -16,6 +16,7 @@
             │   ├── Internal simulation   symbolic + geometric check (worker)
             │   └── Execute               OMPL planning in the robot's worker
             ├── Repair           FF-style planner (worker)
+            ├── Finish task      nothing left but something in hand: set it down
             └── Idle
 """
 
@@ -28,7 +29,7 @@ import py_trees
 from py_trees.composites import Selector, Sequence
 
 from bt_exec.tree.command import CommandIntake
-from bt_exec.tree.gaze import Gaze, Idle
+from bt_exec.tree.gaze import FinishTask, Gaze, Idle
 from bt_exec.tree.go_home import GoHome
 from bt_exec.tree.perceive import Perceive
 from bt_exec.tree.repairing import Repair
@@ -42,7 +43,8 @@ def build_tree() -> Sequence:
     next_behaviour = Sequence("Next behaviour", memory=True,
                               children=[HasNext("Has next?"), CheckNext("Internal simulation"), Execute("Execute")])
     robots_turn = Selector("Robot's turn", memory=False,
-                           children=[GoHome("Go home"), next_behaviour, Repair("Repair"), Idle("Idle")])
+                           children=[GoHome("Go home"), next_behaviour, Repair("Repair"), FinishTask("Finish task"),
+                                     Idle("Idle")])
     turn = Selector("Turn-taking", memory=False, children=[users_turn, robots_turn])
     return Sequence("Adaptive executive", memory=False,
                     children=[Perceive("Perceive"), CommandIntake("Commands"), Gaze("Gaze"), turn])

@@ -8,6 +8,7 @@ from py_trees.common import Status
 
 from bt_exec import keys
 from bt_exec.tree.base import ExecutiveBehaviour
+from memory.language import Behaviour
 
 
 class Gaze(ExecutiveBehaviour):
@@ -37,3 +38,31 @@ class Idle(ExecutiveBehaviour):
         self.bb.set(keys.GAZE_TARGET, None)
         self.feedback_message = "no executable behaviour" if self.ctx.scheduler.stopped else "waiting"
         return Status.RUNNING
+
+
+class FinishTask(ExecutiveBehaviour):
+    """The sequence is done but a hand still holds something: a plan may end
+    with an object located and still held (watering does, by the contract);
+    the task's end inserts what is missing, so the robot never stops with an
+    object in hand."""
+
+    READS = (keys.WORLD,)
+
+    def update(self) -> Status:
+        scheduler = self.ctx.scheduler
+        if scheduler.next() is not None or scheduler.stopped or not self.ctx.executed:
+            return Status.FAILURE
+        world = self.bb.get(keys.WORLD)
+        closing = []
+        for obj in world.objects:
+            if obj.hand is None:
+                continue
+            if not obj.set_down:
+                closing.append(Behaviour(obj.name, "locate", obj.name))
+            closing.append(Behaviour(obj.name, "release", obj.name))
+        if not closing:
+            return Status.FAILURE
+        self.ctx.log.add("sequence", "the task ends with " + ", ".join(map(str, closing)), source="task end",
+                         behaviours=[list(b) for b in closing])
+        scheduler.receive(closing, source="task end")
+        return Status.SUCCESS

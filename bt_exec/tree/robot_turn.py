@@ -10,8 +10,8 @@ from bt_exec import keys
 from bt_exec.internal_sim import Verdict
 from bt_exec.jobs import Job
 from bt_exec.tree.base import ExecutiveBehaviour
-from bt_exec.world import World
-from memory.language import Behaviour
+from bt_exec.world import Hand, World
+from memory.language import Behaviour, split_parts
 from robot.execution import ExecStatus, Execution
 
 
@@ -39,7 +39,38 @@ def already_done(world: World, b: Behaviour) -> bool:
         return obj.hand is not None
     if b.verb == "locate":
         return obj.hand is not None and obj.set_down
+    if b.verb in ("throw", "put"):
+        return obj.hand is None and obj.in_ == b.object
     return False
+
+
+def part_done(world: World, part: tuple[Behaviour, ...]) -> bool:
+    """A whole part whose end is already true (the toy already in its box:
+    the interrupted throw let go before the pause)."""
+    last = part[-1]
+    return len(part) > 1 and last.verb in ("throw", "put") and already_done(world, last)
+
+
+def hand_for_part(world: World, part: tuple[Behaviour, ...]) -> Hand | None:
+    """For a part that starts with a grasp: the hand on the side the object
+    goes to (a hand reaches across the table poorly), or None."""
+    if not part or part[0].verb != "grasp":
+        return None
+    x = part[0].subject
+    obj = world.get(x)
+    if any(b.verb == "locate" and b.subject == x and b.object == x for b in part) and obj is not None \
+            and obj.position is not None:
+        return "left" if obj.position[1] > 0 else "right"  # it comes back here: the hand on its side
+    for b in part[1:]:
+        if b.subject == x and b.object not in (x, "table") and b.verb in ("move", "throw", "put", "locate", "pour",
+                                                                          "sprinkle", "squeeze"):
+            dest = world.get(b.object)
+            if dest is not None and dest.position is not None:  # positions are in each table's own frame
+                mid = dest.position[1] if obj is None or obj.position is None else \
+                    0.7 * dest.position[1] + 0.3 * obj.position[1]
+                return "left" if mid > 0 else "right"
+            return None
+    return None
 
 
 class CheckNext(ExecutiveBehaviour):
@@ -60,12 +91,16 @@ class CheckNext(ExecutiveBehaviour):
             b = self.ctx.scheduler.next()
             if b is None:
                 return Status.FAILURE
-            if already_done(world, b):
-                self.ctx.log.add("finished", f"{b} (done before the interruption)", behaviour=list(b))
-                self.ctx.scheduler.performed(b)
+            head = split_parts(self.ctx.scheduler.sequence)[0]
+            done = list(head) if part_done(world, head) else [b] if already_done(world, b) else []
+            if done:
+                for d in done:
+                    self.ctx.log.add("finished", f"{d} (already true)", behaviour=list(d))
+                    self.ctx.scheduler.performed(d)
                 return Status.FAILURE  # nothing to execute; the next tick takes the next one
             self._b = b
-            self._job = self.ctx.worker.submit("internal simulation", self.ctx.simulator.check, world, b)
+            self._job = self.ctx.worker.submit("internal simulation", self.ctx.simulator.check, world, b,
+                                               hand_for_part(world, head))
         if not self._job.done():
             self.feedback_message = f"checking {self._b}"
             return Status.RUNNING
@@ -130,7 +165,7 @@ class Execute(ExecutiveBehaviour):
             self.ctx.scheduler.performed(b)
             self.ctx.executed.append(str(b))
             self.ctx.log.add("finished", str(b), behaviour=list(b))
-            self.ctx.robot.look()
+            self.ctx.robot.request_look()
             for callback in self.ctx.on_boundary:
                 callback(b)  # type: ignore[operator]
             return Status.SUCCESS

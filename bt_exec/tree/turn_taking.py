@@ -97,7 +97,11 @@ class InferIntent(ExecutiveBehaviour):
     def _ask(self, prefix: list[Behaviour], objects: list[str]) -> list[Behaviour]:
         names = set(objects) | {"table", "button"}
         usable = [b for b in prefix if all(n in names for n in b.names)]
-        return self.ctx.memory.from_user_behaviors(usable, objects) if usable else []
+        # what the user handled first comes first: plans go in list order, and the
+        # user's part is the beginning of the plan
+        first = [n for b in usable for n in b.names if n in objects]
+        ordered = list(dict.fromkeys([*first, *objects]))
+        return self.ctx.memory.from_user_behaviors(usable, ordered) if usable else []
 
     def terminate(self, new_status: Status) -> None:
         if new_status is Status.INVALID and self._job is not None:

@@ -79,25 +79,25 @@
   (:action pour
     :parameters (?x - item ?y - item ?h - hand ?t - table)
     :precondition (and (holding ?h ?x) (pourable ?x) (receptacle ?y)
-                       (robot-at ?t) (at ?y ?t))
+                       (robot-at ?t) (at ?y ?t) (not (in-hand ?y)))
     :effect (and (contains ?y ?x)))
 
   (:action water
     :parameters (?x - item ?y - item ?h - hand ?t - table)
     :precondition (and (holding ?h ?x) (sprinkler ?x) (plant ?y)
-                       (robot-at ?t) (at ?y ?t))
+                       (robot-at ?t) (at ?y ?t) (not (in-hand ?y)))
     :effect (and (watered ?y)))
 
   (:action sprinkle
     :parameters (?x - item ?y - item ?h - hand ?t - table)
     :precondition (and (holding ?h ?x) (shaker ?x) (receptacle ?y)
-                       (robot-at ?t) (at ?y ?t))
+                       (robot-at ?t) (at ?y ?t) (not (in-hand ?y)))
     :effect (and (contains ?y ?x)))
 
   (:action squeeze
     :parameters (?x - item ?y - item ?h - hand ?t - table)
     :precondition (and (holding ?h ?x) (squeezer ?x) (receptacle ?y)
-                       (robot-at ?t) (at ?y ?t))
+                       (robot-at ?t) (at ?y ?t) (not (in-hand ?y)))
     :effect (and (contains ?y ?x)))
 
   (:action put

@@ -1,0 +1,25 @@
+name: The milk is taken away mid-task
+description: >
+  Someone takes the milk carton away while the robot does the cereal part:
+  the milk part is not executable and cannot be repaired ("no executable
+  behaviour"), so the robot goes back to its initial state with nothing in
+  hand.
+world:
+  tables: [table]
+  robot: {at: table}
+  objects:
+    - {name: bowl, category: bowl, on: table, position: [0.5, 0.0, 0.76]}
+    - {name: cereal box, category: cereal, on: table, position: [0.58, -0.3, 0.85]}
+    - {name: milk carton, category: milk, on: table, position: [0.55, 0.3, 0.82]}
+timeline:
+  - {at: 0.5, command: Make me a cereal}
+  - {at: 4.0, disturbance: {remove: milk carton}}
+expect:
+  end:
+    - contains(bowl, cereal box)
+    - hands empty
+    - nothing on the floor
+  run:
+    stopped: true
+    absent: [milk carton grasp milk carton]
+time_limit: 120

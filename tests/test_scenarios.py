@@ -1,0 +1,91 @@
+"""Every scenario file runs headless and meets its expectations; bad
+scenario files get one-line errors and exit code 2."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from bt_exec.cli import main
+from bt_exec.runner import ScenarioRunner
+from bt_exec.scenario import ScenarioError, load_scenario
+from memory.episodic import EpisodicMemory
+
+SCENARIOS = sorted((Path(__file__).resolve().parents[1] / "scenarios").glob("*.yaml"))
+
+
+@pytest.fixture(scope="module")
+def memory() -> EpisodicMemory:
+    return EpisodicMemory.load()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
+def test_scenario(path: Path, memory: EpisodicMemory, tmp_path: Path) -> None:
+    scenario = load_scenario(path)
+    runner = ScenarioRunner(scenario, str(path), memory=memory, out=tmp_path)
+    try:
+        report = runner.run()
+    finally:
+        runner.close()
+    failed = [f"{e['expectation']} ({e['detail']})" for e in report.expectations if not e["ok"]]
+    assert report.success, f"{path.name}: " + "; ".join(failed)
+    assert (tmp_path / "events.jsonl").exists() and (tmp_path / "report.json").exists()
+    assert (tmp_path / "tree.dot").read_text().startswith("digraph")
+
+
+def test_there_are_the_three_experiments_and_twelve_more() -> None:
+    names = {p.stem for p in SCENARIOS}
+    assert {"experiment1", "experiment2", "experiment3"} <= names and len(names) >= 15
+
+
+GOOD = """\
+name: minimal
+world:
+  tables: [table]
+  robot: {at: table}
+  objects:
+    - {name: salt, category: shaker, on: table, position: [0.5, 0.0, 0.78]}
+timeline:
+  - {at: 0.5, command: salt please}
+expect:
+  end: [hands empty]
+time_limit: 30
+"""
+
+
+@pytest.mark.parametrize("text, where, expected", [
+    (GOOD.replace("robot: {at: table}", "robot: {at: table"), "line 5", "expected valid YAML"),
+    (GOOD.replace("time_limit: 30", "time_limit: 30\nspeed: 2"), "speed", "unknown key"),
+    (GOOD.replace("category: shaker", "category: spice"), "world.objects[0].category", "unknown category 'spice'"),
+    (GOOD.replace("end: [hands empty]", "end: [watered(rose)]"), "expect.end[0]", "'rose' is not an object"),
+    (GOOD.replace("{at: 0.5, command", "{at: 99, command"), "timeline[0].at", "after the time limit"),
+    (GOOD.replace("end: [hands empty]", "end: [hands full]"), "expect.end[0]", "not an expectation"),
+], ids=["yaml-syntax", "unknown-key", "unknown-category", "unknown-object", "event-after-limit", "bad-predicate"])
+def test_bad_scenarios_are_one_line_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, where: str,
+                                           expected: str) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(path)
+    message = str(err.value)
+    assert str(path) in message and where in message and expected in message and "\n" not in message
+    assert main(["validate", str(path)]) == 2
+    out = capsys.readouterr()
+    assert out.err.count("\n") == 1 and expected in out.err
+
+
+def test_errors_name_the_line(tmp_path: Path) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text(GOOD.replace("{at: 0.5, command", "{at: 99, command"))
+    with pytest.raises(ScenarioError, match=r"bad\.yaml:8: timeline\[0\]\.at"):
+        load_scenario(path)
+
+
+def test_schema_and_validate_from_the_cli(capsys: pytest.CaptureFixture[str]) -> None:
+    import json
+    assert main(["schema"]) == 0
+    schema = json.loads(capsys.readouterr().out)
+    assert {"world", "timeline", "expect", "time_limit"} <= set(schema["properties"])
+    assert main(["validate", *map(str, SCENARIOS)]) == 0
