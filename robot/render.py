@@ -24,8 +24,9 @@ def render(scene: Scene, camera: Camera = "overview", size: tuple[int, int] = (6
         proj = p.computeProjectionMatrixFOV(CAMERA_FOV, w / h, 0.05, 8.0, physicsClientId=c)
     else:
         table = scene.current_table()
-        tx, ty = table.to_world(TABLE_X - 0.1, 0.0)
-        view = p.computeViewMatrixFromYawPitchRoll([tx, ty, TABLE_TOP], 2.0, -60.0, -35.0, 0, 2,
+        tx, ty = table.to_world(TABLE_X - 0.2, 0.0)
+        # from the user's side of the table, looking back at the robot
+        view = p.computeViewMatrixFromYawPitchRoll([tx, ty, TABLE_TOP], 1.7, 90.0, -45.0, 0, 2,
                                                    physicsClientId=c)
         proj = p.computeProjectionMatrixFOV(55.0, w / h, 0.05, 10.0, physicsClientId=c)
     _, _, rgba, _, _ = p.getCameraImage(w, h, view, proj, renderer=p.ER_TINY_RENDERER,
