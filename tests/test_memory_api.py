@@ -83,7 +83,7 @@ def test_shipped_checkpoint_is_small() -> None:
 def test_shipped_checkpoint_on_the_iid_test_split(mem: EpisodicMemory, data: Path) -> None:
     result = evaluate(mem.net, mem.vocab, load_examples(data / "test.tsv"))
     assert result["well_formed"] == 1.0
-    # the shipped checkpoint measures EM 0.985, F1 0.998 here (the issue asks 0.995: not met yet)
+    # the shipped checkpoint measures EM 0.989, F1 0.998 here (the issue asks 0.995: not met yet)
     assert result["em"] >= 0.98 and result["f1"] >= 0.995, result
 
 
