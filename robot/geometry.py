@@ -138,12 +138,7 @@ def supports_of(scene: Scene, name: str) -> set[str]:
 
 def in_corridor_of_any(scene: Scene, xy: tuple[float, float], r: float, ignore: tuple[str, ...] = ()) -> bool:
     """Would something standing at `xy` block the approach to an object?"""
-    held = {h.name for h in scene.held.values()}
-    for name in scene.bodies:
-        if name in ignore or name in held:
-            continue
-        ox, oy, _ = scene.position(name)
-        s = scene.shapes[name]
+    for _, (ox, oy, _), s in scene.standing(ignore):
         near_x = ox - s.half[0]
         if near_x - APPROACH - 0.06 - r <= xy[0] <= near_x and abs(xy[1] - oy) <= CORRIDOR_HALF_WIDTH + r + 0.01:
             return True

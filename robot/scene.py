@@ -380,25 +380,26 @@ class Scene:
             hi = (t.offset[0] + TABLE_X + 0.05, t.offset[1] + TABLE_HALF[1] - r - 0.02)  # within the arms' reach
         else:
             sx, sy, _ = self.position(support)
-            return (sx, sy) if self._is_free((sx, sy), r, (*ignore, support)) else None
+            return (sx, sy) if self.is_free((sx, sy), r, (*ignore, support)) else None
         candidates = rng.uniform(lo, hi, size=(tries, 2))
         if near is not None:
             candidates = candidates[np.argsort(np.linalg.norm(candidates - np.array(near), axis=1))]
         for x, y in candidates:
-            if self._is_free((float(x), float(y)), r, ignore):
+            if self.is_free((float(x), float(y)), r, ignore):
                 return (float(x), float(y))
         return None
 
-    def _is_free(self, xy: tuple[float, float], r: float, ignore: tuple[str, ...]) -> bool:
+    def standing(self, ignore: tuple[str, ...] = ()) -> Iterator[tuple[str, tuple[float, float, float], Shape]]:
+        """Every object not in a hand (and not ignored), with its position and shape."""
         held = {h.name for h in self.held.values()}
         for name in self.bodies:
-            if name in ignore or name in held:
-                continue
-            ox, oy, _ = self.position(name)
-            s = self.shapes[name]
-            if math.dist(xy, (ox, oy)) < r + math.hypot(s.half[0], s.half[1]) + 0.015:
-                return False
-        return True
+            if name not in ignore and name not in held:
+                yield name, self.position(name), self.shapes[name]
+
+    def is_free(self, xy: tuple[float, float], r: float, ignore: tuple[str, ...]) -> bool:
+        """No footprint within `r` (plus 1.5 cm) of `xy`."""
+        return all(math.dist(xy, pos[:2]) >= r + math.hypot(s.half[0], s.half[1]) + 0.015
+                   for _, pos, s in self.standing(ignore))
 
     def remove(self, name: str) -> None:
         self._positions.pop(name, None)

@@ -259,7 +259,7 @@ def _surface_spot(scene: Scene, support: str, x: str) -> tuple[float, float]:
     for dx in np.linspace(-max(0.0, h[0] - 0.03), max(0.0, h[0] - 0.03), 5):
         for dy in np.linspace(-max(0.0, h[1] - 0.03), max(0.0, h[1] - 0.03), 7):
             xy = (sx + float(dx), sy + float(dy))
-            if scene._is_free(xy, r, (x, support)) and _hand_room(scene, xy, x, (support,)):
+            if scene.is_free(xy, r, (x, support)) and _hand_room(scene, xy, x, (support,)):
                 d = math.hypot(dx, dy)
                 if best is None or d < best[0]:
                     best = (d, xy)
@@ -269,11 +269,8 @@ def _surface_spot(scene: Scene, support: str, x: str) -> tuple[float, float]:
 def _hand_room(scene: Scene, xy: tuple[float, float], x: str, ignore: tuple[str, ...] = ()) -> bool:
     """Room for the side-turned hand, which sticks out 11 cm to either side
     of what it holds and a little behind it."""
-    for other in scene.bodies:
-        if other == x or other in ignore or other in {h.name for h in scene.held.values()}:
-            continue
-        ox, oy, _ = scene.position(other)
-        h = scene.shapes[other].half
+    for other, (ox, oy, _), shape in scene.standing((x, *ignore)):
+        h = shape.half
         if scene.attrs[other].category in FLAT and top(scene, other) < TABLE_TOP + 0.03:
             continue  # the hand passes over trays and plates
         if abs(ox - xy[0]) < h[0] + 0.07 and abs(oy - xy[1]) < h[1] + 0.12:
@@ -289,7 +286,7 @@ def _pour_point(scene: Scene, y: str, x: str, offset: np.ndarray) -> Point:
 
 def _free(scene: Scene, xy: tuple[float, float], x: str) -> bool:
     r = math.hypot(*scene.shapes[x].half[:2])
-    return scene._is_free(xy, r, (x,))
+    return scene.is_free(xy, r, (x,))
 
 
 def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
@@ -307,7 +304,7 @@ def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
     for lx in np.arange(0.48, 0.63, 0.03):  # the arms' comfortable band
         for ly in np.arange(-0.48, 0.49, 0.03):
             xy = t.to_world(float(lx), float(ly))
-            if not scene._is_free(xy, r, (x,)) or in_corridor_of_any(scene, xy, r, (x,)) or \
+            if not scene.is_free(xy, r, (x,)) or in_corridor_of_any(scene, xy, r, (x,)) or \
                     not _hand_room(scene, xy, x):
                 continue
             d = math.dist(xy, near)
