@@ -6,7 +6,8 @@ queries, side by side in one process.
 Queries: seeded table scenes (the paper's table, a tall target object at a
 random reachable spot) with 0 to 8 clutter objects; the query is the arm
 from its rest pose to the target's pre-grasp pose (IK with collision
-checking).  Every planner gets the same scenes, starts and goals, through
+checking, turned about the vertical as the executive does when the
+straight-ahead pose has no solution).  Every planner gets the same scenes, starts and goals, through
 the same closures (`sample_fn`, `distance_fn`, `extend_fn`, `collision_fn`).
 Baseline: `birrt` of the pybullet-planning package when it is installed
 (`pip install pybullet-planning`), otherwise the plain RRT-Connect below.
@@ -32,6 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from bt_exec.world import World  # noqa: E402
+from robot.execution import TURNS, turned  # noqa: E402
 from robot.geometry import grasp_for  # noqa: E402
 from robot.kinematics import solve_ik  # noqa: E402
 from robot.motion import (  # noqa: E402
@@ -149,8 +151,13 @@ def main() -> None:
             start = arm.rest.copy()
             free = get_collision_fn(scene, hand)
             g = grasp_for(scene, target)
-            goal = solve_ik(scene.robot, hand, g.pre, g.orn, seeds=10, collision_fn=free,
-                            rng=np.random.default_rng(qi))
+            goal = None
+            for turn in TURNS:  # the goal as the executive picks it (robot/execution.py)
+                orn = g.orn if turn == 0.0 else turned(g.orn, turn)
+                goal = solve_ik(scene.robot, hand, g.pre, orn, seeds=10, collision_fn=free,
+                                rng=np.random.default_rng(qi))
+                if goal is not None:
+                    break
             if goal is None or free(start):
                 infeasible += 1
                 continue

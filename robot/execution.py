@@ -150,7 +150,7 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
         if isinstance(prim, Line):
             # keep the turn about the vertical that the motion before it chose
             ee_orn = robot.ee_pose(hand)[1]
-            orn = min((prim.orn if t == 0.0 else _turned(prim.orn, t) for t in TURNS),
+            orn = min((prim.orn if t == 0.0 else turned(prim.orn, t) for t in TURNS),
                       key=lambda o: orn_error(o, ee_orn))
             path = line_ik(robot, hand, prim.pos, orn)
             if path is None:  # no straight line in joint-continuous IK: a joint-space move instead
@@ -177,7 +177,7 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
         else:
             goal_or_none = None
             for turn in TURNS:  # the approach may turn about the vertical
-                orn = prim.orn if turn == 0.0 else _turned(prim.orn, turn)
+                orn = prim.orn if turn == 0.0 else turned(prim.orn, turn)
                 goal_or_none = solve_ik(robot, hand, prim.pos, orn, seeds=8, collision_fn=collision, seed_q=q0)
                 if goal_or_none is not None:
                     break
@@ -195,7 +195,8 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
     return job
 
 
-def _turned(orn: tuple[float, ...], yaw: float) -> tuple[float, ...]:
+def turned(orn: tuple[float, ...], yaw: float) -> tuple[float, ...]:
+    """`orn` turned by `yaw` about the world's vertical."""
     import pybullet as p
     _, out = p.multiplyTransforms([0, 0, 0], p.getQuaternionFromEuler([0, 0, yaw]), [0, 0, 0], list(orn))
     return tuple(out)
