@@ -5,7 +5,7 @@ recognizer, and advances them together one control step at a time."""
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -41,7 +41,6 @@ class Timing:
     physics: float = 0.0
     perception: float = 0.0
     user: float = 0.0
-    extra: dict[str, float] = field(default_factory=dict)
 
 
 class RobotController:
@@ -181,16 +180,6 @@ class RobotController:
         self.planning.scene.remove(name)
         self.perception.seen.pop(name, None)
         self.recognizer.tracks.pop(name, None)
-
-    def set_down_plan(self) -> list[Behaviour]:
-        """What to do before going home: every held object set down on a
-        free spot of the table here and released."""
-        out: list[Behaviour] = []
-        for h in HANDS:
-            held = self.live.held.get(h)
-            if held is not None:
-                out += [Behaviour(held.name, "locate", "table"), Behaviour(held.name, "release", held.name)]
-        return out
 
     def holding(self) -> dict[Hand, str]:
         return {h: v.name for h, v in self.live.held.items()}

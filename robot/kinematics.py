@@ -30,11 +30,6 @@ def top_grasp_orn(yaw: float = 0.0) -> tuple[float, ...]:
     return tuple(p.getQuaternionFromEuler([math.pi, 0.0, yaw]))
 
 
-def tilted_orn(yaw: float, angle: float) -> tuple[float, ...]:
-    """The side-grasp hand turned about its approach axis by `angle` (pouring)."""
-    return side_grasp_orn(yaw, angle)
-
-
 def orn_error(a: tuple[float, ...] | np.ndarray, b: tuple[float, ...] | np.ndarray) -> float:
     dot = abs(float(np.dot(np.asarray(a), np.asarray(b))))
     return 2 * math.acos(min(1.0, dot))

@@ -4,8 +4,8 @@ category, the robot, and the symbolic attributes physics cannot show
 
 Each `Scene` owns its own DIRECT client.  The executive keeps two: the live
 one, stepped by execution, and a planning copy that feasibility checks and
-motion planning use from a worker thread (`sync_from` copies the live state
-into it), so planning never moves what the live world shows.
+motion planning use from a worker thread (`apply(live.snapshot())` copies the
+live state into it), so planning never moves what the live world shows.
 """
 
 from __future__ import annotations
@@ -314,9 +314,6 @@ class Scene:
         self.held = dict(snap.held)
         self.time = snap.time
         self.attrs = {n: replace(a, contains=list(a.contains)) for n, a in snap.attrs.items()}
-
-    def sync_from(self, live: Scene) -> None:
-        self.apply(live.snapshot())
 
     # -- grasping --------------------------------------------------------------
     def attach(self, hand: Hand, name: str, *, at_hand: bool = False) -> None:

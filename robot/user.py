@@ -240,7 +240,6 @@ class UserRecognizer:
         self.state = "idle"
         self.last_move: str | None = None
         self.poured: set[str] = set()
-        self.hand_seen_at = -1.0
         self.grip = 0.0  # hand-to-object distance when it took the object
 
     def hand_position(self) -> np.ndarray:
