@@ -26,6 +26,7 @@ from bt_exec.tree.base import initialise_blackboard
 from bt_exec.tree.build import build_tree, find, write_dot
 from bt_exec.tree.command import CommandIntake
 from bt_exec.tree.perceive import Perceive
+from bt_exec.tree.robot_turn import Execute
 from memory.language import parse_behaviour
 
 SETTLE_S = 0.5  # sim seconds of calm that end a run
@@ -80,6 +81,7 @@ class ScenarioRunner:
         self.tree.setup(context=self.ctx)
         self.perceive = find(self.root, Perceive)
         self.commands = find(self.root, CommandIntake)
+        self.execute = find(self.root, Execute)
         self.bb = py_trees.blackboard.Client(name="runner", namespace=keys.NAMESPACE)
         for key in keys.ALL:
             self.bb.register_key(key=key, access=py_trees.common.Access.WRITE)
@@ -143,9 +145,8 @@ class ScenarioRunner:
         self.robot.close()
 
     def _planning(self) -> bool:
-        from bt_exec.tree.robot_turn import Execute
-        ex = find(self.root, Execute)
-        return ex.execution is not None and ex.execution.waiting_for_planner
+        ex = self.execute.execution
+        return ex is not None and ex.waiting_for_planner
 
     def _calm(self) -> bool:
         bb, ctx = self.bb, self.ctx

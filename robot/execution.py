@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 
 import numpy as np
+import pybullet as p
 
 from bt_exec.planning.grounding import GroundAction
 from bt_exec.reasons import Reason, ReasonKind
@@ -95,9 +96,9 @@ class Planning:
     def settle(self, now: float) -> None:
         """Wait for every plan due by sim time `now` (the caller's loop does
         this between ticks, so what a run does never depends on wall time)."""
-        for p in [p for p in self._pending if p.ready_at <= now]:
-            p.future.exception()
-            self._pending.remove(p)
+        for due in [q for q in self._pending if q.ready_at <= now]:
+            due.future.exception()
+            self._pending.remove(due)
 
     def run_now(self, snap: Snapshot, job: Callable[[Scene], Planned]) -> Planned:
         return self.submit(snap, job).future.result()
@@ -197,7 +198,6 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
 
 def turned(orn: tuple[float, ...], yaw: float) -> tuple[float, ...]:
     """`orn` turned by `yaw` about the world's vertical."""
-    import pybullet as p
     _, out = p.multiplyTransforms([0, 0, 0], p.getQuaternionFromEuler([0, 0, yaw]), [0, 0, 0], list(orn))
     return tuple(out)
 

@@ -180,8 +180,7 @@ def view_matrices(scene: Scene) -> tuple[list[float], list[float]]:
 def head_mask(scene: Scene) -> np.ndarray:
     view, proj = view_matrices(scene)
     w, h = CAMERA_SIZE
-    _, _, _, _, seg = p.getCameraImage(w, h, view, proj, renderer=p.ER_TINY_RENDERER,
-                                       flags=p.ER_NO_SEGMENTATION_MASK * 0, physicsClientId=scene.client)
+    _, _, _, _, seg = p.getCameraImage(w, h, view, proj, renderer=p.ER_TINY_RENDERER, physicsClientId=scene.client)
     return np.asarray(seg).reshape(h, w) & ((1 << 24) - 1)
 
 

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+import pybullet as p
 
 from bt_exec.planning.grounding import GroundAction
 from bt_exec.world import Hand
@@ -194,7 +195,6 @@ def _push(scene: Scene, hand: Hand, appliance: str) -> list[Primitive]:
 
 
 def _button(scene: Scene, appliance: str) -> Point:
-    import pybullet as p
     pos, _ = p.getBasePositionAndOrientation(scene.buttons[appliance], physicsClientId=scene.client)
     return (pos[0], pos[1], pos[2])
 
@@ -226,7 +226,6 @@ def _held_offset(scene: Scene, hand: Hand) -> np.ndarray:
     held = scene.held.get(hand)
     if held is None:
         return np.zeros(3)
-    import pybullet as p
     pos, _ = p.multiplyTransforms([0, 0, 0], list(_orn(scene, hand)), list(held.rel_pos), [0, 0, 0, 1])
     return np.asarray(pos)
 
