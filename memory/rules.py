@@ -142,3 +142,32 @@ _RULES = {
     "toys": _toys, "watering": _watering, "toast": _toast, "cereal": _cereal, "drinks": _drinks,
     "tidy": _tidy, "drink on request": _drink_on_request,
 }
+
+
+def intents(family: str, objects: Sequence[str]) -> list[Intent]:
+    """Every intent a command of `family` could carry over these objects: the
+    choices the dataset's commands make (a pot's word, a named bread or
+    drink, one or two objects to tidy and a place)."""
+    objs = list(objects)
+    if family == "watering":
+        words = sorted({p.split()[0] for p in objs if is_a(p, "pot") and len(p.split()) > 1})
+        return [Intent(), *(Intent(word=w) for w in words)]
+    if family in ("toast", "drinks"):
+        cats = ("bread",) if family == "toast" else DRINK_ITEMS
+        return [Intent(), *(Intent(named=(o,)) for o in dict.fromkeys(objs) if any(is_a(o, c) for c in cats))]
+    if family == "tidy":
+        nameable = [o for o in dict.fromkeys(objs) if o != "tray"]
+        subsets = [(a,) for a in nameable] + [(a, b) for i, a in enumerate(nameable) for b in nameable[i + 1:]]
+        return [Intent(named=n, place=p) for p in ("tray", "table") for n in [(), *subsets]]
+    if family == "drink on request":
+        return [Intent(named=(o,)) for o in dict.fromkeys(objs) if not o.endswith("cup")]
+    return [Intent()]
+
+
+def continuations(family: str, objects: Sequence[str], prefix: Sequence[Behaviour]) -> set[tuple[Behaviour, ...]]:
+    """The distinct rests of every plan of `family` over `objects` that starts
+    with `prefix`: one element when what the user did settles what is left,
+    several when only the words of a command could."""
+    n = len(prefix)
+    plans = (plan_for(family, objects, i) for i in intents(family, objects))
+    return {tuple(p[n:]) for p in plans if len(p) >= n and tuple(p[:n]) == tuple(prefix)}

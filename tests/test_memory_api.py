@@ -92,3 +92,11 @@ def test_shipped_checkpoint_in_user_mode(mem: EpisodicMemory, data: Path) -> Non
     assert rows[("E_hall", True)]["em"] > rows[("zero vector", True)]["em"]
     # perplexity of the continuation only, the prefix fed as it was
     assert rows[("E_com given", True)]["ppl"] < 1.1
+
+
+def test_wordpiece_split_for_pretrained_vectors() -> None:
+    from memory.pretrained import wordpieces
+
+    pieces = {"spr": 1, "##ite": 2, "s": 3, "##pr": 4, "##i": 5, "##te": 6}
+    assert wordpieces("sprite", pieces) == [1, 2]  # longest match first
+    assert wordpieces("xyz", pieces) == []

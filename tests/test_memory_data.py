@@ -86,3 +86,17 @@ def test_splits(tmp_path: Path) -> None:
 @pytest.mark.parametrize("family", FAMILIES)
 def test_each_family_appears(family: str) -> None:
     assert any(p.family == family for p in generate(70, seed=1))
+
+
+def test_what_the_user_did_settles_the_rest_or_leaves_a_choice() -> None:
+    from memory.rules import continuations
+
+    cereal = ["bowl", "cereal box", "milk carton"]
+    user = parse_sequence("cereal box grasp cereal box cereal box move bowl cereal box pour bowl "
+                          "cereal box locate cereal box cereal box release cereal box", cereal)
+    (rest,) = continuations("cereal", cereal, user)
+    assert rest[0] == ("milk carton", "grasp", "milk carton") and len(rest) == 5
+    tidy = ["tray", "salt", "fanta", "cereal box"]
+    user = parse_sequence("salt grasp salt salt move tray salt locate tray salt release salt", tidy)
+    rests = continuations("tidy", tidy, user)
+    assert len(rests) == 3  # nothing more, the fanta, or the cereal box: only words could tell
