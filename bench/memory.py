@@ -1,10 +1,12 @@
 """Episodic memory speed and accuracy, side by side.
 
-    python bench/memory.py [--checkpoint PATH] [--n 1000] [--out bench/results/memory.json]
+    python bench/memory.py [--checkpoint NAME=PATH ...] [--n 1000] [--out bench/results/memory.json]
 
-Rows: batch-1 latency (one thread), batched `from_commands` throughput (two
-threads), and exact match with constrained against unconstrained greedy
-decoding, on the same iid test pairs in this one process.
+For every checkpoint (the shipped one by default; pass several to compare
+cells or embeddings) and every decoder (greedy or beam 4, constrained or
+not): batch-1 latency on one thread, batched `from_commands` throughput on
+two threads, exact match and F1 on the same iid and held-out-phrasing pairs,
+all in this one process.
 """
 
 from __future__ import annotations
@@ -29,49 +31,68 @@ from memory.episodic import EpisodicMemory  # noqa: E402
 from memory.scoring import evaluate  # noqa: E402
 from memory.train import load_examples  # noqa: E402
 
+DECODERS = (("greedy", 1, True), ("greedy, unconstrained", 1, False), ("beam 4", 4, True))
+
+
+def bench(name: str, mem: EpisodicMemory, data: Path, n: int) -> list[dict[str, Any]]:
+    test = load_examples(data / "test.tsv", n)
+    phrasing = load_examples(data / "phrasing.tsv", n)
+    pairs = [(e.command, list(e.objects)) for e in test]
+    cfg = mem.net.cfg
+    rows = []
+    for decoder, beam, constrained in DECODERS:
+        mem.beam, mem.constrained = beam, constrained
+        torch.set_num_threads(1)
+        for c, o in pairs[:20]:  # warm-up
+            mem.from_command(c, o)
+        lat = []
+        for c, o in pairs[:300]:
+            t = time.perf_counter()
+            mem.from_command(c, o)
+            lat.append(time.perf_counter() - t)
+        lat.sort()
+        torch.set_num_threads(2)
+        t = time.perf_counter()
+        mem.from_commands(pairs)
+        rate = len(pairs) / (time.perf_counter() - t)
+        iid = evaluate(mem.net, mem.vocab, test, constrained=constrained, beam=beam)
+        phr = evaluate(mem.net, mem.vocab, phrasing, constrained=constrained, beam=beam)
+        rows.append({"model": name, "cell": cfg.cell, "decoder": decoder, "p50_ms": statistics.median(lat) * 1000,
+                     "p95_ms": lat[int(0.95 * len(lat))] * 1000, "commands_per_s": rate, "em_iid": iid["em"],
+                     "f1_iid": iid["f1"], "em_phrasing": phr["em"], "f1_phrasing": phr["f1"],
+                     "well_formed": min(iid["well_formed"], phr["well_formed"])})
+    mem.beam, mem.constrained = 1, True
+    return rows
+
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--checkpoint", type=Path, default=DEFAULT_CHECKPOINT)
+    ap.add_argument("--checkpoint", action="append", default=None,
+                    help="NAME=PATH (repeat to compare); default: the shipped checkpoint")
     ap.add_argument("--data", type=Path, default=ROOT / "data")
     ap.add_argument("--n", type=int, default=1000)
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "memory.json")
     args = ap.parse_args()
     if not (args.data / "test.tsv").exists():
         write_splits(args.data)
-    mem = EpisodicMemory.load(args.checkpoint)
-    examples = load_examples(args.data / "test.tsv", args.n)
-    pairs = [(e.command, list(e.objects)) for e in examples]
+    models = [c.split("=", 1) for c in (args.checkpoint or [f"shipped={DEFAULT_CHECKPOINT}"])]
     rows: list[dict[str, Any]] = []
-
-    torch.set_num_threads(1)
-    for c, o in pairs[:20]:
-        mem.from_command(c, o)
-    lat = []
-    for c, o in pairs[:300]:
-        t = time.perf_counter()
-        mem.from_command(c, o)
-        lat.append(time.perf_counter() - t)
-    lat.sort()
-    rows.append({"what": "batch-1 latency, 1 thread", "p50_ms": statistics.median(lat) * 1000,
-                 "p95_ms": lat[int(0.95 * len(lat))] * 1000})
-
-    torch.set_num_threads(2)
-    t = time.perf_counter()
-    mem.from_commands(pairs)
-    rows.append({"what": f"from_commands x{len(pairs)}, 2 threads",
-                 "commands_per_s": len(pairs) / (time.perf_counter() - t)})
-
-    for constrained in (True, False):
-        m = evaluate(mem.net, mem.vocab, examples, constrained=constrained)
-        rows.append({"what": f"greedy, {'constrained' if constrained else 'unconstrained'}", "em": m["em"],
-                     "f1": m["f1"], "well_formed": m["well_formed"]})
-
+    meta: dict[str, Any] = {"machine": platform.machine(), "python": platform.python_version(),
+                            "torch": torch.__version__, "n": args.n, "models": {}}
+    for name, path in models:
+        mem = EpisodicMemory.load(path)
+        train = mem.payload.get("metrics", {})
+        meta["models"][name] = {"path": path, "config": mem.net.cfg.to_dict(), "train_s": train.get("train_s"),
+                                "embeddings": train.get("embeddings", "trained")}
+        rows += bench(name, mem, args.data, args.n)
+    print("| model | cell | decoder | p50 ms (1 thread) | p95 ms | commands/s (2 threads) | EM iid | F1 iid "
+          "| EM phrasing | F1 phrasing | well-formed |")
+    print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
-        print(" | ".join(f"{k}: {v:.4f}" if isinstance(v, float) else f"{k}: {v}" for k, v in r.items()))
+        print(f"| {r['model']} | {r['cell']} | {r['decoder']} | {r['p50_ms']:.1f} | {r['p95_ms']:.1f} "
+              f"| {r['commands_per_s']:.0f} | {r['em_iid']:.4f} | {r['f1_iid']:.4f} | {r['em_phrasing']:.4f} "
+              f"| {r['f1_phrasing']:.4f} | {r['well_formed']:.4f} |")
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    meta = {"machine": platform.machine(), "python": platform.python_version(), "torch": torch.__version__,
-            "n": len(pairs), "model": "GRU pointer seq2seq"}
     args.out.write_text(json.dumps({"meta": meta, "rows": rows}, indent=2))
     print(f"wrote {args.out}")
     return 0

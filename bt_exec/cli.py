@@ -54,6 +54,7 @@ def _parser() -> argparse.ArgumentParser:
     ask.add_argument("--objects", required=True, help="comma-separated object names")
     ask.add_argument("--user", help="the user's behaviours as words, instead of a command")
     ask.add_argument("--checkpoint", type=Path, default=None)
+    ask.add_argument("--beam", type=int, default=1, help="beam width (1: greedy)")
     ask.add_argument("--json", action="store_true")
     ask.set_defaults(run=_cmd_ask)
 
@@ -144,7 +145,7 @@ def _cmd_ask(args: argparse.Namespace) -> int:
     from memory.language import parse_sequence
 
     objects = [o.strip() for o in args.objects.split(",") if o.strip()]
-    mem = EpisodicMemory.load(args.checkpoint)
+    mem = EpisodicMemory.load(args.checkpoint, beam=args.beam)
     if args.user is not None:
         plan = mem.from_user_behaviors(parse_sequence(args.user, objects), objects)
     else:

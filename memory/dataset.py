@@ -219,6 +219,11 @@ class Generator:
         words = sorted({p.split()[0] for p in objects if is_a(p, "pot") and len(p.split()) > 1})
         phrase = self._phrase("watering", want_slot=bool(words) and self.rng.random() < 0.7)
         word = self.rng.choice(words) if "{x}" in phrase else None
+        if word is not None and self.rng.random() < 0.3:
+            # "the small pot" means every small pot: give it a sibling of the other noun
+            twins = [f"{word} {n}" for n in ("pot", "flowerpot") if f"{word} {n}" not in objects]
+            if twins:
+                objects.insert(self.rng.randrange(len(objects) + 1), twins[0])
         return self._wrap(phrase.format(x=word)), objects, Intent(word=word)
 
     def _toast(self) -> tuple[str, list[str], Intent]:
@@ -316,6 +321,31 @@ def generate(n: int, seed: int, held_out: str | None = None) -> Iterator[Pair]:
     families = [f for f in FAMILIES for _ in range(WEIGHTS[f])]
     for i in range(n):
         yield gen.pair(families[i % len(families)])
+
+
+#: What else a table holds when the user, not a command, starts a drink on
+#: request (Experiment 3: the pepper in front of the bottle, a bowl beside the
+#: cup) or a tidy (Experiment 2: a bottle beside the tray).  None of it can be
+#: what the plan takes, so the plan stays as it was; the user phase of
+#: training sees these lists, the splits do not.
+USER_CLUTTER: dict[str, tuple[str, ...]] = {"drink on request": ("shaker", "bowl"), "tidy": ("container", "bowl")}
+
+
+def user_mode_pairs(n: int, seed: int) -> list[Pair]:
+    """`n` pairs of the `USER_CLUTTER` families with that clutter added."""
+    gen = Generator(seed)
+    families = sorted(USER_CLUTTER)
+    out = []
+    for i in range(n):
+        family = families[i % len(families)]
+        pair = gen.pair(family)
+        objects = list(pair.objects)
+        for category in USER_CLUTTER[family]:
+            name = gen.rng.choice(CAT[category])
+            if gen.rng.random() < 0.6 and name not in objects:
+                objects.insert(gen.rng.randrange(len(objects) + 1), name)
+        out.append(Pair(pair.command, tuple(objects), pair.plan, family))
+    return out
 
 
 def write_splits(out: Path, seed: int = 0, size: int = 50_000, held_out_size: int = 2_000) -> dict[str, int]:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import Any
 
 import torch
 
@@ -55,15 +56,23 @@ def _command(command: str) -> str:
 
 
 class EpisodicMemory:
-    def __init__(self, net: EpisodicNet, vocab: Vocab, path: Path | None = None) -> None:
-        self.net, self.vocab, self.path = net.eval(), vocab, path
+    """`beam` > 1 decodes with a beam search instead of greedily;
+    `constrained=False` lifts the grammar (for measuring what it buys)."""
+
+    def __init__(self, net: EpisodicNet, vocab: Vocab, path: Path | None = None, beam: int = 1,
+                 payload: dict[str, Any] | None = None) -> None:
+        if beam < 1:
+            raise EpisodicMemoryError(f"beam must be 1 or more, got {beam}")
+        self.net, self.vocab, self.path, self.beam = net.eval(), vocab, path, beam
+        self.constrained = True
+        self.payload = payload or {}
 
     @classmethod
-    def load(cls, path: str | Path | None = None) -> EpisodicMemory:
+    def load(cls, path: str | Path | None = None, beam: int = 1) -> EpisodicMemory:
         """The shipped checkpoint by default (memory/checkpoints/episodic.pt)."""
         p = Path(path) if path is not None else checkpoint.DEFAULT_CHECKPOINT
-        net, vocab, _ = checkpoint.load(p)
-        return cls(net, vocab, p)
+        net, vocab, payload = checkpoint.load(p)
+        return cls(net, vocab, p, beam, payload)
 
     def from_command(self, command: str, objects: Sequence[str]) -> list[Behaviour]:
         return self.from_commands([(command, objects)])[0]
@@ -71,7 +80,8 @@ class EpisodicMemory:
     def from_commands(self, pairs: Sequence[tuple[str, Sequence[str]]]) -> list[list[Behaviour]]:
         examples = [Example(_command(c), _objects(o), ()) for c, o in pairs]
         with torch.inference_mode():
-            return [plan for plan, _ in predict(self.net, self.vocab, examples)]
+            return [plan for plan, _ in predict(self.net, self.vocab, examples, constrained=self.constrained,
+                                                beam=self.beam)]
 
     def from_user_behaviors(self, behaviours: Sequence[Behaviour | tuple[str, str, str]],
                             objects: Sequence[str]) -> list[Behaviour]:
@@ -88,5 +98,6 @@ class EpisodicMemory:
                 if n not in names and n not in ALWAYS_KNOWN:
                     raise PrefixError(f"user behaviour '{b}' names '{n}', which is not in the object list")
         with torch.inference_mode():
-            ((plan, _),) = predict(self.net, self.vocab, [Example("", names, (), prefix=prefix)], mode="hall")
+            ((plan, _),) = predict(self.net, self.vocab, [Example("", names, (), prefix=prefix)], mode="hall",
+                                   constrained=self.constrained, beam=self.beam)
         return plan

@@ -23,7 +23,7 @@ from typing import Any
 from memory import checkpoint
 from memory.dataset import write_splits
 from memory.model import EpisodicNet
-from memory.scoring import Example, evaluate, user_examples
+from memory.scoring import Example, evaluate, is_determined, user_examples
 from memory.train import load_examples
 from memory.vocab import Vocab
 
@@ -31,12 +31,19 @@ RESULTS = Path(__file__).resolve().parent / "results"
 
 
 def ablation(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example]) -> list[dict[str, Any]]:
+    """Rows of the paper's ablation on every pair of two or more parts
+    ("pairs": "all"), and, with the prefix, on the pairs whose objects and
+    prefix settle the continuation ("determined")."""
     users = user_examples(examples)
+    settled = [u for u in users if is_determined(u)]
     rows = []
     for mode, label in (("command", "E_com given"), ("zero", "zero vector"), ("hall", "E_hall")):
         for with_prefix in (True, False):
             cases = users if with_prefix else [replace(u, plan=u.prefix + u.plan, prefix=()) for u in users]
-            rows.append({"encoder": label, "prefix": with_prefix, **evaluate(net, vocab, cases, mode=mode)})
+            rows.append({"encoder": label, "prefix": with_prefix, "pairs": "all",
+                         **evaluate(net, vocab, cases, mode=mode, by_family=True)})
+        rows.append({"encoder": label, "prefix": True, "pairs": "determined",
+                     **evaluate(net, vocab, settled, mode=mode, by_family=True)})
     return rows
 
 
@@ -63,10 +70,12 @@ def table(result: dict[str, Any]) -> str:
         lines.append(f"| {split} | {c['n']} | {c['em']:.4f} | {c['f1']:.4f} | {c['ppl']:.3f} | {c['well_formed']:.4f} "
                      f"| {u['em']:.4f} | {u['well_formed']:.4f} |")
     if "user_mode" in result:
-        lines += ["", "| user mode | prefix | n | EM | F1 | ppl |", "|---|---|---:|---:|---:|---:|"]
+        lines += ["", "| user mode | prefix | pairs | n | EM | F1 | ppl | EM per family |",
+                  "|---|---|---|---:|---:|---:|---:|---|"]
         for r in result["user_mode"]:
-            lines.append(f"| {r['encoder']} | {'yes' if r['prefix'] else 'no'} | {r['n']} | {r['em']:.4f} "
-                         f"| {r['f1']:.4f} | {r['ppl']:.3f} |")
+            per = ", ".join(f"{k[3:-1]} {v:.3f}" for k, v in r.items() if k.startswith("em["))
+            lines.append(f"| {r['encoder']} | {'yes' if r['prefix'] else 'no'} | {r.get('pairs', 'all')} | {r['n']} "
+                         f"| {r['em']:.4f} | {r['f1']:.4f} | {r['ppl']:.3f} | {per} |")
     fams = {k: v for split in result["splits"].values() for k, v in split["constrained"].items() if k.startswith("em[")}
     if fams:
         lines += ["", "EM per family (" + ", ".join(result["splits"]) + "): " + ", ".join(

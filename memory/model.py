@@ -1,12 +1,18 @@
 """The episodic memory's network (paper Figs. 3 and 4), in one file.
 
-Two bidirectional GRU encoders share one word embedding: E_obj over the
-object list's words, E_com over the command's.  The generator G is a GRU
-with Bahdanau attention over both encoders' states.  Its output symbols are
-the verbs, `table`, `button`, end-of-plan, and a *pointer* to each distinct
-object of the list: the object's score is the decoder state against the
-object's encoding, so a plan can only name listed objects and unseen names
-are copied, not generated.  E_hall, trained afterwards to reproduce E_com's
+Two bidirectional encoders share one word embedding: E_obj over the
+object list's words, E_com over the command's.  A word's vector is its
+word embedding plus the mean of its hashed character n-grams (fastText
+style), so a typo or an unseen word still lands near the word it resembles.
+The generator G is a recurrent cell with Bahdanau attention over both
+encoders' states.  Cells: GRU (the default), LSTM or SRU (the paper's,
+written out below); `bench/memory_variants.py` compares them.  Its output
+symbols are the verbs, `table`, `button`, end-of-plan, and a *pointer* to
+each distinct object of the list: the object's score is the decoder state
+against the object's encoding (plus its coverage, its multiplicity and, with
+`lexical_match`, how well the command's words match its name), so a plan
+can only name listed objects and unseen names are copied, not generated.
+E_hall, trained afterwards to reproduce E_com's
 last state from the object list alone (Eq. 4), stands in for E_com when
 the user acts instead of speaking.
 """
@@ -38,19 +44,109 @@ class MemoryConfig:
     attn: int = 128
     dropout: float = 0.1
     max_steps: int = 90  # output symbols, 3 per behaviour, plus end
+    cell: str = "gru"  # gru | lstm | sru
+    ngram_buckets: int = 4096  # hashed character n-grams; 0: words only
+    word_dropout: float = 0.1  # command words replaced by <unk> in training (their n-grams stay)
+    max_count: int = 8  # coverage and multiplicity saturate here
+    #: an attention over the listed objects with their coverage, read before
+    #: each symbol: is a target still unserved? ("the small pot" with a small
+    #: pot and a small flowerpot means both)
+    coverage_attention: bool = False
+    #: how well the command's words match each object's (n-gram overlap of
+    #: its first word and of its worst-matched word), added to the object's
+    #: key, and the sum over objects not yet served fed to every step: "the
+    #: small pot" names every small pot, a typo still names the drink
+    lexical_match: bool = False
 
     def to_dict(self) -> dict[str, float | int]:
         return asdict(self)
 
 
+CELLS = ("gru", "lstm", "sru")
+
+
+class SRU(nn.Module):
+    """The Simple Recurrent Unit (Lei et al. 2018), one bidirectional layer:
+    every matrix product runs over the whole sequence at once, and only an
+    element-wise recurrence is left to the time loop."""
+
+    def __init__(self, inp: int, hidden: int) -> None:
+        super().__init__()
+        self.hidden = hidden
+        self.w = nn.Linear(inp, 2 * 4 * hidden)  # candidate, forget, reset, highway input; both directions
+        self.v = nn.Parameter(torch.zeros(2, 2, hidden))  # peephole weights of forget and reset gates
+
+    def forward(self, x: Tensor, lengths: Tensor) -> tuple[Tensor, Tensor]:
+        b, t, _ = x.shape
+        u = self.w(x).view(b, t, 2, 4, self.hidden)  # (B, T, dir, 4, H)
+        valid = (torch.arange(t, device=x.device).unsqueeze(0) < lengths.to(x.device).unsqueeze(1))  # (B, T)
+        outs, lasts = [], []
+        for d in range(2):
+            c = x.new_zeros(b, self.hidden)
+            hs: list[Tensor] = [x.new_zeros(0)] * t
+            steps = range(t) if d == 0 else range(t - 1, -1, -1)
+            for i in steps:
+                cand, f_in, r_in, hw = u[:, i, d].unbind(1)  # (B, H) each
+                f = torch.sigmoid(f_in + self.v[d, 0] * c)
+                r = torch.sigmoid(r_in + self.v[d, 1] * c)
+                c_new = f * c + (1 - f) * cand
+                c = torch.where(valid[:, i].unsqueeze(-1), c_new, c)  # padding leaves the state alone
+                hs[i] = r * torch.tanh(c) + (1 - r) * hw
+            outs.append(torch.stack(hs, dim=1) * valid.unsqueeze(-1))  # (B, T, H)
+            lasts.append(torch.tanh(c))
+        return torch.cat(outs, dim=-1), torch.cat(lasts, dim=-1)  # (B, T, 2H), (B, 2H)
+
+
+class SRUCell(nn.Module):
+    """The SRU's recurrence for the generator, one step at a time; the state
+    is (h, c) packed side by side so the generator code stays cell-agnostic."""
+
+    def __init__(self, inp: int, hidden: int) -> None:
+        super().__init__()
+        self.hidden = hidden
+        self.w = nn.Linear(inp, 4 * hidden)
+        self.v = nn.Parameter(torch.zeros(2, hidden))
+
+    def forward(self, x: Tensor, state: Tensor) -> Tensor:
+        c = state[:, self.hidden:]
+        cand, f_in, r_in, hw = self.w(x).chunk(4, dim=-1)  # (B, H) each
+        f = torch.sigmoid(f_in + self.v[0] * c)
+        r = torch.sigmoid(r_in + self.v[1] * c)
+        c = f * c + (1 - f) * cand
+        return torch.cat([r * torch.tanh(c) + (1 - r) * hw, c], dim=-1)  # (B, 2H): h, c
+
+
+class LSTMCell(nn.Module):
+    """nn.LSTMCell with (h, c) packed side by side as one state tensor."""
+
+    def __init__(self, inp: int, hidden: int) -> None:
+        super().__init__()
+        self.hidden = hidden
+        self.cell = nn.LSTMCell(inp, hidden)
+
+    def forward(self, x: Tensor, state: Tensor) -> Tensor:
+        h, c = self.cell(x, (state[:, : self.hidden], state[:, self.hidden:]))
+        return torch.cat([h, c], dim=-1)
+
+
 class _Encoder(nn.Module):
     def __init__(self, cfg: MemoryConfig) -> None:
         super().__init__()
-        self.rnn = nn.GRU(cfg.emb, cfg.hidden, batch_first=True, bidirectional=True)
+        self.kind = cfg.cell
+        if cfg.cell == "sru":
+            self.sru = SRU(cfg.emb, cfg.hidden)
+        else:
+            rnn = nn.GRU if cfg.cell == "gru" else nn.LSTM
+            self.rnn = rnn(cfg.emb, cfg.hidden, batch_first=True, bidirectional=True)
 
     def forward(self, x: Tensor, lengths: Tensor) -> tuple[Tensor, Tensor]:
+        if self.kind == "sru":
+            states, last = self.sru(x, lengths)
+            return states, last
         packed = pack_padded_sequence(x, lengths.cpu(), batch_first=True, enforce_sorted=False)
         out, h = self.rnn(packed)
+        if isinstance(h, tuple):  # LSTM: (h, c)
+            h = h[0]
         states, _ = pad_packed_sequence(out, batch_first=True, total_length=x.size(1))  # (B, T, 2H)
         return states, torch.cat([h[0], h[1]], dim=-1)  # (B, 2H)
 
@@ -72,36 +168,71 @@ class EpisodicNet(nn.Module):
     def __init__(self, cfg: MemoryConfig) -> None:
         super().__init__()
         self.cfg = cfg
+        if cfg.cell not in CELLS:
+            raise ValueError(f"unknown cell {cfg.cell!r}; expected one of {', '.join(CELLS)}")
         h2 = 2 * cfg.hidden
         self.embed = nn.Embedding(cfg.vocab_size, cfg.emb, padding_idx=0)
+        self.ngram = nn.Embedding(max(cfg.ngram_buckets, 1), cfg.emb, padding_idx=0)
         self.e_obj, self.e_com, self.e_hall = _Encoder(cfg), _Encoder(cfg), _Encoder(cfg)
         self.init = nn.Linear(2 * h2, h2)
         self.sym = nn.Embedding(N_FIXED, cfg.emb)
         self.ptr_in = nn.Linear(h2, cfg.emb)
-        self.cell = nn.GRUCell(cfg.emb, h2)
+        # the generator's state: h (2H) for a GRU; h and c (2H each) for LSTM and SRU
+        self.state_size = h2 if cfg.cell == "gru" else 2 * h2
+        self.h2 = h2
+        self.cell: nn.Module = {"gru": nn.GRUCell, "lstm": LSTMCell, "sru": SRUCell}[cfg.cell](cfg.emb, h2)
         self.att_obj, self.att_com = _Attention(h2, h2, cfg.attn), _Attention(h2, h2, cfg.attn)
-        self.out = nn.Linear(3 * h2, h2)
+        self.att_ent = _Attention(h2, h2, cfg.attn) if cfg.coverage_attention else None
+        self.out = nn.Linear((4 if cfg.coverage_attention else 3) * h2, h2)
         self.fixed = nn.Linear(h2, N_FIXED)
         self.ptr_out = nn.Linear(h2, h2)
         # coverage: how often each object was named so far, as subject and as
         # object (0, 1, 2, 3+), added to its key: "for each toy" needs it
-        self.cov_subject, self.cov_object = nn.Embedding(4, h2), nn.Embedding(4, h2)
-        # how many times a name stands in the list (1, 2, 3+): repeated toys
-        # share one pointer, and "for each toy" must know how many there are
-        self.multiplicity = nn.Embedding(4, h2)
+        n = cfg.max_count + 1
+        self.cov_subject, self.cov_object = nn.Embedding(n, h2), nn.Embedding(n, h2)
+        # how many times a name stands in the list: repeated toys share one
+        # pointer, and "for each toy" must know how many there are
+        self.multiplicity = nn.Embedding(n, h2)
+        if cfg.lexical_match:
+            self.match_first, self.match_all = nn.Embedding(4, h2), nn.Embedding(4, h2)
+            self.unserved = nn.Linear(h2, h2, bias=False)
+            for e in (self.match_first, self.match_all, self.unserved):
+                nn.init.zeros_(e.weight)
         for e in (self.cov_subject, self.cov_object, self.multiplicity):
             nn.init.zeros_(e.weight)  # start as the plain pointer; learn what counts
         self.drop = nn.Dropout(cfg.dropout)
 
     # -- encoding ------------------------------------------------------------
+    def words(self, ids: Tensor, grams: Tensor | None, word_dropout: float = 0.0) -> Tensor:
+        """Word vectors (B, T, emb): word embedding plus the mean of the
+        word's n-gram embeddings (`grams` (B, T, K), 0 = none)."""
+        if word_dropout > 0:
+            drop = (torch.rand(ids.shape, device=ids.device) < word_dropout) & (ids > 2)
+            ids = ids.masked_fill(drop, 1)  # <unk>
+        x: Tensor = self.embed(ids)  # (B, T, emb)
+        if grams is not None and self.cfg.ngram_buckets > 0 and grams.size(-1) > 0:
+            n = (grams != 0).sum(-1, keepdim=True).clamp(min=1)  # (B, T, 1)
+            x = x + self.ngram(grams).sum(2) / n  # (B, T, emb)
+        return x
+
+    def _com_words(self, batch: dict[str, Tensor]) -> Tensor:
+        p = self.cfg.word_dropout if self.training else 0.0
+        x: Tensor = self.drop(self.words(batch["com"], batch.get("com_ng"), p))
+        return x
+
+    def _obj_words(self, batch: dict[str, Tensor]) -> Tensor:
+        x: Tensor = self.drop(self.words(batch["obj"], batch.get("obj_ng")))
+        return x
+
     def encode(self, batch: dict[str, Tensor], mode: str = "command") -> dict[str, Tensor]:
         """mode: "command" (E_com), "hall" (E_hall instead of E_com), "zero" (no E_com)."""
-        obj_states, obj_h = self.e_obj(self.drop(self.embed(batch["obj"])), batch["obj_len"])
+        obj_words = self._obj_words(batch)
+        obj_states, obj_h = self.e_obj(obj_words, batch["obj_len"])
         if mode == "command":
-            com_states, com_h = self.e_com(self.drop(self.embed(batch["com"])), batch["com_len"])
+            com_states, com_h = self.e_com(self._com_words(batch), batch["com_len"])
             com_mask = batch["com"] != 0
         elif mode == "hall":
-            com_states, com_h = self.e_hall(self.drop(self.embed(batch["obj"])), batch["obj_len"])
+            com_states, com_h = self.e_hall(obj_words, batch["obj_len"])
             com_mask = batch["obj"] != 0
         elif mode == "zero":
             com_states = torch.zeros_like(obj_states[:, :1])
@@ -111,12 +242,19 @@ class EpisodicNet(nn.Module):
             raise ValueError(f"unknown encoder mode {mode!r}")
         pool = batch["pool"]  # (B, E, W) mean-pooling of each distinct object's words
         entries = torch.bmm(pool, obj_states) + self.multiplicity(batch["mult"])  # (B, E, 2H)
+        named = torch.zeros_like(entries)
+        if self.cfg.lexical_match and mode == "command":  # E_hall and the zero vector hear no words
+            named = self.match_first(batch["match"][..., 0]) + self.match_all(batch["match"][..., 1])  # (B, E, 2H)
+        entries = entries + named
         return {
             "obj": obj_states, "obj_mask": batch["obj"] != 0, "obj_proj": self.att_obj.k(obj_states),
             "com": com_states, "com_mask": com_mask, "com_proj": self.att_com.k(com_states),
-            "entries": entries, "entry_mask": batch["entry_mask"], "com_h": com_h,
-            "h0": torch.tanh(self.init(torch.cat([obj_h, com_h], dim=-1))),
+            "entries": entries, "entry_mask": batch["entry_mask"], "com_h": com_h, "named": named,
+            "h0": self._initial_state(torch.tanh(self.init(torch.cat([obj_h, com_h], dim=-1)))),
         }
+
+    def _initial_state(self, h: Tensor) -> Tensor:
+        return h if self.state_size == h.size(-1) else torch.cat([h, torch.zeros_like(h)], dim=-1)
 
     @staticmethod
     def _count(cov: Tensor, sym: Tensor, pos: Tensor) -> Tensor:
@@ -132,15 +270,22 @@ class EpisodicNet(nn.Module):
         ptr = (prev - N_FIXED).clamp(min=0)
         ptr_vec = enc["entries"][torch.arange(prev.size(0)), ptr]  # (B, 2H)
         x = torch.where(n_fixed.unsqueeze(-1), self.sym(prev.clamp(max=N_FIXED - 1)), self.ptr_in(ptr_vec))
-        h = self.cell(self.drop(x), h)  # (B, 2H)
+        state = self.cell(self.drop(x), h)  # (B, state_size)
+        h = state[:, : self.h2]  # (B, 2H): the output half of an LSTM/SRU state
         c_obj = self.att_obj(h, enc["obj"], enc["obj_proj"], enc["obj_mask"])
         c_com = self.att_com(h, enc["com"], enc["com_proj"], enc["com_mask"])
-        o = torch.tanh(self.out(self.drop(torch.cat([h, c_obj, c_com], dim=-1))))  # (B, 2H)
-        c = cov.clamp(max=3).long()
+        c = cov.clamp(max=self.cfg.max_count).long()
         keys = enc["entries"] + self.cov_subject(c[..., 0]) + self.cov_object(c[..., 1])  # (B, E, 2H)
+        reads = [h, c_obj, c_com]
+        if self.att_ent is not None:
+            reads.append(self.att_ent(h, keys, self.att_ent.k(keys), enc["entry_mask"]))  # (B, 2H)
+        o = torch.tanh(self.out(self.drop(torch.cat(reads, dim=-1))))  # (B, 2H)
+        if self.cfg.lexical_match:  # what the command named that no behaviour has served yet
+            waiting = ((cov[..., 1] == 0) & enc["entry_mask"]).unsqueeze(-1).to(o.dtype)  # (B, E, 1)
+            o = o + self.unserved((enc["named"] * waiting).sum(1))  # (B, 2H)
         ptr_logits = torch.bmm(keys, self.ptr_out(o).unsqueeze(-1)).squeeze(-1)  # (B, E)
         ptr_logits = ptr_logits.masked_fill(~enc["entry_mask"], float("-inf"))
-        return torch.cat([self.fixed(o), ptr_logits], dim=-1), h
+        return torch.cat([self.fixed(o), ptr_logits], dim=-1), state
 
     def forward(self, batch: dict[str, Tensor], mode: str = "command") -> tuple[Tensor, Tensor | None]:
         """Teacher-forced logits (B, T, N_FIXED + E) and the loss when targets are given."""
@@ -161,48 +306,69 @@ class EpisodicNet(nn.Module):
     def hall_loss(self, batch: dict[str, Tensor]) -> Tensor:
         """Eq. (4): the squared distance between E_com's and E_hall's last states."""
         with torch.no_grad():
-            _, com_h = self.e_com(self.embed(batch["com"]), batch["com_len"])
-        _, hall_h = self.e_hall(self.embed(batch["obj"]), batch["obj_len"])
+            _, com_h = self.e_com(self.words(batch["com"], batch.get("com_ng")), batch["com_len"])
+        _, hall_h = self.e_hall(self.words(batch["obj"], batch.get("obj_ng")), batch["obj_len"])
         loss: Tensor = ((com_h - hall_h) ** 2).sum(-1).mean()
         return loss
 
     @torch.no_grad()
     def generate(self, batch: dict[str, Tensor], mode: str = "command", constrained: bool = True,
-                 prefix: Tensor | None = None) -> Tensor:
-        """Greedy decoding -> symbols (B, T), ending with <eos>.  `prefix`
-        (B, P) symbols are fed first (the user's behaviours, teacher-forced);
-        the result holds only what follows them."""
+                 prefix: Tensor | None = None, beam: int = 1) -> Tensor:
+        """Decoding -> symbols (B, T), ending with <eos>: greedy, or with
+        `beam` > 1 a beam search keeping the most probable whole plan.
+        `prefix` (B, P) symbols are fed first (the user's behaviours,
+        teacher-forced); the result holds only what follows them."""
         enc = self.encode(batch, mode)
+        if beam > 1:  # every example becomes `beam` rows, side by side
+            enc = {k: v.repeat_interleave(beam, 0) for k, v in enc.items()}
+            prefix = prefix.repeat_interleave(beam, 0) if prefix is not None else None
         b = enc["h0"].size(0)
         h = enc["h0"]
-        prev = torch.full((b,), EOS, dtype=torch.long, device=h.device)
-        pos = torch.zeros(b, dtype=torch.long, device=h.device)
-        subject = torch.zeros(b, dtype=torch.long, device=h.device)
-        verb = torch.zeros(b, dtype=torch.long, device=h.device)
-        cov = torch.zeros(*enc["entry_mask"].shape, 2, device=h.device)
+        dev = h.device
+        prev = torch.full((b,), EOS, dtype=torch.long, device=dev)
+        pos = torch.zeros(b, dtype=torch.long, device=dev)
+        subject = torch.zeros(b, dtype=torch.long, device=dev)
+        verb = torch.zeros(b, dtype=torch.long, device=dev)
+        cov = torch.zeros(*enc["entry_mask"].shape, 2, device=dev)
         if prefix is not None:
             for t in range(prefix.size(1)):
                 _, h = self._step(enc, prev, h, cov)
                 prev = prefix[:, t]
                 cov = self._count(cov, prev, torch.full_like(prev, t % 3))
-            pos = torch.full((b,), prefix.size(1) % 3, dtype=torch.long, device=h.device)
-        done = torch.zeros(b, dtype=torch.bool, device=h.device)
-        out = []
+            pos = torch.full((b,), prefix.size(1) % 3, dtype=torch.long, device=dev)
+        done = torch.zeros(b, dtype=torch.bool, device=dev)
+        # only each example's first row is live at the start, or the beam would hold copies
+        scores = torch.zeros(b // beam, beam, device=dev)
+        scores[:, 1:] = float("-inf")
+        scores = scores.flatten()  # (B * beam,)
+        out: list[Tensor] = []
         for _ in range(self.cfg.max_steps):
             logits, h = self._step(enc, prev, h, cov)
             if constrained:
                 logits = logits + self._grammar(logits, pos, subject, verb)
-            nxt = logits.argmax(-1)
-            nxt = torch.where(done, torch.full_like(nxt, EOS), nxt)
+            if beam == 1:
+                nxt = torch.where(done, torch.full_like(prev, EOS), logits.argmax(-1))
+            else:
+                logp = F.log_softmax(logits, dim=-1)  # (B*k, V)
+                ended = torch.full_like(logp, float("-inf"))
+                ended[:, EOS] = 0.0
+                logp = torch.where(done.unsqueeze(-1), ended, logp)  # a finished plan stays as it is
+                v = logp.size(-1)
+                top, idx = (scores.unsqueeze(-1) + logp).view(-1, beam * v).topk(beam, dim=-1)  # (B, k)
+                src = (idx // v + torch.arange(idx.size(0), device=dev).unsqueeze(-1) * beam).flatten()
+                nxt, scores = (idx % v).flatten(), top.flatten()
+                h, cov, pos, subject, verb, done = h[src], cov[src], pos[src], subject[src], verb[src], done[src]
+                out = [o[src] for o in out]
             out.append(nxt)
             subject = torch.where(pos == 0, nxt, subject)
             verb = torch.where(pos == 1, nxt, verb)
-            done |= nxt == EOS
+            done = done | (nxt == EOS)
             if bool(done.all()):
                 break
             cov = self._count(cov, nxt, pos)
             prev, pos = nxt, (pos + 1) % 3
-        return torch.stack(out, dim=1)
+        symbols = torch.stack(out, dim=1)
+        return symbols[::beam] if beam > 1 else symbols  # topk sorts: each example's first row is its best
 
     @staticmethod
     def _grammar(logits: Tensor, pos: Tensor, subject: Tensor, verb: Tensor) -> Tensor:

@@ -12,6 +12,7 @@ import torch.nn.functional as F
 
 from memory.language import Behaviour, sequence_text, split_parts
 from memory.model import EpisodicNet
+from memory.rules import FAMILIES, continuations
 from memory.vocab import Vocab, collate, plan_symbols, symbols_to_plan
 
 
@@ -26,16 +27,25 @@ class Example:
     prefix: tuple[Behaviour, ...] = ()
 
 
-def user_examples(examples: Sequence[Example]) -> list[Example]:
+def user_examples(examples: Sequence[Example], determined: bool | None = None) -> list[Example]:
     """Plans of two or more parts, the first part as the user's prefix (the
-    command is kept for the "E_com given" ablation; other modes ignore it)."""
+    command is kept for the "E_com given" ablation; other modes ignore it).
+    `determined`: True keeps only the pairs whose objects and prefix leave one
+    continuation under the family's rules, False only the others (there the
+    command's words chose the rest: "the salt and the fanta to the tray")."""
     out = []
     for e in examples:
         parts = split_parts(e.plan)
         if len(parts) >= 2:
             rest = tuple(b for p in parts[1:] for b in p)
-            out.append(Example(e.command, e.objects, rest, e.family, parts[0]))
+            u = Example(e.command, e.objects, rest, e.family, parts[0])
+            if determined is None or is_determined(u) == determined:
+                out.append(u)
     return out
+
+
+def is_determined(e: Example) -> bool:
+    return e.family in FAMILIES and len(continuations(e.family, e.objects, e.prefix)) == 1
 
 
 def token_f1(pred: Sequence[Behaviour], gold: Sequence[Behaviour]) -> float:
@@ -50,7 +60,7 @@ def token_f1(pred: Sequence[Behaviour], gold: Sequence[Behaviour]) -> float:
 
 
 def predict(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: str = "command",
-            constrained: bool = True, batch: int = 256) -> list[tuple[list[Behaviour], bool]]:
+            constrained: bool = True, batch: int = 256, beam: int = 1) -> list[tuple[list[Behaviour], bool]]:
     """Plans (and whether each came out well formed), in input order.
     Examples are decoded in batches of equal prefix length."""
     net.eval()
@@ -61,11 +71,11 @@ def predict(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: s
     for idx in groups.values():
         for start in range(0, len(idx), batch):
             chunk = [examples[i] for i in idx[start:start + batch]]
-            b = collate(vocab, [(e.command, e.objects, None) for e in chunk])
+            b = collate(vocab, [(e.command, e.objects, None) for e in chunk], net.cfg)
             prefix = None
             if chunk[0].prefix:
                 prefix = torch.tensor([plan_symbols(e.prefix, e.objects) for e in chunk], dtype=torch.long)
-            symbols = net.generate(b, mode=mode, constrained=constrained, prefix=prefix)
+            symbols = net.generate(b, mode=mode, constrained=constrained, prefix=prefix, beam=beam)
             for i, row, e in zip(idx[start:start + batch], symbols, chunk, strict=True):
                 out[i] = symbols_to_plan(row.tolist(), e.objects)
     return [o for o in out if o is not None]
@@ -77,7 +87,7 @@ def perplexity(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode
     total, n = 0.0, 0
     for i in range(0, len(examples), 256):
         chunk = examples[i:i + 256]
-        b = collate(vocab, [(e.command, e.objects, e.prefix + e.plan) for e in chunk])
+        b = collate(vocab, [(e.command, e.objects, e.prefix + e.plan) for e in chunk], net.cfg)
         logits, _ = net(b, mode=mode)  # the prefix is teacher-forced like the rest
         target = b["target"].clone()
         for j, e in enumerate(chunk):  # but only the continuation is scored
@@ -89,10 +99,10 @@ def perplexity(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode
 
 
 def evaluate(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: str = "command",
-             constrained: bool = True, by_family: bool = False) -> dict[str, float]:
+             constrained: bool = True, by_family: bool = False, beam: int = 1) -> dict[str, float]:
     if not examples:
         return {"n": 0, "em": 0.0, "f1": 0.0, "ppl": float("nan"), "well_formed": 1.0}
-    preds = predict(net, vocab, examples, mode, constrained)
+    preds = predict(net, vocab, examples, mode, constrained, beam=beam)
     em = [float(list(p) == list(e.plan)) for (p, _), e in zip(preds, examples, strict=True)]
     f1 = [token_f1(p, e.plan) for (p, _), e in zip(preds, examples, strict=True)]
     out = {"n": len(examples), "em": sum(em) / len(em), "f1": sum(f1) / len(f1),

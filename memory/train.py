@@ -2,12 +2,14 @@
 
     python -m memory.train --data data --out memory/checkpoints/episodic.pt [--epochs 12] [--seed 0]
 
-Phase 1 trains encoders and generator on (command, objects) -> plan,
+Phase 1 trains encoders and generator on (command, objects) -> plan with
+a one-cycle learning rate (warm up, then anneal to zero over `epochs`),
 keeping the best epoch by exact match on a validation slice of the training
 data (early stopping after `patience` epochs without gain).  Phase 2
 freezes them and trains E_hall on Eq. (4).  Phase 3 (`--user-epochs`)
-fine-tunes the generator on E_hall with user prefixes; the paper swaps
-E_hall in without it, and `eval` reports both.
+fine-tunes the generator on E_hall with user prefixes, batches with E_hall
+and with E_com taking turns so command mode keeps what it learnt; the paper
+swaps E_hall in without it, and `eval` reports both.
 """
 
 from __future__ import annotations
@@ -17,8 +19,9 @@ import math
 import os
 import random
 import time
-from collections.abc import Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from itertools import zip_longest
 from pathlib import Path
 from typing import Any
 
@@ -28,9 +31,10 @@ from torch.nn.parallel import DistributedDataParallel
 from tqdm import tqdm
 
 from memory import checkpoint
-from memory.dataset import read_pairs, write_splits
-from memory.language import parse_sequence
+from memory.dataset import read_pairs, user_mode_pairs, write_splits
+from memory.language import Behaviour, parse_sequence
 from memory.model import EpisodicNet, MemoryConfig
+from memory.rules import Intent, plan_for
 from memory.scoring import Example, evaluate, user_examples
 from memory.vocab import Vocab, collate
 
@@ -39,15 +43,20 @@ from memory.vocab import Vocab, collate
 class TrainConfig:
     data: Path = Path("data")
     out: Path = checkpoint.DEFAULT_CHECKPOINT
-    epochs: int = 12
-    hall_epochs: int = 4
-    user_epochs: int = 2
-    batch: int = 64
-    lr: float = 3e-3
+    epochs: int = 7
+    hall_epochs: int = 2
+    user_epochs: int = 1
+    batch: int = 128
+    lr: float = 4e-3
     hall_lr: float = 3e-3
     user_lr: float = 7.5e-4
     seed: int = 0
     patience: int = 3
+    cell: str = "gru"
+    #: Start the word embedding from MiniLM's vectors (memory/pretrained.py).
+    pretrained: bool = False
+    coverage_attention: bool = False
+    lexical_match: bool = False
     limit: int | None = None  # use only this many training pairs (CI's tiny run)
     val: int = 2000
     threads: int = 2
@@ -88,7 +97,11 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
     val, train_set = examples[:n_val], examples[n_val:]
     init_net = None
     if cfg.init is not None:
-        init_net, vocab, _ = checkpoint.load(cfg.init)
+        init_net, vocab, init_payload = checkpoint.load(cfg.init)
+        if cfg.lexical_match and not init_net.cfg.lexical_match:
+            init_net = _with_lexical_match(init_net)
+        # the curves go on from the main epochs that made the starting point
+        cfg.history[:] = [h for h in init_payload.get("metrics", {}).get("history", []) if h.get("phase") == "main"]
     else:
         vocab = Vocab.build([e.command for e in train_set])
     start = time.perf_counter()
@@ -102,11 +115,36 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
     net, vocab, _ = checkpoint.load(cfg.out)
     _train_hall(net, vocab, train_set, cfg, rng, start)
     _train_user(net, vocab, train_set, cfg, rng, start)
-    metrics: dict[str, Any] = {"val": evaluate(net, vocab, val),
+    metrics: dict[str, Any] = {"val": evaluate(net, vocab, val), "embeddings": "minilm" if cfg.pretrained else "trained",
                                "val_user": evaluate(net, vocab, user_examples(val), mode="hall"),
                                "history": cfg.history, "train_s": time.perf_counter() - start, "world_size": world}
     checkpoint.save(cfg.out, net, vocab, metrics)
     return metrics
+
+
+def one_cycle(total: int, warmup: float = 0.15) -> Callable[[int], float]:
+    """The learning rate's factor at each step, as torch's OneCycleLR: from
+    1/25 up to 1 over the first `warmup` share, then down to nearly zero at
+    `total`, both along a cosine.  A function of the step alone, so a resumed
+    run with more epochs re-plans the rest."""
+    peak, low, end = max(1.0, warmup * (total + 1) - 1), 0.04, 0.04 / 1e4
+
+    def factor(step: int) -> float:
+        if step <= peak:
+            return low + (1 - low) * (1 - math.cos(math.pi * step / peak)) / 2
+        done = min(1.0, (step - peak) / max(1.0, total - peak))
+        return end + (1 - end) * (1 + math.cos(math.pi * done)) / 2
+
+    return factor
+
+
+def _with_lexical_match(net: EpisodicNet) -> EpisodicNet:
+    """The same network with the lexical-match features added; they start
+    at zero, so it computes what it did until fine-tuning moves them."""
+    grown = EpisodicNet(replace(net.cfg, lexical_match=True))
+    missing, unexpected = grown.load_state_dict(net.state_dict(), strict=False)
+    assert not unexpected and all(k.split(".")[0] in ("match_first", "match_all", "unserved") for k in missing)
+    return grown
 
 
 def _state_path(out: Path) -> Path:
@@ -117,16 +155,27 @@ def _train_main(cfg: TrainConfig, vocab: Vocab, train_set: list[Example], val: l
                 start: float, world: int, rank: int, init: EpisodicNet | None = None) -> EpisodicNet:
     """Phase 1, keeping the best epoch on `cfg.out`; resumable from the
     `.resume.pt` file written after every epoch; fine-tunes `init` if given."""
-    net = init if init is not None else EpisodicNet(MemoryConfig(vocab_size=len(vocab)))
+    net = init if init is not None else EpisodicNet(MemoryConfig(vocab_size=len(vocab), cell=cfg.cell,
+                                                                 coverage_attention=cfg.coverage_attention,
+                                                                 lexical_match=cfg.lexical_match))
+    if cfg.pretrained and init is None:
+        from memory.pretrained import initial_embedding
+
+        weights, found = initial_embedding(vocab.words, net.cfg.emb)
+        found[0] = False  # <pad> stays zero
+        with torch.no_grad():
+            net.embed.weight[found] = weights[found]
+        print(f"embedding: MiniLM vectors for {int(found.sum())} of {len(vocab)} words", flush=True)
     opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
+    sched = torch.optim.lr_scheduler.LambdaLR(opt, one_cycle(cfg.epochs * max(1, len(train_set) // cfg.batch // world)))
     first, best, bad = 1, -1.0, 0
+    before = len(cfg.history)  # main epochs of the checkpoint being fine-tuned
     state_file = _state_path(cfg.out)
     if cfg.resume and state_file.exists():
         state = torch.load(state_file, map_location="cpu", weights_only=True)
         net.load_state_dict(state["model"])
         opt.load_state_dict(state["optimizer"])
-        for group in opt.param_groups:  # a resumed run may lower the rate
-            group["lr"] = cfg.lr
+        sched.load_state_dict(state["schedule"])
         first, best, bad = int(state["epoch"]) + 1, float(state["best"]), int(state["bad"])
         cfg.history[:] = list(state["history"])
         rng.setstate(_rng_state(state["rng"]))
@@ -140,19 +189,21 @@ def _train_main(cfg: TrainConfig, vocab: Vocab, train_set: list[Example], val: l
         chunks = chunks[: len(chunks) // world * world][rank::world]  # equal shares, or DDP would wait forever
         bar = tqdm(chunks, desc=f"epoch {epoch}", leave=False, mininterval=2, disable=None if rank == 0 else True)
         for chunk in bar:
-            batch = collate(vocab, [(e.command, e.objects, e.plan) for e in chunk])
+            batch = collate(vocab, [(e.command, e.objects, e.plan) for e in chunk], net.cfg)
             _, loss = model(batch)
             assert loss is not None
             opt.zero_grad()
             loss.backward()
             torch.nn.utils.clip_grad_norm_(net.parameters(), 1.0)
             opt.step()
+            sched.step()
             total, n = total + loss.item() * len(chunk), n + len(chunk)
             bar.set_postfix(loss=f"{total / n:.4f}")
         stop = torch.zeros(1)
         if rank == 0:
             scores = evaluate(net, vocab, val)
-            row = {"epoch": epoch, "phase": "main", "train_loss": total / n, "train_ppl": math.exp(total / n),
+            row = {"epoch": before + epoch, "phase": "main", "init": cfg.init is not None, "train_loss": total / n,
+                   "train_ppl": math.exp(total / n),
                    **{f"val_{k}": v for k, v in scores.items()}, "elapsed_s": time.perf_counter() - start}
             cfg.history.append(row)
             print(f"epoch {epoch}: loss {row['train_loss']:.4f} val EM {scores['em']:.4f} F1 {scores['f1']:.4f} "
@@ -162,7 +213,8 @@ def _train_main(cfg: TrainConfig, vocab: Vocab, train_set: list[Example], val: l
                 checkpoint.save(cfg.out, net, vocab, {"val": scores, "history": cfg.history})
             else:
                 bad += 1
-            torch.save({"model": net.state_dict(), "optimizer": opt.state_dict(), "epoch": epoch, "best": best,
+            torch.save({"model": net.state_dict(), "optimizer": opt.state_dict(), "schedule": sched.state_dict(),
+                        "epoch": epoch, "best": best,
                         "bad": bad, "history": cfg.history, "rng": _rng_list(rng.getstate())}, state_file)
             if bad >= cfg.patience:
                 print(f"early stop: no gain for {cfg.patience} epochs", flush=True)
@@ -195,7 +247,7 @@ def _train_hall(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: T
     for epoch in range(1, cfg.hall_epochs + 1):
         total, n = 0.0, 0
         for chunk in batches(train_set, cfg.batch, rng):
-            loss = net.hall_loss(collate(vocab, [(e.command, e.objects, None) for e in chunk]))
+            loss = net.hall_loss(collate(vocab, [(e.command, e.objects, None) for e in chunk], net.cfg))
             opt.zero_grad()
             loss.backward()  # type: ignore[no-untyped-call]
             opt.step()
@@ -207,29 +259,48 @@ def _train_hall(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: T
         p.requires_grad_(True)
 
 
+def unspoken_plan(e: Example) -> tuple[Behaviour, ...]:
+    """The plan a user who says nothing means: where the family's words only
+    choose objects (tidy: "the salt and the fanta"), the rules' plan with
+    nothing named at the place the user goes to (Experiment 2: the cereal and
+    the milk to the tray); elsewhere the pair's own plan."""
+    if e.family != "tidy" or not e.plan:
+        return e.plan
+    place = next((b.object for b in e.plan if b.verb == "move"), None)
+    return tuple(plan_for("tidy", e.objects, Intent(place=place)))
+
+
 def _train_user(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: TrainConfig,
                 rng: random.Random, start: float) -> None:
     """The generator, with E_hall in E_com's place, on whole plans (the user's
-    part teacher-forced like any prefix).  E_hall and E_obj stay fixed."""
+    part teacher-forced like any prefix) of what an unspoken intention means
+    (`unspoken_plan`).  E_hall and E_obj stay fixed."""
     if cfg.user_epochs <= 0:
         return
+    # the extra pairs' lists serve E_hall only: command mode keeps the splits' tables
+    extra = [Example(p.command, p.objects, p.plan, p.family)
+             for p in user_mode_pairs(len(train_set) // 20, cfg.seed + 7)]
     tuned = [*net.cell.parameters(), *net.out.parameters(), *net.fixed.parameters(), *net.ptr_out.parameters(),
-             *net.att_com.parameters(), *net.init.parameters()]
+             *net.att_com.parameters(), *net.init.parameters(),
+             *(net.att_ent.parameters() if net.att_ent is not None else [])]
     opt = torch.optim.Adam(tuned, lr=cfg.user_lr)
     for epoch in range(1, cfg.user_epochs + 1):
         net.train()
         total, n = 0.0, 0
-        for chunk in batches(train_set, cfg.batch, rng):
-            batch = collate(vocab, [(e.command, e.objects, e.plan) for e in chunk])
-            _, loss_hall = net(batch, mode="hall")
-            _, loss_com = net(batch, mode="command")  # keep command mode as good as it was
-            assert loss_hall is not None and loss_com is not None
-            loss = loss_hall + loss_com
+        half = len(train_set) // 2  # E_hall batches and E_com batches take turns
+        hall = [("hall", c) for c in batches([*train_set[:half], *extra], cfg.batch, rng)]
+        com = [("command", c) for c in batches(train_set[half:], cfg.batch, rng)]
+        for mode, chunk in (s for pair in zip_longest(hall, com) for s in pair if s is not None):
+            batch = collate(vocab, [(e.command, e.objects, unspoken_plan(e) if mode == "hall" else e.plan)
+                                    for e in chunk], net.cfg)
+            _, loss = net(batch, mode=mode)
+            assert loss is not None
             opt.zero_grad()
             loss.backward()
             torch.nn.utils.clip_grad_norm_(tuned, 1.0)
             opt.step()
-            total, n = total + loss_hall.item() * len(chunk), n + len(chunk)
+            if mode == "hall":
+                total, n = total + loss.item() * len(chunk), n + len(chunk)
         cfg.history.append({"epoch": epoch, "phase": "user", "train_loss_hall": total / n,
                             "elapsed_s": time.perf_counter() - start})
         print(f"user epoch {epoch}: loss with E_hall {total / n:.4f}", flush=True)
@@ -239,19 +310,25 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description="Train the episodic memory.")
     ap.add_argument("--data", type=Path, default=Path("data"))
     ap.add_argument("--out", type=Path, default=checkpoint.DEFAULT_CHECKPOINT)
-    ap.add_argument("--epochs", type=int, default=12)
-    ap.add_argument("--hall-epochs", type=int, default=4)
-    ap.add_argument("--user-epochs", type=int, default=2)
+    ap.add_argument("--epochs", type=int, default=TrainConfig.epochs)
+    ap.add_argument("--hall-epochs", type=int, default=TrainConfig.hall_epochs)
+    ap.add_argument("--user-epochs", type=int, default=TrainConfig.user_epochs)
+    ap.add_argument("--cell", choices=("gru", "lstm", "sru"), default="gru")
+    ap.add_argument("--pretrained", action="store_true", help="start the word embedding from MiniLM's vectors")
+    ap.add_argument("--coverage-attention", action="store_true", help="attend over the objects with their coverage")
+    ap.add_argument("--lexical-match", action="store_true", help="tell each object how well the command names it")
     ap.add_argument("--limit", type=int, default=None)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--batch", type=int, default=64)
+    ap.add_argument("--batch", type=int, default=TrainConfig.batch)
     ap.add_argument("--resume", action="store_true", help="go on from the last finished epoch (its .resume.pt file)")
     ap.add_argument("--lr", type=float, default=TrainConfig.lr)
     ap.add_argument("--init", type=Path, default=None, help="fine-tune this checkpoint (keeps its vocabulary)")
     args = ap.parse_args(argv)
     cfg = TrainConfig(data=args.data, out=args.out, epochs=args.epochs, hall_epochs=args.hall_epochs,
                       user_epochs=args.user_epochs, limit=args.limit, seed=args.seed, batch=args.batch,
-                      resume=args.resume, lr=args.lr, init=args.init)
+                      resume=args.resume, lr=args.lr, init=args.init, cell=args.cell,
+                      pretrained=args.pretrained, coverage_attention=args.coverage_attention,
+                      lexical_match=args.lexical_match)
     metrics = train(cfg)
     if not metrics:  # a DDP worker other than rank 0
         return 0

@@ -2,16 +2,19 @@
 
 Commands are matched case-insensitively and ignore punctuation (the
 contract), so tokenising lower-cases and splits on anything that is not a
-letter, digit or apostrophe.  Unknown words become <unk>; the object names
-come from the list and are pointed at, never generated.
+letter, digit or apostrophe.  Unknown words become <unk> but keep their
+hashed character n-grams, so "sprte" still reads much like "sprite"; the
+object names come from the list and are pointed at, never generated.
 """
 
 from __future__ import annotations
 
 import re
+import zlib
 from collections import Counter
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
+from difflib import SequenceMatcher
 
 import torch
 from torch import Tensor
@@ -19,7 +22,7 @@ from torch import Tensor
 from memory.catalogue import catalogue
 from memory.errors import BehaviourError
 from memory.language import VERBS, Behaviour
-from memory.model import BUTTON, EOS, N_FIXED, TABLE
+from memory.model import BUTTON, EOS, N_FIXED, TABLE, MemoryConfig
 
 PAD, UNK, SEP = 0, 1, 2
 _SPECIAL = ("<pad>", "<unk>", "<sep>")
@@ -28,6 +31,18 @@ _TOKEN = re.compile(r"[a-z0-9']+")
 
 def tokenize(text: str) -> list[str]:
     return _TOKEN.findall(text.lower())
+
+
+#: n-gram lengths of the character fallback; `<` and `>` mark the word's ends
+NGRAM_SIZES = (3, 4)
+
+
+def ngrams(word: str, buckets: int) -> list[int]:
+    """The word's character n-grams hashed into 1..buckets-1 (0 pads).  crc32,
+    not hash(): the ids must not change between processes."""
+    w = f"<{word}>"
+    grams = {w[i:i + n] for n in NGRAM_SIZES for i in range(len(w) - n + 1)} | {w}
+    return sorted(1 + zlib.crc32(g.encode()) % (buckets - 1) for g in grams)
 
 
 @dataclass(frozen=True)
@@ -48,6 +63,31 @@ class Vocab:
     def ids(self, text: str) -> list[int]:
         index = self._index
         return [index.get(w, UNK) for w in tokenize(text)]
+
+    def lexical_match(self, command: str, name: str) -> tuple[int, int]:
+        """How well the command names an object: (its first word's best match
+        among the command's words, its worst-matched word's best match), as
+        `match_level`s; word pairs are memoised."""
+        cache: dict[tuple[str, str], float] = self.__dict__.setdefault("_sim_cache", {})
+
+        def sim(a: str, b: str) -> float:
+            v = cache.get((a, b))
+            if v is None:
+                v = cache[(a, b)] = similarity(a, b)
+            return v
+
+        return _lexical_match(tokenize(command), tokenize(name), sim)
+
+    def grams(self, text: str, buckets: int) -> list[list[int]]:
+        """Each word's n-gram ids, memoised per word (commands repeat words)."""
+        cache: dict[tuple[str, int], list[int]] = self.__dict__.setdefault("_gram_cache", {})
+        out = []
+        for w in tokenize(text):
+            g = cache.get((w, buckets))
+            if g is None:
+                g = cache[(w, buckets)] = ngrams(w, buckets)
+            out.append(g)
+        return out
 
     @property
     def _index(self) -> dict[str, int]:
@@ -109,22 +149,60 @@ def symbols_to_plan(symbols: Sequence[int], objects: Sequence[str]) -> tuple[lis
     return plan, ok
 
 
+def similarity(a: str, b: str) -> float:
+    """difflib's ratio of two words: 1.0 the same, about 0.8 a typo away
+    ("brwon", "brown"), 0.5 for "pot" against "flowerpot"."""
+    return SequenceMatcher(None, a, b, autojunk=False).ratio()
+
+
+def match_level(sim: float) -> int:
+    """0: unrelated, 1: a loose match, 2: a typo away, 3: the same word."""
+    return 3 if sim >= 1.0 else 2 if sim >= 0.75 else 1 if sim >= 0.6 else 0
+
+
+def _lexical_match(command: Sequence[str], name: Sequence[str], sim: Callable[[str, str], float]) -> tuple[int, int]:
+    if not command:
+        return 0, 0
+    best = [max(sim(w, c) for c in command) for w in name] or [0.0]
+    return match_level(best[0]), match_level(min(best))
+
+
+def _gram_tensor(rows: Sequence[Sequence[Sequence[int]]], width: int) -> Tensor:
+    """Per-token n-gram id lists -> (B, width, K), zero-padded."""
+    k = max((len(g) for r in rows for g in r), default=0)
+    out = torch.zeros(len(rows), width, k, dtype=torch.long)
+    for i, r in enumerate(rows):
+        for j, g in enumerate(r):
+            if g:
+                out[i, j, : len(g)] = torch.tensor(g)
+    return out
+
+
 def collate(vocab: Vocab, examples: Sequence[tuple[str, Sequence[str], Sequence[tuple[str, str, str]] | None]],
-            ) -> dict[str, Tensor]:
-    """(command, objects, plan or None) examples -> padded tensors."""
+            cfg: MemoryConfig | None = None) -> dict[str, Tensor]:
+    """(command, objects, plan or None) examples -> padded tensors, shaped for
+    the network of `cfg`: with n-gram buckets, each token's character n-grams
+    as well (`com_ng`, `obj_ng`)."""
+    buckets, max_count = (cfg.ngram_buckets, cfg.max_count) if cfg is not None else (0, 3)
+    lexical = cfg is not None and cfg.lexical_match
     b = len(examples)
     coms = [vocab.ids(c) or [UNK] for c, _, _ in examples]
-    objs, owners = [], []
+    com_grams = [vocab.grams(c, buckets) if buckets else [] for c, _, _ in examples]
+    objs, owners, obj_grams = [], [], []
     for _, objects, _ in examples:
         names = distinct(objects)
         ids: list[int] = []
         owner: list[int] = []
+        grams: list[list[int]] = []
         for o in objects:
             w = vocab.ids(o) or [UNK]
             ids += [*w, SEP]
             owner += [names.index(o)] * len(w) + [-1]
+            if buckets:
+                grams += [*(vocab.grams(o, buckets) or [[]]), []]
         objs.append(ids)
         owners.append(owner)
+        obj_grams.append(grams)
     n_entries = max(len(distinct(o)) for _, o, _ in examples)
     wc, wo = max(map(len, coms)), max(map(len, objs))
     com = torch.zeros(b, wc, dtype=torch.long)
@@ -141,11 +219,20 @@ def collate(vocab: Vocab, examples: Sequence[tuple[str, Sequence[str], Sequence[
         names = distinct(examples[i][1])
         entry_mask[i, : len(names)] = True
         for j, name in enumerate(names):
-            mult[i, j] = min(3, list(examples[i][1]).count(name))
+            mult[i, j] = min(max_count, list(examples[i][1]).count(name))
     pool = pool / pool.sum(-1, keepdim=True).clamp(min=1.0)
     batch = {"com": com, "com_len": torch.tensor([len(c) for c in coms]), "obj": obj,
              "obj_len": torch.tensor([len(o) for o in objs]), "pool": pool, "entry_mask": entry_mask,
              "mult": mult}
+    if lexical:
+        match = torch.zeros(b, n_entries, 2, dtype=torch.long)
+        for i, (command, objects, _) in enumerate(examples):
+            for j, name in enumerate(distinct(objects)):
+                match[i, j] = torch.tensor(vocab.lexical_match(command, name))
+        batch["match"] = match
+    if buckets:
+        batch["com_ng"] = _gram_tensor(com_grams, wc)
+        batch["obj_ng"] = _gram_tensor(obj_grams, wo)
     if all(p is not None for _, _, p in examples):
         targets = [[*plan_symbols(p or [], o), EOS] for _, o, p in examples]
         target = torch.full((b, max(map(len, targets))), -100, dtype=torch.long)

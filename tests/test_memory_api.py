@@ -51,6 +51,22 @@ def test_user_mode_returns_only_the_continuation(mem: EpisodicMemory) -> None:
                         ("milk carton", "release", "milk carton")]
 
 
+def test_a_typo_in_the_command_still_finds_the_drink(mem: EpisodicMemory) -> None:
+    objects = ["salt", "sprite", "red cup", "coke"]
+    for command in ("i want some sprite", "i want some sprte", "I WANT SOME SPIRTE"):
+        plan = mem.from_command(command, objects)
+        assert plan[:2] == [("sprite", "grasp", "sprite"), ("sprite", "pour", "red cup")], command
+
+
+def test_beam_search_gives_the_contract_example_too() -> None:
+    mem = EpisodicMemory.load(beam=4)
+    plan = mem.from_command("Water the yellow pot", ["green pot", "yellow pot", "big pot", "red sprinkler"])
+    assert plan == [("red sprinkler", "grasp", "red sprinkler"), ("red sprinkler", "pour", "yellow pot"),
+                    ("red sprinkler", "locate", "red sprinkler")]
+    with pytest.raises(EpisodicMemoryError, match="beam"):
+        EpisodicMemory.load(beam=0)
+
+
 def test_plans_name_only_listed_objects(mem: EpisodicMemory) -> None:
     objects = ["zebra mug", "orange juice"]  # "zebra mug" is outside the catalogue: it is copied, not generated
     for b in mem.from_command("bring me some orange juice", objects):
@@ -83,15 +99,19 @@ def test_shipped_checkpoint_is_small() -> None:
 def test_shipped_checkpoint_on_the_iid_test_split(mem: EpisodicMemory, data: Path) -> None:
     result = evaluate(mem.net, mem.vocab, load_examples(data / "test.tsv"))
     assert result["well_formed"] == 1.0
-    # the shipped checkpoint measures EM 0.989, F1 0.998 here (the issue asks 0.995: not met yet)
-    assert result["em"] >= 0.98 and result["f1"] >= 0.995, result
+    # the shipped checkpoint measures EM 0.9888, F1 0.9984 here (the issue asks EM 0.995: not met yet,
+    # watering at 0.947 holds it back; every other family is at 0.99 or more)
+    assert result["em"] >= 0.985 and result["f1"] >= 0.995, result
 
 
 def test_shipped_checkpoint_in_user_mode(mem: EpisodicMemory, data: Path) -> None:
-    rows = {(r["encoder"], r["prefix"]): r for r in ablation(mem.net, mem.vocab, load_examples(data / "test.tsv", 1500))}
-    assert rows[("E_hall", True)]["em"] > rows[("zero vector", True)]["em"]
+    rows = {(r["encoder"], r["prefix"], r["pairs"]): r
+            for r in ablation(mem.net, mem.vocab, load_examples(data / "test.tsv", 1500))}
+    assert rows[("E_hall", True, "all")]["em"] > rows[("zero vector", True, "all")]["em"]
+    # where the prefix settles the rest, E_hall must find it
+    assert rows[("E_hall", True, "determined")]["em"] >= 0.95
     # perplexity of the continuation only, the prefix fed as it was
-    assert rows[("E_com given", True)]["ppl"] < 1.1
+    assert rows[("E_com given", True, "all")]["ppl"] < 1.1
 
 
 def test_wordpiece_split_for_pretrained_vectors() -> None:

@@ -100,3 +100,18 @@ def test_what_the_user_did_settles_the_rest_or_leaves_a_choice() -> None:
     user = parse_sequence("salt grasp salt salt move tray salt locate tray salt release salt", tidy)
     rests = continuations("tidy", tidy, user)
     assert len(rests) == 3  # nothing more, the fanta, or the cereal box: only words could tell
+
+
+def test_user_phase_pairs_add_clutter_that_cannot_change_the_plan() -> None:
+    from memory.catalogue import categories_of
+    from memory.dataset import user_mode_pairs
+
+    pairs = user_mode_pairs(200, seed=3)
+    assert any(any("shaker" in categories_of(o) for o in p.objects) for p in pairs)
+    for p in pairs:
+        if p.family == "drink on request":
+            intent = Intent(named=(p.plan[4].subject,))
+        else:  # tidy: what the plan moves, where it moves it
+            intent = Intent(named=tuple(b.subject for b in p.plan if b.verb == "grasp"),
+                            place=next((b.object for b in p.plan if b.verb == "move"), None))
+        assert not p.plan or list(p.plan) == plan_for(p.family, p.objects, intent)

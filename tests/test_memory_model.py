@@ -127,3 +127,69 @@ def test_data_parallel_training_with_two_processes(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr[-2000:]
     _, _, payload = checkpoint.load(tmp_path / "ddp.pt")
     assert payload["metrics"]["world_size"] == 2
+
+
+@pytest.mark.parametrize("cell", ["gru", "lstm", "sru"])
+def test_every_cell_learns_a_plan_and_decodes_it(vocab: Vocab, cell: str) -> None:
+    torch.manual_seed(0)
+    net = EpisodicNet(MemoryConfig(vocab_size=len(vocab), cell=cell, max_steps=30))
+    batch = collate(vocab, [("water the yellow pot", OBJECTS, PLAN)], net.cfg)
+    opt = torch.optim.Adam(net.parameters(), lr=3e-3)
+    losses = []
+    for _ in range(80):
+        _, loss = net(batch)
+        assert loss is not None
+        opt.zero_grad()
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(net.parameters(), 1.0)  # as training does
+        opt.step()
+        losses.append(loss.item())
+    assert losses[-1] < losses[0] / 10
+    ((plan, ok),) = predict(net, vocab, [Example("water the yellow pot", OBJECTS, ())])
+    assert ok and plan == list(PLAN)
+
+
+def test_beam_of_one_is_greedy_and_wider_beams_stay_well_formed(vocab: Vocab) -> None:
+    torch.manual_seed(1)
+    net = EpisodicNet(MemoryConfig(vocab_size=len(vocab), max_steps=30))
+    examples = [Example(c, OBJECTS, ()) for c in ("water the yellow pot", "hello", "make toast")]
+    assert predict(net, vocab, examples, beam=1) == predict(net, vocab, examples)
+    for plan, ok in predict(net, vocab, examples, beam=4):
+        assert ok
+        assert all(b.subject in (*OBJECTS, "button") and b.object in (*OBJECTS, "table", "button") for b in plan)
+
+
+def test_a_typo_keeps_most_of_its_character_ngrams(vocab: Vocab) -> None:
+    from memory.vocab import ngrams
+
+    sprite, typo = set(ngrams("sprite", 4096)), set(ngrams("sprte", 4096))
+    assert ngrams("sprite", 4096) == sorted(sprite)  # stable ids, from crc32
+    assert len(sprite & typo) >= 3 > len(sprite & set(ngrams("ketchup", 4096)))
+    batch = collate(vocab, [("give me sprte", OBJECTS, None)], MemoryConfig(vocab_size=len(vocab)))
+    assert batch["com"][0, 2].item() == 1  # <unk> as a word...
+    assert batch["com_ng"][0, 2].count_nonzero().item() == len(typo)  # ...but its n-grams stay
+
+
+def test_the_network_counts_repeats_past_three(vocab: Vocab) -> None:
+    toys = ("red arc toy",) * 5 + ("toy box a",)
+    batch = collate(vocab, [("sort the toys", toys, None)], MemoryConfig(vocab_size=len(vocab)))
+    assert batch["mult"][0].tolist() == [5, 1]
+
+
+def test_lexical_match_levels(vocab: Vocab) -> None:
+    assert vocab.lexical_match("water the small pot", "small pot") == (3, 3)
+    assert vocab.lexical_match("water the small pot", "small flowerpot") == (3, 0)  # first word named
+    assert vocab.lexical_match("i want some sprte", "sprite") == (2, 2)  # a typo away
+    assert vocab.lexical_match("i want some sprte", "salt") == (0, 0)
+
+
+def test_adding_lexical_match_keeps_what_a_network_computes(vocab: Vocab) -> None:
+    from memory.train import _with_lexical_match
+
+    torch.manual_seed(2)
+    net = EpisodicNet(MemoryConfig(vocab_size=len(vocab), max_steps=30)).eval()
+    grown = _with_lexical_match(net).eval()
+    examples = [("water the yellow pot", OBJECTS, PLAN)]
+    a, _ = net(collate(vocab, examples, net.cfg))
+    b, _ = grown(collate(vocab, examples, grown.cfg))
+    assert torch.allclose(a, b)  # the new features start at zero; fine-tuning moves them
