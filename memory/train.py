@@ -56,7 +56,7 @@ class TrainConfig:
     #: Start the word embedding from MiniLM's vectors (memory/pretrained.py).
     pretrained: bool = False
     coverage_attention: bool = False
-    lexical_match: bool = False
+    lexical_match: bool = True
     limit: int | None = None  # use only this many training pairs (CI's tiny run)
     val: int = 2000
     threads: int = 2
@@ -316,7 +316,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--cell", choices=("gru", "lstm", "sru"), default="gru")
     ap.add_argument("--pretrained", action="store_true", help="start the word embedding from MiniLM's vectors")
     ap.add_argument("--coverage-attention", action="store_true", help="attend over the objects with their coverage")
-    ap.add_argument("--lexical-match", action="store_true", help="tell each object how well the command names it")
+    ap.add_argument("--lexical-match", action=argparse.BooleanOptionalAction, default=True,
+                    help="tell each object how well the command names it (default: on)")
     ap.add_argument("--limit", type=int, default=None)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--batch", type=int, default=TrainConfig.batch)
