@@ -27,24 +27,22 @@ class Example:
     prefix: tuple[Behaviour, ...] = ()
 
 
-def user_examples(examples: Sequence[Example], determined: bool | None = None) -> list[Example]:
+def user_examples(examples: Sequence[Example]) -> list[Example]:
     """Plans of two or more parts, the first part as the user's prefix (the
-    command is kept for the "E_com given" ablation; other modes ignore it).
-    `determined`: True keeps only the pairs whose objects and prefix leave one
-    continuation under the family's rules, False only the others (there the
-    command's words chose the rest: "the salt and the fanta to the tray")."""
+    command is kept for the "E_com given" ablation; other modes ignore it)."""
     out = []
     for e in examples:
         parts = split_parts(e.plan)
         if len(parts) >= 2:
             rest = tuple(b for p in parts[1:] for b in p)
-            u = Example(e.command, e.objects, rest, e.family, parts[0])
-            if determined is None or is_determined(u) == determined:
-                out.append(u)
+            out.append(Example(e.command, e.objects, rest, e.family, parts[0]))
     return out
 
 
 def is_determined(e: Example) -> bool:
+    """Whether the objects and the user's prefix leave one continuation under
+    the family's rules (elsewhere the command's words chose the rest: "the
+    salt and the fanta to the tray")."""
     return e.family in FAMILIES and len(continuations(e.family, e.objects, e.prefix)) == 1
 
 
