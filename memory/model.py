@@ -57,6 +57,13 @@ class MemoryConfig:
     #: key, and the sum over objects not yet served fed to every step: "the
     #: small pot" names every small pot, a typo still names the drink
     lexical_match: bool = False
+    #: with `lexical_match`: also how well the command names the object's
+    #: modifiers (its words but the last), so "the green pot" tells the green
+    #: flowerpot, which it means, from the plain pot, which it does not
+    modifier_match: bool = False
+    #: the sum of the encodings of the listed objects no behaviour has served
+    #: yet, fed to every step: "water the plants" stops when no pot waits
+    unserved_pool: bool = False
 
     def to_dict(self) -> dict[str, float | int]:
         return asdict(self)
@@ -198,6 +205,12 @@ class EpisodicNet(nn.Module):
             self.unserved = nn.Linear(h2, h2, bias=False)
             for e in (self.match_first, self.match_all, self.unserved):
                 nn.init.zeros_(e.weight)
+        if cfg.unserved_pool:
+            self.pool_unserved = nn.Linear(h2, h2, bias=False)
+            nn.init.zeros_(self.pool_unserved.weight)
+        if cfg.lexical_match and cfg.modifier_match:
+            self.match_modifier = nn.Embedding(5, h2)  # match levels 0-3, 4: no modifier
+            nn.init.zeros_(self.match_modifier.weight)
         for e in (self.cov_subject, self.cov_object, self.multiplicity):
             nn.init.zeros_(e.weight)  # start as the plain pointer; learn what counts
         self.drop = nn.Dropout(cfg.dropout)
@@ -245,6 +258,8 @@ class EpisodicNet(nn.Module):
         named = torch.zeros_like(entries)
         if self.cfg.lexical_match and mode == "command":  # E_hall and the zero vector hear no words
             named = self.match_first(batch["match"][..., 0]) + self.match_all(batch["match"][..., 1])  # (B, E, 2H)
+            if self.cfg.modifier_match:
+                named = named + self.match_modifier(batch["match"][..., 2])  # (B, E, 2H)
         entries = entries + named
         return {
             "obj": obj_states, "obj_mask": batch["obj"] != 0, "obj_proj": self.att_obj.k(obj_states),
@@ -280,9 +295,11 @@ class EpisodicNet(nn.Module):
         if self.att_ent is not None:
             reads.append(self.att_ent(h, keys, self.att_ent.k(keys), enc["entry_mask"]))  # (B, 2H)
         o = torch.tanh(self.out(self.drop(torch.cat(reads, dim=-1))))  # (B, 2H)
+        waiting = ((cov[..., 1] == 0) & enc["entry_mask"]).unsqueeze(-1).to(o.dtype)  # (B, E, 1)
         if self.cfg.lexical_match:  # what the command named that no behaviour has served yet
-            waiting = ((cov[..., 1] == 0) & enc["entry_mask"]).unsqueeze(-1).to(o.dtype)  # (B, E, 1)
             o = o + self.unserved((enc["named"] * waiting).sum(1))  # (B, 2H)
+        if self.cfg.unserved_pool:  # what is listed and not served yet
+            o = o + self.pool_unserved((enc["entries"] * waiting).sum(1))  # (B, 2H)
         ptr_logits = torch.bmm(keys, self.ptr_out(o).unsqueeze(-1)).squeeze(-1)  # (B, E)
         ptr_logits = ptr_logits.masked_fill(~enc["entry_mask"], float("-inf"))
         return torch.cat([self.fixed(o), ptr_logits], dim=-1), state

@@ -1,15 +1,19 @@
 """Training the episodic memory: the main network, then E_hall.
 
-    python -m memory.train --data data --out memory/checkpoints/episodic.pt [--epochs 12] [--seed 0]
+    python -m memory.train --data data --out memory/checkpoints/episodic.pt [--epochs 6] [--seed 0]
 
 Phase 1 trains encoders and generator on (command, objects) -> plan with
 a one-cycle learning rate (warm up, then anneal to zero over `epochs`),
 keeping the best epoch by exact match on a validation slice of the training
 data (early stopping after `patience` epochs without gain).  Phase 2
 freezes them and trains E_hall on Eq. (4).  Phase 3 (`--user-epochs`)
-fine-tunes the generator on E_hall with user prefixes, batches with E_hall
-and with E_com taking turns so command mode keeps what it learnt; the paper
-swaps E_hall in without it, and `eval` reports both.
+goes on training E_hall alone, now through the fixed generator on whole
+plans with user prefixes, so that what it hallucinates is what the
+generator needs to continue the user (Eq. (4) alone leaves it close to
+E_com's state but not close enough for exact continuations); command mode
+stays exactly as phase 1 left it.  `--user-tunes generator` tunes the
+generator instead, E_com batches taking turns; the paper swaps E_hall in
+after phase 2, and `eval` reports both.
 """
 
 from __future__ import annotations
@@ -43,13 +47,15 @@ from memory.vocab import Vocab, collate
 class TrainConfig:
     data: Path = Path("data")
     out: Path = checkpoint.DEFAULT_CHECKPOINT
-    epochs: int = 7
-    hall_epochs: int = 2
-    user_epochs: int = 1
+    epochs: int = 6
+    hall_epochs: int = 1
+    user_epochs: int = 3
     batch: int = 128
     lr: float = 4e-3
     hall_lr: float = 3e-3
-    user_lr: float = 7.5e-4
+    user_lr: float = 3e-3
+    #: what the user phase trains: "hall" (E_hall alone) or "generator"
+    user_tunes: str = "hall"
     seed: int = 0
     patience: int = 3
     cell: str = "gru"
@@ -57,6 +63,8 @@ class TrainConfig:
     pretrained: bool = False
     coverage_attention: bool = False
     lexical_match: bool = True
+    modifier_match: bool = True
+    unserved_pool: bool = False
     limit: int | None = None  # use only this many training pairs (CI's tiny run)
     val: int = 2000
     threads: int = 2
@@ -98,8 +106,7 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
     init_net = None
     if cfg.init is not None:
         init_net, vocab, init_payload = checkpoint.load(cfg.init)
-        if cfg.lexical_match and not init_net.cfg.lexical_match:
-            init_net = _with_lexical_match(init_net)
+        init_net = grown(init_net, cfg)
         # the curves go on from the main epochs that made the starting point
         cfg.history[:] = [h for h in init_payload.get("metrics", {}).get("history", []) if h.get("phase") == "main"]
     else:
@@ -138,13 +145,29 @@ def one_cycle(total: int, warmup: float = 0.15) -> Callable[[int], float]:
     return factor
 
 
-def _with_lexical_match(net: EpisodicNet) -> EpisodicNet:
-    """The same network with the lexical-match features added; they start
-    at zero, so it computes what it did until fine-tuning moves them."""
-    grown = EpisodicNet(replace(net.cfg, lexical_match=True))
-    missing, unexpected = grown.load_state_dict(net.state_dict(), strict=False)
-    assert not unexpected and all(k.split(".")[0] in ("match_first", "match_all", "unserved") for k in missing)
-    return grown
+#: Features a trained network can gain (their weights start at zero): the
+#: modules each one adds
+GROWABLE: dict[str, tuple[str, ...]] = {
+    "lexical_match": ("match_first", "match_all", "unserved"), "modifier_match": ("match_modifier",),
+    "unserved_pool": ("pool_unserved",),
+}
+
+
+def grown(net: EpisodicNet, cfg: TrainConfig) -> EpisodicNet:
+    """`net` with the growable features `cfg` asks for and it lacks; they
+    start at zero, so it computes what it did until fine-tuning moves them."""
+    wanted = {"lexical_match": cfg.lexical_match, "modifier_match": cfg.lexical_match and cfg.modifier_match,
+              "unserved_pool": cfg.unserved_pool}
+    add = {k for k, on in wanted.items() if on and not getattr(net.cfg, k)}
+    if not add:
+        return net
+    out = EpisodicNet(replace(net.cfg, lexical_match=net.cfg.lexical_match or "lexical_match" in add,
+                              modifier_match=net.cfg.modifier_match or "modifier_match" in add,
+                              unserved_pool=net.cfg.unserved_pool or "unserved_pool" in add))
+    missing, unexpected = out.load_state_dict(net.state_dict(), strict=False)
+    allowed = {m for k in add for m in GROWABLE[k]}
+    assert not unexpected and all(k.split(".")[0] in allowed for k in missing)
+    return out
 
 
 def _state_path(out: Path) -> Path:
@@ -157,7 +180,9 @@ def _train_main(cfg: TrainConfig, vocab: Vocab, train_set: list[Example], val: l
     `.resume.pt` file written after every epoch; fine-tunes `init` if given."""
     net = init if init is not None else EpisodicNet(MemoryConfig(vocab_size=len(vocab), cell=cfg.cell,
                                                                  coverage_attention=cfg.coverage_attention,
-                                                                 lexical_match=cfg.lexical_match))
+                                                                 lexical_match=cfg.lexical_match,
+                                                                 modifier_match=cfg.modifier_match,
+                                                                 unserved_pool=cfg.unserved_pool))
     if cfg.pretrained and init is None:
         from memory.pretrained import initial_embedding
 
@@ -272,24 +297,42 @@ def unspoken_plan(e: Example) -> tuple[Behaviour, ...]:
 
 def _train_user(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: TrainConfig,
                 rng: random.Random, start: float) -> None:
-    """The generator, with E_hall in E_com's place, on whole plans (the user's
-    part teacher-forced like any prefix) of what an unspoken intention means
-    (`unspoken_plan`).  E_hall and E_obj stay fixed."""
+    """With E_hall in E_com's place, whole plans (the user's part
+    teacher-forced like any prefix) of what an unspoken intention means
+    (`unspoken_plan`).  `user_tunes="hall"` trains E_hall alone through the
+    fixed generator, so command mode stays exactly as phase 1 left it;
+    "generator" tunes the generator instead, E_com batches taking turns."""
     if cfg.user_epochs <= 0:
         return
+    if cfg.user_tunes not in ("hall", "generator"):
+        raise ValueError(f"user_tunes: expected 'hall' or 'generator', got {cfg.user_tunes!r}")
     # the extra pairs' lists serve E_hall only: command mode keeps the splits' tables
     extra = [Example(p.command, p.objects, p.plan, p.family)
-             for p in user_mode_pairs(len(train_set) // 20, cfg.seed + 7)]
-    tuned = [*net.cell.parameters(), *net.out.parameters(), *net.fixed.parameters(), *net.ptr_out.parameters(),
-             *net.att_com.parameters(), *net.init.parameters(),
-             *(net.att_ent.parameters() if net.att_ent is not None else [])]
+             for p in user_mode_pairs(len(train_set) // 10, cfg.seed + 7)]
+    if cfg.user_tunes == "hall":
+        tuned = list(net.e_hall.parameters())
+    else:
+        tuned = [*net.cell.parameters(), *net.out.parameters(), *net.fixed.parameters(), *net.ptr_out.parameters(),
+                 *net.att_com.parameters(), *net.init.parameters(),
+                 *(net.att_ent.parameters() if net.att_ent is not None else [])]
+    for p in net.parameters():
+        p.requires_grad_(False)
+    for p in tuned:
+        p.requires_grad_(True)
     opt = torch.optim.Adam(tuned, lr=cfg.user_lr)
+    half = len(train_set) // 2  # E_hall's share; with "generator", E_com batches take the rest
+    per_epoch = math.ceil((half + len(extra)) / cfg.batch)
+    if cfg.user_tunes == "generator":
+        per_epoch += math.ceil((len(train_set) - half) / cfg.batch)
+    steps = cfg.user_epochs * per_epoch
+    # annealed to zero, as the main phase: a fine-tune that ends at full rate
+    # leaves the network where its last batches pushed it
+    sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda step: 0.5 * (1 + math.cos(math.pi * min(1.0, step / steps))))
     for epoch in range(1, cfg.user_epochs + 1):
         net.train()
         total, n = 0.0, 0
-        half = len(train_set) // 2  # E_hall batches and E_com batches take turns
         hall = [("hall", c) for c in batches([*train_set[:half], *extra], cfg.batch, rng)]
-        com = [("command", c) for c in batches(train_set[half:], cfg.batch, rng)]
+        com = [("command", c) for c in batches(train_set[half:], cfg.batch, rng)] if cfg.user_tunes == "generator" else []
         for mode, chunk in (s for pair in zip_longest(hall, com) for s in pair if s is not None):
             batch = collate(vocab, [(e.command, e.objects, unspoken_plan(e) if mode == "hall" else e.plan)
                                     for e in chunk], net.cfg)
@@ -299,11 +342,14 @@ def _train_user(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: T
             loss.backward()
             torch.nn.utils.clip_grad_norm_(tuned, 1.0)
             opt.step()
+            sched.step()
             if mode == "hall":
                 total, n = total + loss.item() * len(chunk), n + len(chunk)
         cfg.history.append({"epoch": epoch, "phase": "user", "train_loss_hall": total / n,
                             "elapsed_s": time.perf_counter() - start})
         print(f"user epoch {epoch}: loss with E_hall {total / n:.4f}", flush=True)
+    for p in net.parameters():
+        p.requires_grad_(True)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -318,18 +364,27 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--coverage-attention", action="store_true", help="attend over the objects with their coverage")
     ap.add_argument("--lexical-match", action=argparse.BooleanOptionalAction, default=True,
                     help="tell each object how well the command names it (default: on)")
+    ap.add_argument("--modifier-match", action=argparse.BooleanOptionalAction, default=True,
+                    help="with lexical match, also how well it names the object's modifiers (default: on)")
+    ap.add_argument("--unserved-pool", action=argparse.BooleanOptionalAction, default=TrainConfig.unserved_pool,
+                    help="feed every step the sum of the objects not served yet")
     ap.add_argument("--limit", type=int, default=None)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--batch", type=int, default=TrainConfig.batch)
     ap.add_argument("--resume", action="store_true", help="go on from the last finished epoch (its .resume.pt file)")
     ap.add_argument("--lr", type=float, default=TrainConfig.lr)
+    ap.add_argument("--user-lr", type=float, default=TrainConfig.user_lr, help="peak learning rate of the user phase")
+    ap.add_argument("--user-tunes", choices=("hall", "generator"), default=TrainConfig.user_tunes,
+                    help="what the user phase trains: E_hall alone (command mode stays as it is) or the generator")
     ap.add_argument("--init", type=Path, default=None, help="fine-tune this checkpoint (keeps its vocabulary)")
     args = ap.parse_args(argv)
     cfg = TrainConfig(data=args.data, out=args.out, epochs=args.epochs, hall_epochs=args.hall_epochs,
                       user_epochs=args.user_epochs, limit=args.limit, seed=args.seed, batch=args.batch,
                       resume=args.resume, lr=args.lr, init=args.init, cell=args.cell,
                       pretrained=args.pretrained, coverage_attention=args.coverage_attention,
-                      lexical_match=args.lexical_match)
+                      lexical_match=args.lexical_match, modifier_match=args.modifier_match,
+                      unserved_pool=args.unserved_pool, user_lr=args.user_lr,
+                      user_tunes=args.user_tunes)
     metrics = train(cfg)
     if not metrics:  # a DDP worker other than rank 0
         return 0

@@ -64,10 +64,12 @@ class Vocab:
         index = self._index
         return [index.get(w, UNK) for w in tokenize(text)]
 
-    def lexical_match(self, command: str, name: str) -> tuple[int, int]:
+    def lexical_match(self, command: str, name: str) -> tuple[int, int, int]:
         """How well the command names an object: (its first word's best match
-        among the command's words, its worst-matched word's best match), as
-        `match_level`s; word pairs are memoised."""
+        among the command's words, its worst-matched word's, its worst-matched
+        modifier's: all words but the last, `NO_MODIFIER` for a one-word name),
+        as `match_level`s; word pairs are memoised.  "the green pot" names
+        the green flowerpot's modifier, and the plain pot's noun only."""
         cache: dict[tuple[str, str], float] = self.__dict__.setdefault("_sim_cache", {})
 
         def sim(a: str, b: str) -> float:
@@ -160,11 +162,17 @@ def match_level(sim: float) -> int:
     return 3 if sim >= 1.0 else 2 if sim >= 0.75 else 1 if sim >= 0.6 else 0
 
 
-def _lexical_match(command: Sequence[str], name: Sequence[str], sim: Callable[[str, str], float]) -> tuple[int, int]:
+#: `match_level` of a one-word name's modifiers: it has none
+NO_MODIFIER = 4
+
+
+def _lexical_match(command: Sequence[str], name: Sequence[str],
+                   sim: Callable[[str, str], float]) -> tuple[int, int, int]:
     if not command:
-        return 0, 0
+        return 0, 0, 0
     best = [max(sim(w, c) for c in command) for w in name] or [0.0]
-    return match_level(best[0]), match_level(min(best))
+    modifier = match_level(min(best[:-1])) if len(best) > 1 else NO_MODIFIER
+    return match_level(best[0]), match_level(min(best)), modifier
 
 
 def _gram_tensor(rows: Sequence[Sequence[Sequence[int]]], width: int) -> Tensor:
@@ -225,7 +233,7 @@ def collate(vocab: Vocab, examples: Sequence[tuple[str, Sequence[str], Sequence[
              "obj_len": torch.tensor([len(o) for o in objs]), "pool": pool, "entry_mask": entry_mask,
              "mult": mult}
     if lexical:
-        match = torch.zeros(b, n_entries, 2, dtype=torch.long)
+        match = torch.zeros(b, n_entries, 3, dtype=torch.long)
         for i, (command, objects, _) in enumerate(examples):
             for j, name in enumerate(distinct(objects)):
                 match[i, j] = torch.tensor(vocab.lexical_match(command, name))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import random
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -12,8 +14,8 @@ from memory.checkpoint import CheckpointError
 from memory.dataset import write_splits
 from memory.model import EOS, N_FIXED, EpisodicNet, MemoryConfig
 from memory.scoring import Example, evaluate, predict, token_f1
-from memory.train import TrainConfig, train
-from memory.vocab import Vocab, collate, plan_symbols, symbols_to_plan
+from memory.train import TrainConfig, _train_user, load_examples, train
+from memory.vocab import NO_MODIFIER, Vocab, collate, plan_symbols, symbols_to_plan
 
 OBJECTS = ("green pot", "yellow pot", "big pot", "red sprinkler")
 PLAN = (("red sprinkler", "grasp", "red sprinkler"), ("red sprinkler", "pour", "yellow pot"),
@@ -97,6 +99,23 @@ def test_training_pipeline_on_a_tiny_dataset(tmp_path: Path) -> None:
     assert result["well_formed"] == 1.0
 
 
+def test_the_user_phase_leaves_command_mode_as_it_was(tmp_path: Path) -> None:
+    """It trains E_hall alone: every command gets the plan it got before."""
+    write_splits(tmp_path / "data", seed=6, size=400, held_out_size=20)
+    cfg = TrainConfig(data=tmp_path / "data", out=tmp_path / "t.pt", epochs=1, hall_epochs=0, user_epochs=0,
+                      batch=32, val=40)
+    train(cfg)
+    net, vocab, _ = checkpoint.load(cfg.out)
+    batch = collate(vocab, [("water the yellow pot", OBJECTS, PLAN), ("make me a cereal", OBJECTS, PLAN)], net.cfg)
+    before, _ = net.eval()(batch)
+    hall_before = [t.detach().clone() for t in net.e_hall.parameters()]
+    _train_user(net, vocab, load_examples(cfg.data / "train.tsv"), replace(cfg, user_epochs=1), random.Random(0), 0.0)
+    after, _ = net.eval()(batch)
+    assert torch.equal(before, after)
+    assert any(not torch.equal(a, b) for a, b in zip(hall_before, net.e_hall.parameters(), strict=True))
+    assert all(t.requires_grad for t in net.parameters())  # the next phase or a fine-tune can train them all
+
+
 @pytest.mark.slow
 def test_training_resumes_after_the_last_finished_epoch(tmp_path: Path) -> None:
     import random
@@ -129,10 +148,14 @@ def test_data_parallel_training_with_two_processes(tmp_path: Path) -> None:
     assert payload["metrics"]["world_size"] == 2
 
 
-@pytest.mark.parametrize("cell", ["gru", "lstm", "sru"])
-def test_every_cell_learns_a_plan_and_decodes_it(vocab: Vocab, cell: str) -> None:
+ALL_FEATURES = {"lexical_match": True, "modifier_match": True, "unserved_pool": True, "coverage_attention": True}
+
+
+@pytest.mark.parametrize(("cell", "features"), [("gru", {}), ("lstm", {}), ("sru", {}), ("gru", ALL_FEATURES)],
+                         ids=["gru", "lstm", "sru", "gru-every-feature"])
+def test_every_cell_learns_a_plan_and_decodes_it(vocab: Vocab, cell: str, features: dict[str, bool]) -> None:
     torch.manual_seed(0)
-    net = EpisodicNet(MemoryConfig(vocab_size=len(vocab), cell=cell, max_steps=30))
+    net = EpisodicNet(MemoryConfig(vocab_size=len(vocab), cell=cell, max_steps=30, **features))
     batch = collate(vocab, [("water the yellow pot", OBJECTS, PLAN)], net.cfg)
     opt = torch.optim.Adam(net.parameters(), lr=3e-3)
     losses = []
@@ -177,19 +200,24 @@ def test_the_network_counts_repeats_past_three(vocab: Vocab) -> None:
 
 
 def test_lexical_match_levels(vocab: Vocab) -> None:
-    assert vocab.lexical_match("water the small pot", "small pot") == (3, 3)
-    assert vocab.lexical_match("water the small pot", "small flowerpot") == (3, 0)  # first word named
-    assert vocab.lexical_match("i want some sprte", "sprite") == (2, 2)  # a typo away
-    assert vocab.lexical_match("i want some sprte", "salt") == (0, 0)
+    assert vocab.lexical_match("water the small pot", "small pot") == (3, 3, 3)
+    assert vocab.lexical_match("water the small pot", "small flowerpot") == (3, 0, 3)  # its modifier named
+    assert vocab.lexical_match("water the small pot", "pot") == (3, 3, NO_MODIFIER)  # only its noun
+    assert vocab.lexical_match("water the small pot", "red pot") == (0, 0, 0)
+    assert vocab.lexical_match("i want some sprte", "sprite") == (2, 2, NO_MODIFIER)  # a typo away
+    assert vocab.lexical_match("i want some sprte", "salt") == (0, 0, NO_MODIFIER)
 
 
-def test_adding_lexical_match_keeps_what_a_network_computes(vocab: Vocab) -> None:
-    from memory.train import _with_lexical_match
+def test_growing_features_keeps_what_a_network_computes(vocab: Vocab) -> None:
+    from memory.train import TrainConfig, grown
 
     torch.manual_seed(2)
     net = EpisodicNet(MemoryConfig(vocab_size=len(vocab), max_steps=30)).eval()
-    grown = _with_lexical_match(net).eval()
+    everything = TrainConfig(lexical_match=True, modifier_match=True, unserved_pool=True)
+    bigger = grown(net, everything).eval()
+    assert bigger.cfg.lexical_match and bigger.cfg.modifier_match and bigger.cfg.unserved_pool
     examples = [("water the yellow pot", OBJECTS, PLAN)]
     a, _ = net(collate(vocab, examples, net.cfg))
-    b, _ = grown(collate(vocab, examples, grown.cfg))
+    b, _ = bigger(collate(vocab, examples, bigger.cfg))
     assert torch.allclose(a, b)  # the new features start at zero; fine-tuning moves them
+    assert grown(bigger, everything) is bigger  # nothing left to add
