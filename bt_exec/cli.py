@@ -16,10 +16,17 @@ from memory.errors import EpisodicMemoryError
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
 
+#: `bt-exec memory NAME ...` runs this module's main with the rest of the line
+DELEGATED = {"generate": "memory.dataset", "train": "memory.train", "eval": "memory.evaluate"}
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = _parser()
-    args = parser.parse_args(argv)
+    words = list(sys.argv[1:] if argv is None else argv)
     try:
+        if len(words) >= 2 and words[0] == "memory" and words[1] in DELEGATED:
+            # before argparse, which cannot hand a subcommand's leading options on (REMAINDER)
+            return _delegate(DELEGATED[words[1]])(argparse.Namespace(args=words[2:]))
+        args = _parser().parse_args(words)
         code: int = args.run(args)
         return code
     except (BtExecError, EpisodicMemoryError) as exc:
@@ -43,12 +50,11 @@ def _parser() -> argparse.ArgumentParser:
 
     mem = sub.add_parser("memory", help="the episodic memory: generate data, train, evaluate, ask")
     msub = mem.add_subparsers(dest="memory_command", required=True)
-    for name, module, text in (("generate", "memory.dataset", "write the dataset's splits"),
-                               ("train", "memory.train", "train a checkpoint"),
-                               ("eval", "memory.evaluate", "evaluate a checkpoint on every split")):
-        p = msub.add_parser(name, help=text, add_help=False)
+    for name, text in (("generate", "write the dataset's splits"), ("train", "train a checkpoint"),
+                       ("eval", "evaluate a checkpoint on every split")):
+        p = msub.add_parser(name, help=text, add_help=False)  # main() hands the rest on (DELEGATED)
         p.add_argument("args", nargs=argparse.REMAINDER)
-        p.set_defaults(run=_delegate(module))
+        p.set_defaults(run=_delegate(DELEGATED[name]))
     ask = msub.add_parser("ask", help="the plan for a command (or the continuation of user behaviours)")
     ask.add_argument("command", nargs="?", default=None, help="the command; omit with --user")
     ask.add_argument("--objects", required=True, help="comma-separated object names")

@@ -70,3 +70,13 @@ def test_bad_world_file_is_one_line_without_traceback(tmp_path: Path) -> None:
 def test_dump_pddl(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["repair", "--world", str(WORLDS / "obstruction.yaml"), "--dump-pddl", str(tmp_path)]) == 0
     assert (tmp_path / "problem.pddl").exists() and (tmp_path / "domain.pddl").exists()
+
+
+def test_memory_subcommands_take_their_own_options(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # the README's `bt-exec memory generate --out data`: options right after the subcommand
+    assert main(["memory", "generate", "--out", str(tmp_path), "--size", "100", "--held-out-size", "20"]) == 0
+    assert len((tmp_path / "train.tsv").read_text().splitlines()) == 90
+    assert len((tmp_path / "phrasing.tsv").read_text().splitlines()) == 20
+    with pytest.raises(SystemExit):
+        main(["memory", "train", "--no-such-option"])
+    assert "unrecognized arguments: --no-such-option" in capsys.readouterr().err
