@@ -14,7 +14,9 @@ Commands are composed: a wrapper (politeness, a question, a bare order)
 around a verb phrase that may name the target, then casing and, sometimes, a
 typo.  Each family has at least 40 distinct (phrase, wrapper) templates in
 training.  A share of object lists gets clutter from other scenarios, drawn
-from categories that cannot change the family's plan.
+from categories that cannot change the family's plan; in 30 % of the
+families the experiments show, objects like those beside the task there (a
+bottle, the pepper, a bowl), kept only where the plan stays the same.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from memory.catalogue import catalogue
-from memory.language import Behaviour, sequence_text
+from memory.language import Behaviour, sequence_text, split_parts, user_first
 from memory.rules import DRINK_ITEMS, FAMILIES, Intent, is_a, plan_for
 
 CAT = catalogue()
@@ -108,6 +110,15 @@ CLUTTER: dict[str, tuple[str, ...]] = {
     "tidy": ("toy", "toy box", "bread", "pot", "plate", "bowl"),
     "drink on request": ("toy", "bread", "pot", "plate", "cereal"),
 }
+#: The experiments' tables: what stood beside the task's own objects there
+#: (Experiment 2: a bottle and the pepper beside the breakfast and the tray;
+#: Experiment 3: a bowl and the pepper beside the cup and the bottle).  These
+#: share categories with what the family's plan takes, so each is kept only
+#: where the plan stays as it was.
+SCENE_CLUTTER: dict[str, tuple[str, ...]] = {
+    "cereal": ("container", "shaker", "place"), "tidy": ("container", "shaker", "bowl"),
+    "drink on request": ("shaker", "bowl", "container"), "toast": ("container", "shaker"), "toys": ("container",),
+}
 
 
 @dataclass(frozen=True)
@@ -173,13 +184,27 @@ class Generator:
             objects.insert(self.rng.randrange(len(objects) + 1), "flower")
         return objects
 
+    def _scene_clutter(self, family: str, objects: list[str], intent: Intent) -> list[str]:
+        if family not in SCENE_CLUTTER or self.rng.random() >= 0.3:
+            return objects
+        plan = plan_for(family, objects, intent)
+        for _ in range(self.rng.randint(1, 2)):
+            name = self.rng.choice(CAT[self.rng.choice(SCENE_CLUTTER[family])])
+            if name in objects:
+                continue
+            trial = list(objects)
+            trial.insert(self.rng.randrange(len(trial) + 1), name)
+            if plan_for(family, trial, intent) == plan:
+                objects = trial
+        return objects
+
     def _sample(self, pool: list[str], k: int) -> list[str]:
         return self.rng.sample(pool, min(k, len(pool)))
 
     def pair(self, family: str) -> Pair:
         for _ in range(1000):
             command, objects, intent = getattr(self, "_" + family.replace(" ", "_"))()
-            objects = self._clutter(family, objects)
+            objects = self._scene_clutter(family, self._clutter(family, objects), intent)
             if self._combination_ok(family, objects):
                 plan = plan_for(family, objects, intent)
                 return Pair(command, tuple(objects), tuple(plan), family)
@@ -325,10 +350,15 @@ def generate(n: int, seed: int, held_out: str | None = None) -> Iterator[Pair]:
 
 #: What else a table holds when the user, not a command, starts a drink on
 #: request (Experiment 3: the pepper in front of the bottle, a bowl beside the
-#: cup) or a tidy (Experiment 2: a bottle beside the tray).  None of it can be
-#: what the plan takes, so the plan stays as it was; the user phase of
-#: training sees these lists, the splits do not.
-USER_CLUTTER: dict[str, tuple[str, ...]] = {"drink on request": ("shaker", "bowl"), "tidy": ("container", "bowl")}
+#: cup), a tidy (Experiment 2: a bottle beside the tray) or a cereal
+#: (Experiment 1: three toys and their boxes beside the breakfast).  None of
+#: it can be what the plan takes, so the plan stays as it was; the user phase
+#: of training sees these lists, the splits do not.  They come as the
+#: executive lists them: what the user handled first.
+USER_CLUTTER: dict[str, tuple[str, ...]] = {
+    "drink on request": ("shaker", "bowl"), "tidy": ("container", "bowl"),
+    "cereal": ("toy", "toy", "toy", "toy box", "toy box", "toy box"),
+}
 
 
 def user_mode_pairs(n: int, seed: int) -> list[Pair]:
@@ -344,7 +374,7 @@ def user_mode_pairs(n: int, seed: int) -> list[Pair]:
             name = gen.rng.choice(CAT[category])
             if gen.rng.random() < 0.6 and name not in objects:
                 objects.insert(gen.rng.randrange(len(objects) + 1), name)
-        out.append(Pair(pair.command, tuple(objects), pair.plan, family))
+        out.append(Pair(pair.command, user_first(objects, split_parts(pair.plan)[:1]), pair.plan, family))
     return out
 
 

@@ -130,3 +130,16 @@ def split_parts(seq: Sequence[Behaviour]) -> list[tuple[Behaviour, ...]]:
     if current:
         parts.append(tuple(current))
     return parts
+
+
+def user_first(objects: Sequence[str], handled: Sequence[Sequence[Behaviour]]) -> tuple[str, ...]:
+    """`objects` with the names of the user's behaviours `handled` moved to the
+    front, as the executive asks the memory (the plan follows list order, and
+    the user's part is where it begins)."""
+    rest = list(objects)
+    first = []
+    for name in dict.fromkeys(n for part in handled for b in part for n in b.names):
+        if name in rest:
+            rest.remove(name)
+            first.append(name)
+    return (*first, *rest)

@@ -64,12 +64,24 @@ class MemoryConfig:
     #: the sum of the encodings of the listed objects no behaviour has served
     #: yet, fed to every step: "water the plants" stops when no pot waits
     unserved_pool: bool = False
+    #: with `lexical_match`, in E_hall and zero-vector mode: each object's key
+    #: gets the match features of a command that names none of it, as a
+    #: generic command does ("sort the toys"), rather than none at all, which
+    #: the generator never saw in training
+    unspoken_unnamed: bool = False
+    #: each object's key also holds the encoding of its next unserved
+    #: occurrence in the list: repeated toys share one pointer, yet "same
+    #: colour: list order" puts other toys between them
+    occurrence_keys: bool = False
 
     def to_dict(self) -> dict[str, float | int]:
         return asdict(self)
 
 
 CELLS = ("gru", "lstm", "sru")
+
+#: the lexical-match level of a one-word name's modifiers: it has none
+NO_MODIFIER = 4
 
 
 class SRU(nn.Module):
@@ -209,8 +221,11 @@ class EpisodicNet(nn.Module):
             self.pool_unserved = nn.Linear(h2, h2, bias=False)
             nn.init.zeros_(self.pool_unserved.weight)
         if cfg.lexical_match and cfg.modifier_match:
-            self.match_modifier = nn.Embedding(5, h2)  # match levels 0-3, 4: no modifier
+            self.match_modifier = nn.Embedding(NO_MODIFIER + 1, h2)  # match levels 0-3, no modifier
             nn.init.zeros_(self.match_modifier.weight)
+        if cfg.occurrence_keys:
+            self.occurrence = nn.Linear(h2, h2, bias=False)
+            nn.init.zeros_(self.occurrence.weight)
         for e in (self.cov_subject, self.cov_object, self.multiplicity):
             nn.init.zeros_(e.weight)  # start as the plain pointer; learn what counts
         self.drop = nn.Dropout(cfg.dropout)
@@ -256,12 +271,20 @@ class EpisodicNet(nn.Module):
         pool = batch["pool"]  # (B, E, W) mean-pooling of each distinct object's words
         entries = torch.bmm(pool, obj_states) + self.multiplicity(batch["mult"])  # (B, E, 2H)
         named = torch.zeros_like(entries)
-        if self.cfg.lexical_match and mode == "command":  # E_hall and the zero vector hear no words
-            named = self.match_first(batch["match"][..., 0]) + self.match_all(batch["match"][..., 1])  # (B, E, 2H)
+        if self.cfg.lexical_match and (mode == "command" or self.cfg.unspoken_unnamed):
+            match = batch["match"]  # (B, E, 3)
+            if mode != "command":  # E_hall and the zero vector hear no words: nothing is named
+                match = torch.where(match == NO_MODIFIER, match, torch.zeros_like(match))
+            named = self.match_first(match[..., 0]) + self.match_all(match[..., 1])  # (B, E, 2H)
             if self.cfg.modifier_match:
-                named = named + self.match_modifier(batch["match"][..., 2])  # (B, E, 2H)
+                named = named + self.match_modifier(match[..., 2])  # (B, E, 2H)
         entries = entries + named
-        return {
+        extra = {}
+        if self.cfg.occurrence_keys:
+            occ = batch["occ_pool"]  # (B, E, K, W) mean-pooling of each occurrence's words, then none
+            b, e, k, w = occ.shape
+            extra["occ"] = self.occurrence(torch.bmm(occ.view(b, e * k, w), obj_states)).view(b, e, k, -1)  # (B, E, K, 2H)
+        return {**extra,
             "obj": obj_states, "obj_mask": batch["obj"] != 0, "obj_proj": self.att_obj.k(obj_states),
             "com": com_states, "com_mask": com_mask, "com_proj": self.att_com.k(com_states),
             "entries": entries, "entry_mask": batch["entry_mask"], "com_h": com_h, "named": named,
@@ -291,6 +314,9 @@ class EpisodicNet(nn.Module):
         c_com = self.att_com(h, enc["com"], enc["com_proj"], enc["com_mask"])
         c = cov.clamp(max=self.cfg.max_count).long()
         keys = enc["entries"] + self.cov_subject(c[..., 0]) + self.cov_object(c[..., 1])  # (B, E, 2H)
+        if "occ" in enc:  # the occurrence the next grasp of this name takes (grasps count as objects); none left: 0
+            nxt = cov[..., 1].long().clamp(max=enc["occ"].size(2) - 1)  # (B, E)
+            keys = keys + enc["occ"].gather(2, nxt[..., None, None].expand(-1, -1, 1, enc["occ"].size(-1))).squeeze(2)
         reads = [h, c_obj, c_com]
         if self.att_ent is not None:
             reads.append(self.att_ent(h, keys, self.att_ent.k(keys), enc["entry_mask"]))  # (B, 2H)

@@ -65,6 +65,8 @@ class TrainConfig:
     lexical_match: bool = True
     modifier_match: bool = True
     unserved_pool: bool = False
+    unspoken_unnamed: bool = True
+    occurrence_keys: bool = False
     limit: int | None = None  # use only this many training pairs (CI's tiny run)
     val: int = 2000
     threads: int = 2
@@ -149,7 +151,7 @@ def one_cycle(total: int, warmup: float = 0.15) -> Callable[[int], float]:
 #: modules each one adds
 GROWABLE: dict[str, tuple[str, ...]] = {
     "lexical_match": ("match_first", "match_all", "unserved"), "modifier_match": ("match_modifier",),
-    "unserved_pool": ("pool_unserved",),
+    "unserved_pool": ("pool_unserved",), "occurrence_keys": ("occurrence",),
 }
 
 
@@ -157,13 +159,16 @@ def grown(net: EpisodicNet, cfg: TrainConfig) -> EpisodicNet:
     """`net` with the growable features `cfg` asks for and it lacks; they
     start at zero, so it computes what it did until fine-tuning moves them."""
     wanted = {"lexical_match": cfg.lexical_match, "modifier_match": cfg.lexical_match and cfg.modifier_match,
-              "unserved_pool": cfg.unserved_pool}
+              "unserved_pool": cfg.unserved_pool, "occurrence_keys": cfg.occurrence_keys}
     add = {k for k, on in wanted.items() if on and not getattr(net.cfg, k)}
-    if not add:
+    unnamed = cfg.lexical_match and cfg.unspoken_unnamed  # no weights of its own: how user mode reads them
+    if not add and net.cfg.unspoken_unnamed == unnamed:
         return net
     out = EpisodicNet(replace(net.cfg, lexical_match=net.cfg.lexical_match or "lexical_match" in add,
                               modifier_match=net.cfg.modifier_match or "modifier_match" in add,
-                              unserved_pool=net.cfg.unserved_pool or "unserved_pool" in add))
+                              unserved_pool=net.cfg.unserved_pool or "unserved_pool" in add,
+                              occurrence_keys=net.cfg.occurrence_keys or "occurrence_keys" in add,
+                              unspoken_unnamed=unnamed))
     missing, unexpected = out.load_state_dict(net.state_dict(), strict=False)
     allowed = {m for k in add for m in GROWABLE[k]}
     assert not unexpected and all(k.split(".")[0] in allowed for k in missing)
@@ -182,7 +187,9 @@ def _train_main(cfg: TrainConfig, vocab: Vocab, train_set: list[Example], val: l
                                                                  coverage_attention=cfg.coverage_attention,
                                                                  lexical_match=cfg.lexical_match,
                                                                  modifier_match=cfg.modifier_match,
-                                                                 unserved_pool=cfg.unserved_pool))
+                                                                 unserved_pool=cfg.unserved_pool,
+                                                                 unspoken_unnamed=cfg.unspoken_unnamed,
+                                                                 occurrence_keys=cfg.occurrence_keys))
     if cfg.pretrained and init is None:
         from memory.pretrained import initial_embedding
 
@@ -368,6 +375,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                     help="with lexical match, also how well it names the object's modifiers (default: on)")
     ap.add_argument("--unserved-pool", action=argparse.BooleanOptionalAction, default=TrainConfig.unserved_pool,
                     help="feed every step the sum of the objects not served yet")
+    ap.add_argument("--unspoken-unnamed", action=argparse.BooleanOptionalAction, default=TrainConfig.unspoken_unnamed,
+                    help="in user mode, give every object the match features of a command naming none of it "
+                         "(default: on)")
+    ap.add_argument("--occurrence-keys", action=argparse.BooleanOptionalAction, default=TrainConfig.occurrence_keys,
+                    help="key each object by its next unserved occurrence in the list as well")
     ap.add_argument("--limit", type=int, default=None)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--batch", type=int, default=TrainConfig.batch)
@@ -383,7 +395,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                       resume=args.resume, lr=args.lr, init=args.init, cell=args.cell,
                       pretrained=args.pretrained, coverage_attention=args.coverage_attention,
                       lexical_match=args.lexical_match, modifier_match=args.modifier_match,
-                      unserved_pool=args.unserved_pool, user_lr=args.user_lr,
+                      unserved_pool=args.unserved_pool, unspoken_unnamed=args.unspoken_unnamed,
+                      occurrence_keys=args.occurrence_keys, user_lr=args.user_lr,
                       user_tunes=args.user_tunes)
     metrics = train(cfg)
     if not metrics:  # a DDP worker other than rank 0

@@ -22,7 +22,7 @@ from torch import Tensor
 from memory.catalogue import catalogue
 from memory.errors import BehaviourError
 from memory.language import VERBS, Behaviour
-from memory.model import BUTTON, EOS, N_FIXED, TABLE, MemoryConfig
+from memory.model import BUTTON, EOS, N_FIXED, NO_MODIFIER, TABLE, MemoryConfig
 
 PAD, UNK, SEP = 0, 1, 2
 _SPECIAL = ("<pad>", "<unk>", "<sep>")
@@ -162,14 +162,10 @@ def match_level(sim: float) -> int:
     return 3 if sim >= 1.0 else 2 if sim >= 0.75 else 1 if sim >= 0.6 else 0
 
 
-#: `match_level` of a one-word name's modifiers: it has none
-NO_MODIFIER = 4
-
-
 def _lexical_match(command: Sequence[str], name: Sequence[str],
                    sim: Callable[[str, str], float]) -> tuple[int, int, int]:
-    if not command:
-        return 0, 0, 0
+    if not command:  # nothing heard: nothing named (a one-word name still has no modifier)
+        return 0, 0, 0 if len(name) > 1 else NO_MODIFIER
     best = [max(sim(w, c) for c in command) for w in name] or [0.0]
     modifier = match_level(min(best[:-1])) if len(best) > 1 else NO_MODIFIER
     return match_level(best[0]), match_level(min(best)), modifier
@@ -196,20 +192,23 @@ def collate(vocab: Vocab, examples: Sequence[tuple[str, Sequence[str], Sequence[
     b = len(examples)
     coms = [vocab.ids(c) or [UNK] for c, _, _ in examples]
     com_grams = [vocab.grams(c, buckets) if buckets else [] for c, _, _ in examples]
-    objs, owners, obj_grams = [], [], []
+    objs, owners, occurrences, obj_grams = [], [], [], []
     for _, objects, _ in examples:
         names = distinct(objects)
         ids: list[int] = []
         owner: list[int] = []
+        occurrence: list[int] = []  # per word: which occurrence of its name, 0 first
         grams: list[list[int]] = []
-        for o in objects:
+        for i, o in enumerate(objects):
             w = vocab.ids(o) or [UNK]
             ids += [*w, SEP]
             owner += [names.index(o)] * len(w) + [-1]
+            occurrence += [min(list(objects[:i]).count(o), max_count - 1)] * len(w) + [-1]
             if buckets:
                 grams += [*(vocab.grams(o, buckets) or [[]]), []]
         objs.append(ids)
         owners.append(owner)
+        occurrences.append(occurrence)
         obj_grams.append(grams)
     n_entries = max(len(distinct(o)) for _, o, _ in examples)
     wc, wo = max(map(len, coms)), max(map(len, objs))
@@ -232,6 +231,16 @@ def collate(vocab: Vocab, examples: Sequence[tuple[str, Sequence[str], Sequence[
     batch = {"com": com, "com_len": torch.tensor([len(c) for c in coms]), "obj": obj,
              "obj_len": torch.tensor([len(o) for o in objs]), "pool": pool, "entry_mask": entry_mask,
              "mult": mult}
+    if cfg is not None and cfg.occurrence_keys:
+        # each name's occurrences, then at least one empty slot: once every occurrence is served the
+        # key holds none of them, whatever else the batch holds
+        k = max(max(occ, default=0) for occ in occurrences) + 2
+        occ_pool = torch.zeros(b, n_entries, k, wo)  # (B, E, K, W)
+        for i in range(b):
+            for j, (e, n) in enumerate(zip(owners[i], occurrences[i], strict=True)):
+                if e >= 0:
+                    occ_pool[i, e, n, j] = 1.0
+        batch["occ_pool"] = occ_pool / occ_pool.sum(-1, keepdim=True).clamp(min=1.0)
     if lexical:
         match = torch.zeros(b, n_entries, 3, dtype=torch.long)
         for i, (command, objects, _) in enumerate(examples):

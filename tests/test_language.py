@@ -3,7 +3,7 @@ from __future__ import annotations
 import pytest
 
 from memory import Behaviour, BehaviourError, catalogue, categories_of, parse_behaviour, parse_sequence
-from memory.language import make_behaviour, sequence_text
+from memory.language import make_behaviour, sequence_text, user_first
 
 
 def test_triples_equal_plain_tuples() -> None:
@@ -55,3 +55,14 @@ def test_catalogue_matches_the_contract() -> None:
 
 def test_behaviour_is_a_namedtuple() -> None:
     assert Behaviour("a", "grasp", "a").names == ("a",)
+
+
+def test_user_first_puts_what_the_user_handled_first_and_keeps_repeats() -> None:
+    objects = ["red arc toy", "toy box a", "bowl", "cereal box", "red arc toy", "milk carton"]
+    user = parse_sequence("cereal box grasp cereal box cereal box move bowl cereal box pour bowl", objects)
+    assert user_first(objects, [user]) == ("cereal box", "bowl", "red arc toy", "toy box a", "red arc toy",
+                                           "milk carton")
+    # the table is not listed; a repeated name moves once
+    cup = parse_sequence("red arc toy grasp red arc toy red arc toy move table", [*objects, "table"])
+    assert user_first(objects, [cup]) == ("red arc toy", "toy box a", "bowl", "cereal box", "red arc toy",
+                                          "milk carton")

@@ -108,10 +108,15 @@ def test_user_phase_pairs_add_clutter_that_cannot_change_the_plan() -> None:
 
     pairs = user_mode_pairs(200, seed=3)
     assert any(any("shaker" in categories_of(o) for o in p.objects) for p in pairs)
+    assert any(sum("toy" in categories_of(o) for o in p.objects) >= 3 for p in pairs if p.family == "cereal")
     for p in pairs:
-        if p.family == "drink on request":
+        if p.family == "cereal":  # Experiment 1's toys beside the breakfast
+            intent = Intent()
+        elif p.family == "drink on request":
             intent = Intent(named=(p.plan[4].subject,))
         else:  # tidy: what the plan moves, where it moves it
             intent = Intent(named=tuple(b.subject for b in p.plan if b.verb == "grasp"),
                             place=next((b.object for b in p.plan if b.verb == "move"), None))
         assert not p.plan or list(p.plan) == plan_for(p.family, p.objects, intent)
+        if p.plan:  # listed as the executive asks: what the user's part handles first
+            assert p.objects[0] == p.plan[0].subject

@@ -148,7 +148,8 @@ def test_data_parallel_training_with_two_processes(tmp_path: Path) -> None:
     assert payload["metrics"]["world_size"] == 2
 
 
-ALL_FEATURES = {"lexical_match": True, "modifier_match": True, "unserved_pool": True, "coverage_attention": True}
+ALL_FEATURES = {"lexical_match": True, "modifier_match": True, "unserved_pool": True, "coverage_attention": True,
+                "occurrence_keys": True, "unspoken_unnamed": True}
 
 
 @pytest.mark.parametrize(("cell", "features"), [("gru", {}), ("lstm", {}), ("sru", {}), ("gru", ALL_FEATURES)],
@@ -206,6 +207,29 @@ def test_lexical_match_levels(vocab: Vocab) -> None:
     assert vocab.lexical_match("water the small pot", "red pot") == (0, 0, 0)
     assert vocab.lexical_match("i want some sprte", "sprite") == (2, 2, NO_MODIFIER)  # a typo away
     assert vocab.lexical_match("i want some sprte", "salt") == (0, 0, NO_MODIFIER)
+    assert vocab.lexical_match("", "salt") == (0, 0, NO_MODIFIER)  # user mode: nothing heard
+    assert vocab.lexical_match("", "small pot") == (0, 0, 0)
+
+
+def test_user_mode_sees_every_object_as_a_command_that_names_none(vocab: Vocab) -> None:
+    # the generator learnt its keys from commands: in user mode (nothing heard) they must look like a
+    # generic command's ("sort the toys"), not like nothing it ever saw
+    torch.manual_seed(3)
+    cfg = MemoryConfig(vocab_size=len(vocab), max_steps=30, lexical_match=True, modifier_match=True,
+                       unspoken_unnamed=True)
+    net = EpisodicNet(cfg).eval()
+    for m in (net.match_first, net.match_all, net.match_modifier):
+        torch.nn.init.normal_(m.weight)  # trained levels differ; zero-initialised ones would hide a mix-up
+    objects = ("small pot", "red sprinkler", "salt")
+    named = net.encode(collate(vocab, [("water the small pot", objects, None)], cfg))["named"]
+    none = net.encode(collate(vocab, [("bring me that", objects, None)], cfg))["named"]
+    heard_nothing = net.encode(collate(vocab, [("", objects, None)], cfg), mode="hall")["named"]
+    hall_with_words = net.encode(collate(vocab, [("water the small pot", objects, None)], cfg), mode="hall")["named"]
+    assert torch.allclose(heard_nothing, none) and torch.allclose(hall_with_words, none)
+    assert not torch.allclose(named, none)
+    old = EpisodicNet(replace(cfg, unspoken_unnamed=False)).eval()
+    old.load_state_dict(net.state_dict())
+    assert not old.encode(collate(vocab, [("", objects, None)], cfg), mode="hall")["named"].any()
 
 
 def test_growing_features_keeps_what_a_network_computes(vocab: Vocab) -> None:
@@ -213,11 +237,32 @@ def test_growing_features_keeps_what_a_network_computes(vocab: Vocab) -> None:
 
     torch.manual_seed(2)
     net = EpisodicNet(MemoryConfig(vocab_size=len(vocab), max_steps=30)).eval()
-    everything = TrainConfig(lexical_match=True, modifier_match=True, unserved_pool=True)
+    everything = TrainConfig(lexical_match=True, modifier_match=True, unserved_pool=True, occurrence_keys=True)
     bigger = grown(net, everything).eval()
     assert bigger.cfg.lexical_match and bigger.cfg.modifier_match and bigger.cfg.unserved_pool
+    assert bigger.cfg.occurrence_keys
     examples = [("water the yellow pot", OBJECTS, PLAN)]
     a, _ = net(collate(vocab, examples, net.cfg))
     b, _ = bigger(collate(vocab, examples, bigger.cfg))
     assert torch.allclose(a, b)  # the new features start at zero; fine-tuning moves them
     assert grown(bigger, everything) is bigger  # nothing left to add
+
+
+def test_occurrence_keys_tell_the_repeats_of_a_name_apart(vocab: Vocab) -> None:
+    # "red toys in list order" with another red toy between two red arc toys: one pointer for both, so
+    # the key must say which occurrence the next grasp takes
+    objects = ("red arc toy", "red square toy", "red arc toy", "toy box a")
+    cfg = MemoryConfig(vocab_size=len(vocab), max_steps=30, occurrence_keys=True)
+    batch = collate(vocab, [("sort the toys", objects, None)], cfg)
+    occ = batch["occ_pool"][0]  # (E, K, W)
+    assert occ.shape[:2] == (3, 3)  # two occurrences at most, then none
+    assert occ[:, 2].sum() == 0
+    words = [w for w in range(occ.size(-1)) if occ[0, 0, w] > 0]  # the first red arc toy's words
+    assert len(words) == 3 and max(words) < 4  # "red arc toy" before the first separator
+    assert occ[0, 1].nonzero().min() > occ[1, 0].nonzero().max()  # the second one after the red square toy
+    assert occ[1, 1].sum() == 0 and torch.allclose(occ[:, 0].sum(-1), torch.ones(3))
+    torch.manual_seed(4)
+    net = EpisodicNet(cfg).eval()
+    torch.nn.init.eye_(net.occurrence.weight)
+    enc = net.encode(batch)
+    assert not torch.allclose(enc["occ"][0, 0, 0], enc["occ"][0, 0, 1])

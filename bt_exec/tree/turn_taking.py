@@ -11,7 +11,7 @@ from bt_exec import keys
 from bt_exec.jobs import Job
 from bt_exec.tree.base import ExecutiveBehaviour
 from memory.errors import EpisodicMemoryError
-from memory.language import Behaviour
+from memory.language import Behaviour, user_first
 
 
 class UsersTurn(ExecutiveBehaviour):
@@ -99,8 +99,7 @@ class InferIntent(ExecutiveBehaviour):
         usable = [b for b in prefix if all(n in names for n in b.names)]
         # what the user handled first comes first: plans go in list order, and the
         # user's part is the beginning of the plan
-        first = [n for b in usable for n in b.names if n in objects]
-        ordered = list(dict.fromkeys([*first, *objects]))
+        ordered = list(user_first(objects, [usable]))
         return self.ctx.memory.from_user_behaviors(usable, ordered) if usable else []
 
     def terminate(self, new_status: Status) -> None:
