@@ -25,9 +25,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if len(words) >= 2 and words[0] == "memory" and words[1] in DELEGATED:
             # before argparse, which cannot hand a subcommand's leading options on (REMAINDER)
-            return _delegate(DELEGATED[words[1]])(argparse.Namespace(args=words[2:]))
+            code: int = _delegate(DELEGATED[words[1]])(argparse.Namespace(args=words[2:]))
+            return code
         args = _parser().parse_args(words)
-        code: int = args.run(args)
+        code = args.run(args)
         return code
     except (BtExecError, EpisodicMemoryError) as exc:
         print(f"bt-exec: error: {exc}", file=sys.stderr)

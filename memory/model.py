@@ -385,12 +385,16 @@ class EpisodicNet(nn.Module):
         scores[:, 1:] = float("-inf")
         scores = scores.flatten()  # (B * beam,)
         out: list[Tensor] = []
-        for _ in range(self.cfg.max_steps):
+        # greedy: finished rows leave the batch, and their symbols wait in `res`
+        res = torch.full((b, self.cfg.max_steps), EOS, dtype=torch.long, device=dev)
+        rows, steps = torch.arange(b, device=dev), 0
+        for t in range(self.cfg.max_steps):
             logits, h = self._step(enc, prev, h, cov)
             if constrained:
                 logits = logits + self._grammar(logits, pos, subject, verb)
             if beam == 1:
                 nxt = torch.where(done, torch.full_like(prev, EOS), logits.argmax(-1))
+                res[rows, t] = nxt
             else:
                 logp = F.log_softmax(logits, dim=-1)  # (B*k, V)
                 ended = torch.full_like(logp, float("-inf"))
@@ -402,7 +406,8 @@ class EpisodicNet(nn.Module):
                 nxt, scores = (idx % v).flatten(), top.flatten()
                 h, cov, pos, subject, verb, done = h[src], cov[src], pos[src], subject[src], verb[src], done[src]
                 out = [o[src] for o in out]
-            out.append(nxt)
+                out.append(nxt)
+            steps = t + 1
             subject = torch.where(pos == 0, nxt, subject)
             verb = torch.where(pos == 1, nxt, verb)
             done = done | (nxt == EOS)
@@ -410,8 +415,14 @@ class EpisodicNet(nn.Module):
                 break
             cov = self._count(cov, nxt, pos)
             prev, pos = nxt, (pos + 1) % 3
-        symbols = torch.stack(out, dim=1)
-        return symbols[::beam] if beam > 1 else symbols  # topk sorts: each example's first row is its best
+            if beam == 1 and int(done.sum()) * 4 >= done.numel():  # a quarter has ended: drop those rows
+                live = ~done
+                enc = {k: v[live] for k, v in enc.items()}
+                rows, h, cov, prev, pos, subject, verb, done = (
+                    x[live] for x in (rows, h, cov, prev, pos, subject, verb, done))
+        if beam == 1:
+            return res[:, :steps]
+        return torch.stack(out, dim=1)[::beam]  # topk sorts: each example's first row is its best
 
     @staticmethod
     def _grammar(logits: Tensor, pos: Tensor, subject: Tensor, verb: Tensor) -> Tensor:

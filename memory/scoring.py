@@ -60,12 +60,14 @@ def token_f1(pred: Sequence[Behaviour], gold: Sequence[Behaviour]) -> float:
 def predict(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: str = "command",
             constrained: bool = True, batch: int = 256, beam: int = 1) -> list[tuple[list[Behaviour], bool]]:
     """Plans (and whether each came out well formed), in input order.
-    Examples are decoded in batches of equal prefix length."""
+    Examples are decoded in batches of equal prefix length and of similar
+    list length, since a batch decodes until its longest plan ends (a list's
+    length bounds its plan's)."""
     net.eval()
     out: list[tuple[list[Behaviour], bool] | None] = [None] * len(examples)
     groups: dict[int, list[int]] = {}
-    for i, e in enumerate(examples):
-        groups.setdefault(len(e.prefix), []).append(i)
+    for i in sorted(range(len(examples)), key=lambda i: len(examples[i].objects)):
+        groups.setdefault(len(examples[i].prefix), []).append(i)
     for idx in groups.values():
         for start in range(0, len(idx), batch):
             chunk = [examples[i] for i in idx[start:start + batch]]
