@@ -198,12 +198,14 @@ def collate(vocab: Vocab, examples: Sequence[tuple[str, Sequence[str], Sequence[
         ids: list[int] = []
         owner: list[int] = []
         occurrence: list[int] = []  # per word: which occurrence of its name, 0 first
+        seen: Counter[str] = Counter()
         grams: list[list[int]] = []
-        for i, o in enumerate(objects):
+        for o in objects:
             w = vocab.ids(o) or [UNK]
             ids += [*w, SEP]
             owner += [names.index(o)] * len(w) + [-1]
-            occurrence += [min(list(objects[:i]).count(o), max_count - 1)] * len(w) + [-1]
+            occurrence += [min(seen[o], max_count - 1)] * len(w) + [-1]
+            seen[o] += 1
             if buckets:
                 grams += [*(vocab.grams(o, buckets) or [[]]), []]
         objs.append(ids)
