@@ -25,7 +25,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if len(words) >= 2 and words[0] == "memory" and words[1] in DELEGATED:
             # before argparse, which cannot hand a subcommand's leading options on (REMAINDER)
-            code: int = _delegate(DELEGATED[words[1]])(argparse.Namespace(args=words[2:]))
+            import importlib
+
+            code: int = importlib.import_module(DELEGATED[words[1]]).main(words[2:])
             return code
         args = _parser().parse_args(words)
         code = args.run(args)
@@ -53,9 +55,7 @@ def _parser() -> argparse.ArgumentParser:
     msub = mem.add_subparsers(dest="memory_command", required=True)
     for name, text in (("generate", "write the dataset's splits"), ("train", "train a checkpoint"),
                        ("eval", "evaluate a checkpoint on every split")):
-        p = msub.add_parser(name, help=text, add_help=False)  # main() hands the rest on (DELEGATED)
-        p.add_argument("args", nargs=argparse.REMAINDER)
-        p.set_defaults(run=_delegate(DELEGATED[name]))
+        msub.add_parser(name, help=text)  # listed for --help; main() hands these lines on (DELEGATED)
     ask = msub.add_parser("ask", help="the plan for a command (or the continuation of user behaviours)")
     ask.add_argument("command", nargs="?", default=None, help="the command; omit with --user")
     ask.add_argument("--objects", required=True, help="comma-separated object names")
@@ -135,16 +135,6 @@ def _cmd_dot(args: argparse.Namespace) -> int:
     for path in write_dot(root, args.out):
         print(f"wrote {path}")
     return EXIT_OK
-
-
-def _delegate(module: str) -> Any:
-    def run(args: argparse.Namespace) -> int:
-        import importlib
-
-        code: int = importlib.import_module(module).main(args.args)
-        return code
-
-    return run
 
 
 def _cmd_ask(args: argparse.Namespace) -> int:
