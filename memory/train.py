@@ -164,11 +164,8 @@ def grown(net: EpisodicNet, cfg: TrainConfig) -> EpisodicNet:
     unnamed = cfg.lexical_match and cfg.unspoken_unnamed  # no weights of its own: how user mode reads them
     if not add and net.cfg.unspoken_unnamed == unnamed:
         return net
-    out = EpisodicNet(replace(net.cfg, lexical_match=net.cfg.lexical_match or "lexical_match" in add,
-                              modifier_match=net.cfg.modifier_match or "modifier_match" in add,
-                              unserved_pool=net.cfg.unserved_pool or "unserved_pool" in add,
-                              occurrence_keys=net.cfg.occurrence_keys or "occurrence_keys" in add,
-                              unspoken_unnamed=unnamed))
+    switched_on: dict[str, Any] = dict.fromkeys(add, True)
+    out = EpisodicNet(replace(net.cfg, **switched_on, unspoken_unnamed=unnamed))
     missing, unexpected = out.load_state_dict(net.state_dict(), strict=False)
     allowed = {m for k in add for m in GROWABLE[k]}
     assert not unexpected and all(k.split(".")[0] in allowed for k in missing)
