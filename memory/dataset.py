@@ -361,8 +361,19 @@ USER_CLUTTER: dict[str, tuple[str, ...]] = {
 }
 
 
+def another_drink(name: str, plan: Sequence[Behaviour]) -> bool:
+    """Whether a drink on request could have named `name` instead of `plan`'s
+    drink: something that pours, or a bottle (as `Generator` names them)."""
+    drink = plan[4].subject if len(plan) > 4 else None
+    return name != drink and (any(is_a(name, c) for c in ("drink", "sauce", "milk")) or name.endswith("bottle"))
+
+
 def user_mode_pairs(n: int, seed: int) -> list[Pair]:
-    """`n` pairs of the `USER_CLUTTER` families with that clutter added."""
+    """`n` pairs of the `USER_CLUTTER` families with that clutter added.  A
+    drink on request keeps only the drink its plan pours, so that what the
+    user does with the cup settles the rest, as in Experiment 3 (a bowl and
+    the pepper beside the cup and the bottle): other drinks there would
+    leave a choice only the unsaid command could make."""
     gen = Generator(seed)
     families = sorted(USER_CLUTTER)
     out = []
@@ -374,6 +385,8 @@ def user_mode_pairs(n: int, seed: int) -> list[Pair]:
             name = gen.rng.choice(CAT[category])
             if gen.rng.random() < 0.6 and name not in objects:
                 objects.insert(gen.rng.randrange(len(objects) + 1), name)
+        if family == "drink on request":
+            objects = [o for o in objects if not another_drink(o, pair.plan)]
         out.append(Pair(pair.command, user_first(objects, split_parts(pair.plan)[:1]), pair.plan, family))
     return out
 

@@ -41,7 +41,7 @@ class MemoryConfig:
     vocab_size: int = 1000
     emb: int = 96
     hidden: int = 128
-    attn: int = 128
+    attn: int = 64  # Bahdanau attention's width: 128 costs a fifth more training time for no gain
     dropout: float = 0.1
     max_steps: int = 90  # output symbols, 3 per behaviour, plus end
     cell: str = "gru"  # gru | lstm | sru
@@ -73,6 +73,20 @@ class MemoryConfig:
     #: occurrence in the list: repeated toys share one pointer, yet "same
     #: colour: list order" puts other toys between them
     occurrence_keys: bool = False
+    #: each object's key also holds the rank, in list order, of its next
+    #: occurrence no behaviour has served yet among every object's (served
+    #: ones rank last): "same colour: list order" with repeated toys, "each
+    #: target pot in list order"
+    order_rank: bool = False
+    #: the element-wise max, over the objects no behaviour has served yet, of
+    #: a learned feature of each, fed to every step: whether a pot still
+    #: waits among the clutter, which a sum over the table blurs
+    waiting_max: bool = False
+    #: E_hall also imagines how a command would name each object (a head on
+    #: its states, pooled per object, added where a command's lexical match
+    #: goes): the generator learnt to pick a drink on request by its name, and
+    #: the user's cup says nothing about which object is the drink
+    hall_named: bool = False
 
     def to_dict(self) -> dict[str, float | int]:
         return asdict(self)
@@ -82,6 +96,10 @@ CELLS = ("gru", "lstm", "sru")
 
 #: the lexical-match level of a one-word name's modifiers: it has none
 NO_MODIFIER = 4
+#: `order_rank`: ranks saturate here, and served objects rank one past it
+MAX_RANK = 15
+#: `occ_pos` past an object's last occurrence (and for padding)
+NO_POSITION = 1 << 20
 
 
 class SRU(nn.Module):
@@ -171,16 +189,21 @@ class _Encoder(nn.Module):
 
 
 class _Attention(nn.Module):
-    """Bahdanau (additive) attention."""
+    """Bahdanau (additive) attention for T queries at once; the keys are
+    shared by every query (B, W, key) or one set per query (B, T, W, key)."""
 
     def __init__(self, query: int, key: int, dim: int) -> None:
         super().__init__()
         self.q, self.k, self.v = nn.Linear(query, dim, bias=False), nn.Linear(key, dim), nn.Linear(dim, 1, bias=False)
 
     def forward(self, query: Tensor, keys: Tensor, projected: Tensor, mask: Tensor) -> Tensor:
-        scores = self.v(torch.tanh(projected + self.q(query).unsqueeze(1))).squeeze(-1)  # (B, T)
-        scores = scores.masked_fill(~mask, float("-inf"))
-        return torch.bmm(F.softmax(scores, dim=-1).unsqueeze(1), keys).squeeze(1)  # (B, key)
+        shared = keys.dim() == 3
+        proj = projected.unsqueeze(1) if shared else projected  # (B, 1 or T, W, dim)
+        scores = self.v(torch.tanh(proj + self.q(query).unsqueeze(2))).squeeze(-1)  # (B, T, W)
+        weights = F.softmax(scores.masked_fill(~mask.unsqueeze(1), float("-inf")), dim=-1)  # (B, T, W)
+        if shared:
+            return torch.bmm(weights, keys)  # (B, T, key)
+        return (weights.unsqueeze(-1) * keys).sum(2)  # (B, T, key)
 
 
 class EpisodicNet(nn.Module):
@@ -226,6 +249,17 @@ class EpisodicNet(nn.Module):
         if cfg.occurrence_keys:
             self.occurrence = nn.Linear(h2, h2, bias=False)
             nn.init.zeros_(self.occurrence.weight)
+        if cfg.order_rank:
+            self.order = nn.Embedding(MAX_RANK + 2, h2)  # ranks 0..MAX_RANK, then served
+            nn.init.zeros_(self.order.weight)
+        if cfg.hall_named:
+            with torch.random.fork_rng():  # starts at zero anyway: leave every other weight's draw as it was
+                self.hall_named_head = nn.Linear(h2, h2)
+            nn.init.zeros_(self.hall_named_head.weight)
+            nn.init.zeros_(self.hall_named_head.bias)
+        if cfg.waiting_max:
+            self.waiting_in, self.waiting_out = nn.Linear(h2, h2), nn.Linear(h2, h2, bias=False)
+            nn.init.zeros_(self.waiting_out.weight)
         for e in (self.cov_subject, self.cov_object, self.multiplicity):
             nn.init.zeros_(e.weight)  # start as the plain pointer; learn what counts
         self.drop = nn.Dropout(cfg.dropout)
@@ -278,16 +312,24 @@ class EpisodicNet(nn.Module):
             named = self.match_first(match[..., 0]) + self.match_all(match[..., 1])  # (B, E, 2H)
             if self.cfg.modifier_match:
                 named = named + self.match_modifier(match[..., 2])  # (B, E, 2H)
+        if mode == "hall" and self.cfg.hall_named:  # how E_hall imagines a command would name each object
+            named = named + self.hall_named_head(torch.bmm(pool, com_states))  # (B, E, 2H)
         entries = entries + named
         extra = {}
         if self.cfg.occurrence_keys:
             occ = batch["occ_pool"]  # (B, E, K, W) mean-pooling of each occurrence's words, then none
             b, e, k, w = occ.shape
             extra["occ"] = self.occurrence(torch.bmm(occ.view(b, e * k, w), obj_states)).view(b, e, k, -1)  # (B, E, K, 2H)
+        if self.cfg.order_rank:
+            extra["occ_pos"] = batch["occ_pos"]
+        if self.cfg.waiting_max:
+            extra["waiting_feats"] = torch.tanh(self.waiting_in(entries))  # (B, E, 2H)
         return {**extra,
             "obj": obj_states, "obj_mask": batch["obj"] != 0, "obj_proj": self.att_obj.k(obj_states),
             "com": com_states, "com_mask": com_mask, "com_proj": self.att_com.k(com_states),
             "entries": entries, "entry_mask": batch["entry_mask"], "com_h": com_h, "named": named,
+            # (B, N_FIXED + E, emb): what each output symbol feeds the generator next, an object its encoding
+            "inputs": torch.cat([self.sym.weight.expand(entries.size(0), -1, -1), self.ptr_in(entries)], dim=1),
             "h0": self._initial_state(torch.tanh(self.init(torch.cat([obj_h, com_h], dim=-1)))),
         }
 
@@ -296,53 +338,126 @@ class EpisodicNet(nn.Module):
 
     @staticmethod
     def _count(cov: Tensor, sym: Tensor, pos: Tensor) -> Tensor:
-        """Coverage (B, E, 2) after emitting `sym` (B,) at triple positions `pos` (B,)."""
-        is_ptr = (sym >= N_FIXED) & (pos != 1)
+        """Coverage (B, E, 2) after emitting `sym` (B,) at triple positions `pos` (B,):
+        a pointer as subject (pos 0) counts in channel 0, as object (pos 2) in 1."""
+        counted = (sym >= N_FIXED) & (pos != 1)  # (B,)
         idx = (sym - N_FIXED).clamp(min=0, max=cov.size(1) - 1)
-        add = F.one_hot(idx, cov.size(1)).to(cov.dtype) * is_ptr.unsqueeze(-1).to(cov.dtype)  # (B, E)
-        return cov + torch.stack([add * (pos == 0).unsqueeze(-1), add * (pos == 2).unsqueeze(-1)], dim=-1)
+        cov = cov.clone()
+        cov[torch.arange(cov.size(0), device=cov.device), idx, (pos == 2).long()] += counted.to(cov.dtype)
+        return cov
+
+    @staticmethod
+    def _coverage(prev: Tensor, n_entries: int) -> Tensor:
+        """`_count`'s coverage before each step (B, T, E, 2) of a whole
+        teacher-forced plan, from its symbols shifted by one (B, T)."""
+        emitted = prev[:, 1:]  # (B, T-1): step t has seen the symbols before it
+        pos = torch.arange(emitted.size(1), device=prev.device) % 3  # (T-1,)
+        is_ptr = (emitted >= N_FIXED) & (pos != 1)
+        add = F.one_hot((emitted - N_FIXED).clamp(min=0, max=n_entries - 1), n_entries).float()  # (B, T-1, E)
+        add = add * is_ptr.unsqueeze(-1)
+        per = torch.stack([add * (pos == 0)[None, :, None], add * (pos == 2)[None, :, None]], dim=-1)
+        zero = per.new_zeros(prev.size(0), 1, n_entries, 2)
+        return torch.cat([zero, per], dim=1).cumsum(1)  # (B, T, E, 2)
+
+    @staticmethod
+    def _rank(occ_pos: Tensor, served: Tensor) -> Tensor:
+        """`order_rank`: how many objects' next unserved occurrence comes
+        before each one's (B, T, E), `MAX_RANK + 1` once it is served; from
+        the list positions of each object's occurrences (B, E, K) and how
+        often each was an object so far (B, T, E)."""
+        k = occ_pos.size(-1)
+        idx = served.long().clamp(max=k - 1).unsqueeze(-1)  # (B, T, E, 1)
+        nxt = occ_pos.unsqueeze(1).expand(-1, served.size(1), -1, -1).gather(3, idx).squeeze(-1)  # (B, T, E)
+        earlier = (nxt.unsqueeze(-2) < nxt.unsqueeze(-1)).sum(-1)  # (B, T, E)
+        return torch.where(nxt >= NO_POSITION, MAX_RANK + 1, earlier.clamp(max=MAX_RANK))
+
+    def _inputs(self, enc: dict[str, Tensor], prev: Tensor) -> Tensor:
+        """The generator's inputs (B, T, emb) for previous symbols (B, T)."""
+        table = enc["inputs"]  # (B, N_FIXED + E, emb)
+        return table.gather(1, prev.unsqueeze(-1).expand(-1, -1, table.size(-1)))
+
+    def _dropped(self, x: Tensor) -> Tensor:
+        """Dropout, and nothing at all (not even the module call) in decoding."""
+        return self.drop(x) if self.training else x
+
+    def _recur(self, x: Tensor, h0: Tensor) -> Tensor:
+        """The generator's outputs (B, T, 2H) over inputs (B, T, emb): its
+        recurrence never reads the attention, so a teacher-forced plan runs
+        through torch's fused GRU/LSTM with the cell's own weights."""
+        weights: list[Tensor] = list(self.cell.parameters())  # weight_ih, weight_hh, bias_ih, bias_hh: torch's order
+        if self.cfg.cell == "gru":
+            out: Tensor = torch.gru(x, h0.unsqueeze(0).contiguous(), weights, True, 1, 0.0, self.training, False, True)[0]
+            return out
+        if self.cfg.cell == "lstm":
+            h, c = h0[:, : self.h2].unsqueeze(0).contiguous(), h0[:, self.h2:].unsqueeze(0).contiguous()
+            out = torch.lstm(x, (h, c), weights, True, 1, 0.0, self.training, False, True)[0]
+            return out
+        state, hs = h0, []
+        for t in range(x.size(1)):
+            state = self.cell(x[:, t], state)
+            hs.append(state[:, : self.h2])
+        return torch.stack(hs, dim=1)
+
+    def _readout(self, enc: dict[str, Tensor], h: Tensor, cov: Tensor) -> Tensor:
+        """Logits (B, T, N_FIXED + E) from the generator's outputs (B, T, 2H)
+        and the coverage before each step (B, T, E, 2).  An object's key is
+        its encoding plus embeddings of its coverage (and rank); scoring
+        each embedding table against the query once and gathering is the
+        same sum as building every key, without (B, T, E, 2H) tensors."""
+        c_obj = self.att_obj(h, enc["obj"], enc["obj_proj"], enc["obj_mask"])  # (B, T, 2H)
+        c_com = self.att_com(h, enc["com"], enc["com_proj"], enc["com_mask"])  # (B, T, 2H)
+        c = cov.clamp(max=self.cfg.max_count).long()  # (B, T, E, 2)
+        reads = [h, c_obj, c_com]
+        rank = self._rank(enc["occ_pos"], cov[..., 1]) if self.cfg.order_rank else None  # (B, T, E)
+        if self.att_ent is not None:  # this one needs the keys themselves
+            keys = enc["entries"].unsqueeze(1) + self.cov_subject(c[..., 0]) + self.cov_object(c[..., 1])
+            if rank is not None:
+                keys = keys + self.order(rank)  # (B, T, E, 2H)
+            reads.append(self.att_ent(h, keys, self.att_ent.k(keys), enc["entry_mask"]))  # (B, T, 2H)
+        o = torch.tanh(self.out(self._dropped(torch.cat(reads, dim=-1))))  # (B, T, 2H)
+        waiting = ((cov[..., 1] == 0) & enc["entry_mask"].unsqueeze(1)).to(o.dtype)  # (B, T, E)
+        if self.cfg.lexical_match:  # what the command named that no behaviour has served yet
+            o = o + self.unserved(torch.bmm(waiting, enc["named"]))  # (B, T, 2H)
+        if self.cfg.unserved_pool:  # what is listed and not served yet
+            o = o + self.pool_unserved(torch.bmm(waiting, enc["entries"]))  # (B, T, 2H)
+        if self.cfg.waiting_max:  # whether anything of a kind still waits: -1 where nothing does
+            feats = enc["waiting_feats"].unsqueeze(1).masked_fill(waiting.unsqueeze(-1) == 0, -1.0)  # (B, T, E, 2H)
+            o = o + self.waiting_out(feats.max(2).values)  # (B, T, 2H)
+        q = self.ptr_out(o)  # (B, T, 2H)
+        ptr_logits = torch.bmm(q, enc["entries"].transpose(1, 2))  # (B, T, E)
+        ptr_logits = ptr_logits + (q @ self.cov_subject.weight.t()).gather(2, c[..., 0])  # (B, T, E)
+        ptr_logits = ptr_logits + (q @ self.cov_object.weight.t()).gather(2, c[..., 1])
+        if rank is not None:
+            ptr_logits = ptr_logits + (q @ self.order.weight.t()).gather(2, rank)
+        if "occ" in enc:  # the occurrence the next grasp of this name takes (grasps count as objects); none left: 0
+            occ = enc["occ"]  # (B, E, K, 2H)
+            nxt = cov[..., 1].long().clamp(max=occ.size(2) - 1)  # (B, T, E)
+            per_occ = torch.einsum("btd,bekd->btek", q, occ)  # (B, T, E, K)
+            ptr_logits = ptr_logits + per_occ.gather(3, nxt.unsqueeze(-1)).squeeze(-1)
+        ptr_logits = ptr_logits.masked_fill(~enc["entry_mask"].unsqueeze(1), float("-inf"))
+        return torch.cat([self.fixed(o), ptr_logits], dim=-1)
+
+    def _advance(self, enc: dict[str, Tensor], prev: Tensor, h: Tensor) -> Tensor:
+        """The generator's new state (B, state_size) after previous symbols (B,)."""
+        out: Tensor = self.cell(self._dropped(self._inputs(enc, prev.unsqueeze(1)).squeeze(1)), h)
+        return out
 
     def _step(self, enc: dict[str, Tensor], prev: Tensor, h: Tensor, cov: Tensor) -> tuple[Tensor, Tensor]:
         """One generator step: previous symbols (B,) -> logits (B, N_FIXED + E), new state."""
-        n_fixed = prev < N_FIXED
-        ptr = (prev - N_FIXED).clamp(min=0)
-        ptr_vec = enc["entries"][torch.arange(prev.size(0)), ptr]  # (B, 2H)
-        x = torch.where(n_fixed.unsqueeze(-1), self.sym(prev.clamp(max=N_FIXED - 1)), self.ptr_in(ptr_vec))
-        state = self.cell(self.drop(x), h)  # (B, state_size)
-        h = state[:, : self.h2]  # (B, 2H): the output half of an LSTM/SRU state
-        c_obj = self.att_obj(h, enc["obj"], enc["obj_proj"], enc["obj_mask"])
-        c_com = self.att_com(h, enc["com"], enc["com_proj"], enc["com_mask"])
-        c = cov.clamp(max=self.cfg.max_count).long()
-        keys = enc["entries"] + self.cov_subject(c[..., 0]) + self.cov_object(c[..., 1])  # (B, E, 2H)
-        if "occ" in enc:  # the occurrence the next grasp of this name takes (grasps count as objects); none left: 0
-            nxt = cov[..., 1].long().clamp(max=enc["occ"].size(2) - 1)  # (B, E)
-            keys = keys + enc["occ"].gather(2, nxt[..., None, None].expand(-1, -1, 1, enc["occ"].size(-1))).squeeze(2)
-        reads = [h, c_obj, c_com]
-        if self.att_ent is not None:
-            reads.append(self.att_ent(h, keys, self.att_ent.k(keys), enc["entry_mask"]))  # (B, 2H)
-        o = torch.tanh(self.out(self.drop(torch.cat(reads, dim=-1))))  # (B, 2H)
-        waiting = ((cov[..., 1] == 0) & enc["entry_mask"]).unsqueeze(-1).to(o.dtype)  # (B, E, 1)
-        if self.cfg.lexical_match:  # what the command named that no behaviour has served yet
-            o = o + self.unserved((enc["named"] * waiting).sum(1))  # (B, 2H)
-        if self.cfg.unserved_pool:  # what is listed and not served yet
-            o = o + self.pool_unserved((enc["entries"] * waiting).sum(1))  # (B, 2H)
-        ptr_logits = torch.bmm(keys, self.ptr_out(o).unsqueeze(-1)).squeeze(-1)  # (B, E)
-        ptr_logits = ptr_logits.masked_fill(~enc["entry_mask"], float("-inf"))
-        return torch.cat([self.fixed(o), ptr_logits], dim=-1), state
+        state = self._advance(enc, prev, h)  # (B, state_size)
+        logits = self._readout(enc, state[:, : self.h2].unsqueeze(1), cov.unsqueeze(1)).squeeze(1)
+        return logits, state
 
     def forward(self, batch: dict[str, Tensor], mode: str = "command") -> tuple[Tensor, Tensor | None]:
-        """Teacher-forced logits (B, T, N_FIXED + E) and the loss when targets are given."""
+        """Teacher-forced logits (B, T, N_FIXED + E) and the loss when targets
+        are given: what `_step` computes one symbol at a time, over the whole
+        plan at once."""
         enc = self.encode(batch, mode)
         target = batch["target"]  # (B, T), padded with -100
-        prev = torch.full_like(target[:, 0], EOS)  # <eos> doubles as start of plan
-        h, logits = enc["h0"], []
-        cov = torch.zeros(*enc["entry_mask"].shape, 2, device=h.device)
-        for t in range(target.size(1)):
-            step, h = self._step(enc, prev, h, cov)
-            logits.append(step)
-            prev = target[:, t].clamp(min=0)
-            cov = self._count(cov, prev, torch.full_like(prev, t % 3))
-        out = torch.stack(logits, dim=1)
+        sym = target.clamp(min=0)  # padding reads as <eos>, as the steps after the end would see it
+        prev = torch.cat([torch.full_like(sym[:, :1], EOS), sym[:, :-1]], dim=1)  # <eos> doubles as start of plan
+        h = self._recur(self._dropped(self._inputs(enc, prev)), enc["h0"])  # (B, T, 2H)
+        out = self._readout(enc, h, self._coverage(prev, enc["entry_mask"].size(1)))
         loss = F.cross_entropy(out.reshape(-1, out.size(-1)), target.reshape(-1), ignore_index=-100)
         return out, loss
 
@@ -375,7 +490,7 @@ class EpisodicNet(nn.Module):
         cov = torch.zeros(*enc["entry_mask"].shape, 2, device=dev)
         if prefix is not None:
             for t in range(prefix.size(1)):
-                _, h = self._step(enc, prev, h, cov)
+                h = self._advance(enc, prev, h)  # teacher-forced: the scores are not needed
                 prev = prefix[:, t]
                 cov = self._count(cov, prev, torch.full_like(prev, t % 3))
             pos = torch.full((b,), prefix.size(1) % 3, dtype=torch.long, device=dev)
@@ -388,14 +503,23 @@ class EpisodicNet(nn.Module):
         # greedy: finished rows leave the batch, and their symbols wait in `res`
         res = torch.full((b, self.cfg.max_steps), EOS, dtype=torch.long, device=dev)
         rows, steps = torch.arange(b, device=dev), 0
+        table, one_object = self._grammar_table(N_FIXED + enc["entry_mask"].size(1), dev)
         for t in range(self.cfg.max_steps):
-            logits, h = self._step(enc, prev, h, cov)
-            if constrained:
-                logits = logits + self._grammar(logits, pos, subject, verb)
+            # the object of a one-object verb is its subject: the grammar leaves one symbol, so greedy
+            # decoding needs only the new state, not the step's scores
+            forced = beam == 1 and constrained and bool(((pos == 2) & one_object[verb.clamp(max=N_FIXED - 1)]).all())
+            if forced:
+                h = self._advance(enc, prev, h)
+                logits = None
+            else:
+                logits, h = self._step(enc, prev, h, cov)
+                if constrained:
+                    logits = logits + self._grammar(table, one_object, pos, subject, verb)
             if beam == 1:
-                nxt = torch.where(done, torch.full_like(prev, EOS), logits.argmax(-1))
+                nxt = torch.where(done, torch.full_like(prev, EOS), subject if logits is None else logits.argmax(-1))
                 res[rows, t] = nxt
             else:
+                assert logits is not None
                 logp = F.log_softmax(logits, dim=-1)  # (B*k, V)
                 ended = torch.full_like(logp, float("-inf"))
                 ended[:, EOS] = 0.0
@@ -425,18 +549,27 @@ class EpisodicNet(nn.Module):
         return torch.stack(out, dim=1)[::beam]  # topk sorts: each example's first row is its best
 
     @staticmethod
-    def _grammar(logits: Tensor, pos: Tensor, subject: Tensor, verb: Tensor) -> Tensor:
-        """Additive mask: subjects are objects (or button) or the end; verbs are
-        verbs; objects are objects, table or button, and equal the subject
-        for one-object verbs."""
-        b, n = logits.shape
-        idx = torch.arange(n, device=logits.device).expand(b, n)
-        is_ptr, is_verb = idx >= N_FIXED, (idx >= 3) & (idx < N_FIXED)
-        ok_subject = is_ptr | (idx == BUTTON) | (idx == EOS)
-        ok_object = is_ptr | (idx == TABLE) | (idx == BUTTON)
-        one_object = torch.zeros_like(pos, dtype=torch.bool)
-        for v in ONE_OBJECT_IDS:
-            one_object |= verb == v
-        ok_object = torch.where(one_object.unsqueeze(-1), idx == subject.unsqueeze(-1), ok_object)
-        ok = torch.where((pos == 0).unsqueeze(-1), ok_subject, torch.where((pos == 1).unsqueeze(-1), is_verb, ok_object))
-        return torch.zeros_like(logits).masked_fill(~ok, float("-inf"))
+    def _grammar_table(n: int, device: torch.device) -> tuple[Tensor, Tensor]:
+        """The constrained decoder's additive masks over `n` symbols, built
+        once per decoding: by triple position (3, n), subjects being objects
+        (or button) or the end, verbs verbs, objects objects, table or
+        button; and which verb symbols take their subject as their object
+        (N_FIXED,)."""
+        idx = torch.arange(n, device=device)
+        is_ptr = idx >= N_FIXED
+        ok = torch.stack([is_ptr | (idx == BUTTON) | (idx == EOS), (idx >= 3) & ~is_ptr,
+                          is_ptr | (idx == TABLE) | (idx == BUTTON)])  # (3, n)
+        one_object = torch.zeros(N_FIXED, dtype=torch.bool, device=device)
+        one_object[sorted(ONE_OBJECT_IDS)] = True
+        return torch.zeros(3, n, device=device).masked_fill(~ok, float("-inf")), one_object
+
+    @staticmethod
+    def _grammar(table: Tensor, one_object: Tensor, pos: Tensor, subject: Tensor, verb: Tensor) -> Tensor:
+        """The additive mask (B, n) at triple positions `pos` (B,): the
+        position's row of `table`, and for a one-object verb only its subject."""
+        mask = table[pos]  # (B, n)
+        only_subject = (pos == 2) & one_object[verb.clamp(min=0, max=N_FIXED - 1)]  # (B,)
+        if bool(only_subject.any()):
+            own = torch.full_like(mask, float("-inf")).scatter_(1, subject.unsqueeze(1), 0.0)  # (B, n)
+            mask = torch.where(only_subject.unsqueeze(-1), own, mask)
+        return mask

@@ -1,6 +1,6 @@
 """Training the episodic memory: the main network, then E_hall.
 
-    python -m memory.train --data data --out memory/checkpoints/episodic.pt [--epochs 6] [--seed 0]
+    python -m memory.train --data data --out memory/checkpoints/episodic.pt [--epochs 5] [--seed 0]
 
 Phase 1 trains encoders and generator on (command, objects) -> plan with
 a one-cycle learning rate (warm up, then anneal to zero over `epochs`),
@@ -19,6 +19,7 @@ after phase 2, and `eval` reports both.
 from __future__ import annotations
 
 import argparse
+import ctypes
 import math
 import os
 import random
@@ -35,7 +36,7 @@ from torch.nn.parallel import DistributedDataParallel
 from tqdm import tqdm
 
 from memory import checkpoint
-from memory.dataset import read_pairs, user_mode_pairs, write_splits
+from memory.dataset import another_drink, read_pairs, user_mode_pairs, write_splits
 from memory.language import Behaviour, parse_sequence
 from memory.model import EpisodicNet, MemoryConfig
 from memory.rules import Intent, plan_for
@@ -47,9 +48,9 @@ from memory.vocab import Vocab, collate
 class TrainConfig:
     data: Path = Path("data")
     out: Path = checkpoint.DEFAULT_CHECKPOINT
-    epochs: int = 6
+    epochs: int = 5
     hall_epochs: int = 1
-    user_epochs: int = 3
+    user_epochs: int = 4
     batch: int = 128
     lr: float = 4e-3
     hall_lr: float = 3e-3
@@ -67,6 +68,9 @@ class TrainConfig:
     unserved_pool: bool = False
     unspoken_unnamed: bool = True
     occurrence_keys: bool = False
+    order_rank: bool = True
+    waiting_max: bool = True
+    hall_named: bool = True
     limit: int | None = None  # use only this many training pairs (CI's tiny run)
     val: int = 2000
     threads: int = 2
@@ -151,7 +155,8 @@ def one_cycle(total: int, warmup: float = 0.15) -> Callable[[int], float]:
 #: modules each one adds
 GROWABLE: dict[str, tuple[str, ...]] = {
     "lexical_match": ("match_first", "match_all", "unserved"), "modifier_match": ("match_modifier",),
-    "unserved_pool": ("pool_unserved",), "occurrence_keys": ("occurrence",),
+    "unserved_pool": ("pool_unserved",), "occurrence_keys": ("occurrence",), "order_rank": ("order",),
+    "waiting_max": ("waiting_in", "waiting_out"), "hall_named": ("hall_named_head",),
 }
 
 
@@ -159,7 +164,8 @@ def grown(net: EpisodicNet, cfg: TrainConfig) -> EpisodicNet:
     """`net` with the growable features `cfg` asks for and it lacks; they
     start at zero, so it computes what it did until fine-tuning moves them."""
     wanted = {"lexical_match": cfg.lexical_match, "modifier_match": cfg.lexical_match and cfg.modifier_match,
-              "unserved_pool": cfg.unserved_pool, "occurrence_keys": cfg.occurrence_keys}
+              "unserved_pool": cfg.unserved_pool, "occurrence_keys": cfg.occurrence_keys, "order_rank": cfg.order_rank,
+              "waiting_max": cfg.waiting_max, "hall_named": cfg.hall_named}
     add = {k for k, on in wanted.items() if on and not getattr(net.cfg, k)}
     unnamed = cfg.lexical_match and cfg.unspoken_unnamed  # no weights of its own: how user mode reads them
     if not add and net.cfg.unspoken_unnamed == unnamed:
@@ -186,7 +192,10 @@ def _train_main(cfg: TrainConfig, vocab: Vocab, train_set: list[Example], val: l
                                                                  modifier_match=cfg.modifier_match,
                                                                  unserved_pool=cfg.unserved_pool,
                                                                  unspoken_unnamed=cfg.unspoken_unnamed,
-                                                                 occurrence_keys=cfg.occurrence_keys))
+                                                                 occurrence_keys=cfg.occurrence_keys,
+                                                                 order_rank=cfg.order_rank,
+                                                                 waiting_max=cfg.waiting_max,
+                                                                 hall_named=cfg.hall_named))
     if cfg.pretrained and init is None:
         from memory.pretrained import initial_embedding
 
@@ -299,6 +308,14 @@ def unspoken_plan(e: Example) -> tuple[Behaviour, ...]:
     return tuple(plan_for("tidy", e.objects, Intent(place=place)))
 
 
+def settled(e: Example) -> bool:
+    """Whether the objects tell what an unspoken intention means: where a
+    drink on request lists other drinks beside the one its command named,
+    only the command's words chose, and E_hall, which hears none, would
+    learn a guess (one that takes the pepper for the drink in Experiment 3)."""
+    return e.family != "drink on request" or not any(another_drink(o, e.plan) for o in e.objects)
+
+
 def _train_user(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: TrainConfig,
                 rng: random.Random, start: float) -> None:
     """With E_hall in E_com's place, whole plans (the user's part
@@ -314,7 +331,7 @@ def _train_user(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: T
     extra = [Example(p.command, p.objects, p.plan, p.family)
              for p in user_mode_pairs(len(train_set) // 10, cfg.seed + 7)]
     if cfg.user_tunes == "hall":
-        tuned = list(net.e_hall.parameters())
+        tuned = [*net.e_hall.parameters(), *(net.hall_named_head.parameters() if net.cfg.hall_named else [])]
     else:
         tuned = [*net.cell.parameters(), *net.out.parameters(), *net.fixed.parameters(), *net.ptr_out.parameters(),
                  *net.att_com.parameters(), *net.init.parameters(),
@@ -325,7 +342,8 @@ def _train_user(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: T
         p.requires_grad_(True)
     opt = torch.optim.Adam(tuned, lr=cfg.user_lr)
     half = len(train_set) // 2  # E_hall's share; with "generator", E_com batches take the rest
-    per_epoch = math.ceil((half + len(extra)) / cfg.batch)
+    unspoken = [e for e in [*train_set[:half], *extra] if settled(e)]
+    per_epoch = math.ceil(len(unspoken) / cfg.batch)
     if cfg.user_tunes == "generator":
         per_epoch += math.ceil((len(train_set) - half) / cfg.batch)
     steps = cfg.user_epochs * per_epoch
@@ -335,7 +353,7 @@ def _train_user(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: T
     for epoch in range(1, cfg.user_epochs + 1):
         net.train()
         total, n = 0.0, 0
-        hall = [("hall", c) for c in batches([*train_set[:half], *extra], cfg.batch, rng)]
+        hall = [("hall", c) for c in batches(unspoken, cfg.batch, rng)]
         com = [("command", c) for c in batches(train_set[half:], cfg.batch, rng)] if cfg.user_tunes == "generator" else []
         for mode, chunk in (s for pair in zip_longest(hall, com) for s in pair if s is not None):
             batch = collate(vocab, [(e.command, e.objects, unspoken_plan(e) if mode == "hall" else e.plan)
@@ -354,6 +372,19 @@ def _train_user(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: T
         print(f"user epoch {epoch}: loss with E_hall {total / n:.4f}", flush=True)
     for p in net.parameters():
         p.requires_grad_(True)
+
+
+def keep_freed_memory() -> bool:
+    """Ask glibc to keep freed memory in the heap: a teacher-forced batch's
+    temporaries are tens of MB, and by default each goes back to the kernel
+    and faults in again zeroed (on 40 batches, 5.4 s of system time against
+    0.8 s).  False where there is no glibc."""
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+    except OSError:
+        return False
+    m_trim_threshold, m_mmap_threshold = -1, -3
+    return bool(libc.mallopt(m_mmap_threshold, 1 << 30) and libc.mallopt(m_trim_threshold, 1 << 31))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -377,6 +408,12 @@ def main(argv: Sequence[str] | None = None) -> int:
                          "(default: on)")
     ap.add_argument("--occurrence-keys", action=argparse.BooleanOptionalAction, default=TrainConfig.occurrence_keys,
                     help="key each object by its next unserved occurrence in the list as well")
+    ap.add_argument("--waiting-max", action=argparse.BooleanOptionalAction, default=TrainConfig.waiting_max,
+                    help="feed every step a max over the objects not served yet (default: on)")
+    ap.add_argument("--hall-named", action=argparse.BooleanOptionalAction, default=TrainConfig.hall_named,
+                    help="E_hall also imagines how a command would name each object (default: on)")
+    ap.add_argument("--order-rank", action=argparse.BooleanOptionalAction, default=TrainConfig.order_rank,
+                    help="key each object by the list-order rank of its next unserved occurrence (default: on)")
     ap.add_argument("--limit", type=int, default=None)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--batch", type=int, default=TrainConfig.batch)
@@ -393,8 +430,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                       pretrained=args.pretrained, coverage_attention=args.coverage_attention,
                       lexical_match=args.lexical_match, modifier_match=args.modifier_match,
                       unserved_pool=args.unserved_pool, unspoken_unnamed=args.unspoken_unnamed,
-                      occurrence_keys=args.occurrence_keys, user_lr=args.user_lr,
+                      occurrence_keys=args.occurrence_keys,
+                      order_rank=args.order_rank, waiting_max=args.waiting_max,
+                      hall_named=args.hall_named, user_lr=args.user_lr,
                       user_tunes=args.user_tunes)
+    keep_freed_memory()
     metrics = train(cfg)
     if not metrics:  # a DDP worker other than rank 0
         return 0

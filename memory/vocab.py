@@ -22,7 +22,7 @@ from torch import Tensor
 from memory.catalogue import catalogue
 from memory.errors import BehaviourError
 from memory.language import VERBS, Behaviour
-from memory.model import BUTTON, EOS, N_FIXED, NO_MODIFIER, TABLE, MemoryConfig
+from memory.model import BUTTON, EOS, N_FIXED, NO_MODIFIER, NO_POSITION, TABLE, MemoryConfig
 
 PAD, UNK, SEP = 0, 1, 2
 _SPECIAL = ("<pad>", "<unk>", "<sep>")
@@ -243,6 +243,17 @@ def collate(vocab: Vocab, examples: Sequence[tuple[str, Sequence[str], Sequence[
                 if e >= 0:
                     occ_pool[i, e, n, j] = 1.0
         batch["occ_pool"] = occ_pool / occ_pool.sum(-1, keepdim=True).clamp(min=1.0)
+    if cfg is not None and cfg.order_rank:
+        # where each name's occurrences stand in the list, then one slot past the last (none left)
+        k = max(max(Counter(o).values(), default=0) for _, o, _ in examples) + 1
+        occ_pos = torch.full((b, n_entries, k), NO_POSITION, dtype=torch.long)  # (B, E, K)
+        for i, (_, objects, _) in enumerate(examples):
+            index = {n: j for j, n in enumerate(distinct(objects))}
+            earlier: Counter[str] = Counter()
+            for j, o in enumerate(objects):
+                occ_pos[i, index[o], earlier[o]] = j
+                earlier[o] += 1
+        batch["occ_pos"] = occ_pos
     if lexical:
         match = torch.zeros(b, n_entries, 3, dtype=torch.long)
         for i, (command, objects, _) in enumerate(examples):

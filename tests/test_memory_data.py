@@ -12,6 +12,7 @@ from memory.dataset import (
     HELD_OUT_WRAPPERS,
     PHRASES,
     WRAPPERS,
+    another_drink,
     generate,
     read_pairs,
     write_splits,
@@ -120,3 +121,16 @@ def test_user_phase_pairs_add_clutter_that_cannot_change_the_plan() -> None:
         assert not p.plan or list(p.plan) == plan_for(p.family, p.objects, intent)
         if p.plan:  # listed as the executive asks: what the user's part handles first
             assert p.objects[0] == p.plan[0].subject
+        if p.family == "drink on request":  # one drink beside the cup, as in Experiment 3: the objects tell it
+            assert not any(another_drink(o, p.plan) for o in p.objects)
+    assert any(p.family == "drink on request" and any("shaker" in categories_of(o) for o in p.objects)
+               for p in pairs)
+
+
+def test_another_drink_is_what_a_command_could_have_named_instead() -> None:
+    plan = parse_sequence("cup grasp cup cup move table cup locate table cup release cup blue bottle grasp blue bottle "
+                          "blue bottle pour cup blue bottle locate blue bottle blue bottle release blue bottle",
+                          ("cup", "blue bottle"))
+    assert another_drink("coke", plan) and another_drink("red bottle", plan) and another_drink("soy sauce", plan)
+    assert not another_drink("blue bottle", plan)  # the plan's own drink
+    assert not another_drink("pepper", plan) and not another_drink("bowl", plan) and not another_drink("cup", plan)

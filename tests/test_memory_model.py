@@ -12,7 +12,8 @@ import torch
 from memory import checkpoint
 from memory.checkpoint import CheckpointError
 from memory.dataset import write_splits
-from memory.model import EOS, N_FIXED, EpisodicNet, MemoryConfig
+from memory.language import parse_sequence
+from memory.model import EOS, MAX_RANK, N_FIXED, NO_POSITION, EpisodicNet, MemoryConfig
 from memory.scoring import Example, evaluate, predict, token_f1
 from memory.train import TrainConfig, _train_user, load_examples, train
 from memory.vocab import NO_MODIFIER, Vocab, collate, plan_symbols, symbols_to_plan
@@ -149,7 +150,8 @@ def test_data_parallel_training_with_two_processes(tmp_path: Path) -> None:
 
 
 ALL_FEATURES = {"lexical_match": True, "modifier_match": True, "unserved_pool": True, "coverage_attention": True,
-                "occurrence_keys": True, "unspoken_unnamed": True}
+                "occurrence_keys": True, "unspoken_unnamed": True, "order_rank": True,
+                "waiting_max": True, "hall_named": True}
 
 
 @pytest.mark.parametrize(("cell", "features"), [("gru", {}), ("lstm", {}), ("sru", {}), ("gru", ALL_FEATURES)],
@@ -168,7 +170,8 @@ def test_every_cell_learns_a_plan_and_decodes_it(vocab: Vocab, cell: str, featur
         torch.nn.utils.clip_grad_norm_(net.parameters(), 1.0)  # as training does
         opt.step()
         losses.append(loss.item())
-    assert losses[-1] < losses[0] / 10
+    _, learnt = net.eval()(batch)  # without dropout: a dropped "yellow" in the last batch names no pot
+    assert learnt is not None and learnt.item() < losses[0] / 10
     ((plan, ok),) = predict(net, vocab, [Example("water the yellow pot", OBJECTS, ())])
     assert ok and plan == list(PLAN)
 
@@ -237,10 +240,11 @@ def test_growing_features_keeps_what_a_network_computes(vocab: Vocab) -> None:
 
     torch.manual_seed(2)
     net = EpisodicNet(MemoryConfig(vocab_size=len(vocab), max_steps=30)).eval()
-    everything = TrainConfig(lexical_match=True, modifier_match=True, unserved_pool=True, occurrence_keys=True)
+    everything = TrainConfig(lexical_match=True, modifier_match=True, unserved_pool=True, occurrence_keys=True,
+                             order_rank=True, waiting_max=True, hall_named=True)
     bigger = grown(net, everything).eval()
     assert bigger.cfg.lexical_match and bigger.cfg.modifier_match and bigger.cfg.unserved_pool
-    assert bigger.cfg.occurrence_keys
+    assert bigger.cfg.occurrence_keys and bigger.cfg.order_rank and bigger.cfg.waiting_max
     examples = [("water the yellow pot", OBJECTS, PLAN)]
     a, _ = net(collate(vocab, examples, net.cfg))
     b, _ = bigger(collate(vocab, examples, bigger.cfg))
@@ -266,3 +270,70 @@ def test_occurrence_keys_tell_the_repeats_of_a_name_apart(vocab: Vocab) -> None:
     torch.nn.init.eye_(net.occurrence.weight)
     enc = net.encode(batch)
     assert not torch.allclose(enc["occ"][0, 0, 0], enc["occ"][0, 0, 1])
+
+
+@pytest.mark.parametrize("cell", ["gru", "lstm", "sru"])
+def test_teacher_forcing_computes_what_decoding_steps_do(vocab: Vocab, cell: str) -> None:
+    # training runs a whole plan at once; decoding runs `_step` one symbol at a time: they must agree, or
+    # what training taught is not what decoding asks
+    torch.manual_seed(5)
+    net = EpisodicNet(MemoryConfig(vocab_size=len(vocab), cell=cell, max_steps=30, **ALL_FEATURES)).eval()
+    with torch.no_grad():
+        for p in net.parameters():  # the features' zero-initialised weights would hide a mismatch
+            p.add_(0.1 * torch.randn_like(p))
+    toys = ("red arc toy", "red square toy", "red arc toy", "toy box a")
+    toy_plan = [(t, v, t if v == "grasp" else "toy box a") for t in toys[:3] for v in ("grasp", "throw")]
+    batch = collate(vocab, [("water the yellow pot", OBJECTS, PLAN), ("sort the toys", toys, toy_plan)], net.cfg)
+    logits, _ = net(batch)
+    enc = net.encode(batch)
+    target = batch["target"]
+    prev, h, cov, steps = torch.full_like(target[:, 0], EOS), enc["h0"], torch.zeros(2, 4, 2), []
+    with torch.no_grad():
+        for t in range(target.size(1)):
+            step, h = net._step(enc, prev, h, cov)
+            steps.append(step)
+            prev = target[:, t].clamp(min=0)
+            cov = net._count(cov, prev, torch.full_like(prev, t % 3))
+    stepped = torch.stack(steps, dim=1)
+    finite = torch.isfinite(stepped)
+    assert torch.equal(finite, torch.isfinite(logits))
+    assert torch.allclose(logits[finite], stepped[finite], atol=1e-4)
+
+
+def test_order_rank_follows_the_list_past_what_is_served(vocab: Vocab) -> None:
+    # "same colour: list order" with a red square toy between two red arc toys: after the first red arc
+    # toy the red square toy comes first, then the second red arc toy
+    toys = ("red arc toy", "red square toy", "red arc toy", "toy box a")
+    batch = collate(vocab, [("sort the toys", toys, None)], MemoryConfig(vocab_size=len(vocab), order_rank=True))
+    assert batch["occ_pos"][0].tolist() == [[0, 2, NO_POSITION], [1, NO_POSITION, NO_POSITION],
+                                            [3, NO_POSITION, NO_POSITION]]
+    served = torch.tensor([[[0, 0, 0], [1, 0, 0], [1, 1, 0], [2, 1, 0]]])  # (1, T, E): times each was an object
+    rank = EpisodicNet._rank(batch["occ_pos"], served)[0].tolist()
+    assert rank == [[0, 1, 2], [1, 0, 2], [0, MAX_RANK + 1, 1], [MAX_RANK + 1, MAX_RANK + 1, 0]]
+
+
+def test_e_hall_imagines_how_a_command_would_name_each_object(vocab: Vocab) -> None:
+    # the generator picks a drink on request by its name; in user mode nobody says it, so E_hall's head must
+    # give the objects what a command's lexical match would, and command mode must never see that head
+    torch.manual_seed(6)
+    cfg = MemoryConfig(vocab_size=len(vocab), max_steps=30, lexical_match=True, unspoken_unnamed=True, hall_named=True)
+    net = EpisodicNet(cfg).eval()
+    batch = collate(vocab, [("bring me a cup of coke", ("cup", "pepper", "coke"), None)], cfg)
+    assert torch.equal(net.encode(batch, "hall")["named"], net.encode(batch, "zero")["named"])  # starts at zero
+    torch.nn.init.normal_(net.hall_named_head.weight)
+    hall, command = net.encode(batch, "hall")["named"], net.encode(batch, "command")["named"]
+    assert not torch.allclose(hall, net.encode(batch, "zero")["named"])
+    assert not torch.allclose(hall[0, 1], hall[0, 2])  # one imagined name per object, from E_hall's own states
+    torch.nn.init.normal_(net.hall_named_head.bias)
+    assert torch.equal(command, net.encode(batch, "command")["named"])
+
+
+def test_user_phase_leaves_out_requests_only_a_command_could_settle() -> None:
+    from memory.train import settled
+
+    plan = tuple(parse_sequence("cup grasp cup cup move table cup locate table cup release cup coke grasp coke "
+                                "coke pour cup coke locate coke coke release coke", ("cup", "coke")))
+    assert settled(Example("bring me coke", ("cup", "pepper", "coke", "bowl"), plan, "drink on request"))
+    assert not settled(Example("bring me coke", ("cup", "fanta", "coke"), plan, "drink on request"))
+    toys = Example("sort the toys", ("red arc toy", "toy box a"), (), "toys")
+    assert settled(toys)
