@@ -102,6 +102,12 @@ MAX_RANK = 15
 NO_POSITION = 1 << 20
 
 
+def _linear(layer: nn.Linear, x: Tensor) -> Tensor:
+    """`layer(x)` without the module call, which costs as much as the product
+    itself at one decoding step of one command."""
+    return F.linear(x, layer.weight, layer.bias)
+
+
 class SRU(nn.Module):
     """The Simple Recurrent Unit (Lei et al. 2018), one bidirectional layer:
     every matrix product runs over the whole sequence at once, and only an
@@ -199,7 +205,8 @@ class _Attention(nn.Module):
     def forward(self, query: Tensor, keys: Tensor, projected: Tensor, mask: Tensor) -> Tensor:
         shared = keys.dim() == 3
         proj = projected.unsqueeze(1) if shared else projected  # (B, 1 or T, W, dim)
-        scores = self.v(torch.tanh(proj + self.q(query).unsqueeze(2))).squeeze(-1)  # (B, T, W)
+        q = F.linear(query, self.q.weight)  # (B, T, dim); functional: no module-call overhead per step
+        scores = F.linear(torch.tanh(proj + q.unsqueeze(2)), self.v.weight).squeeze(-1)  # (B, T, W)
         weights = F.softmax(scores.masked_fill(~mask.unsqueeze(1), float("-inf")), dim=-1)  # (B, T, W)
         if shared:
             return torch.bmm(weights, keys)  # (B, T, key)
@@ -404,8 +411,8 @@ class EpisodicNet(nn.Module):
         its encoding plus embeddings of its coverage (and rank); scoring
         each embedding table against the query once and gathering is the
         same sum as building every key, without (B, T, E, 2H) tensors."""
-        c_obj = self.att_obj(h, enc["obj"], enc["obj_proj"], enc["obj_mask"])  # (B, T, 2H)
-        c_com = self.att_com(h, enc["com"], enc["com_proj"], enc["com_mask"])  # (B, T, 2H)
+        c_obj = self.att_obj.forward(h, enc["obj"], enc["obj_proj"], enc["obj_mask"])  # (B, T, 2H)
+        c_com = self.att_com.forward(h, enc["com"], enc["com_proj"], enc["com_mask"])  # (B, T, 2H)
         c = cov.clamp(max=self.cfg.max_count).long()  # (B, T, E, 2)
         reads = [h, c_obj, c_com]
         rank = self._rank(enc["occ_pos"], cov[..., 1]) if self.cfg.order_rank else None  # (B, T, E)
@@ -414,16 +421,16 @@ class EpisodicNet(nn.Module):
             if rank is not None:
                 keys = keys + self.order(rank)  # (B, T, E, 2H)
             reads.append(self.att_ent(h, keys, self.att_ent.k(keys), enc["entry_mask"]))  # (B, T, 2H)
-        o = torch.tanh(self.out(self._dropped(torch.cat(reads, dim=-1))))  # (B, T, 2H)
+        o = torch.tanh(_linear(self.out, self._dropped(torch.cat(reads, dim=-1))))  # (B, T, 2H)
         waiting = ((cov[..., 1] == 0) & enc["entry_mask"].unsqueeze(1)).to(o.dtype)  # (B, T, E)
         if self.cfg.lexical_match:  # what the command named that no behaviour has served yet
-            o = o + self.unserved(torch.bmm(waiting, enc["named"]))  # (B, T, 2H)
+            o = o + _linear(self.unserved, torch.bmm(waiting, enc["named"]))  # (B, T, 2H)
         if self.cfg.unserved_pool:  # what is listed and not served yet
-            o = o + self.pool_unserved(torch.bmm(waiting, enc["entries"]))  # (B, T, 2H)
+            o = o + _linear(self.pool_unserved, torch.bmm(waiting, enc["entries"]))  # (B, T, 2H)
         if self.cfg.waiting_max:  # whether anything of a kind still waits: -1 where nothing does
             feats = enc["waiting_feats"].unsqueeze(1).masked_fill(waiting.unsqueeze(-1) == 0, -1.0)  # (B, T, E, 2H)
-            o = o + self.waiting_out(feats.max(2).values)  # (B, T, 2H)
-        q = self.ptr_out(o)  # (B, T, 2H)
+            o = o + _linear(self.waiting_out, feats.max(2).values)  # (B, T, 2H)
+        q = _linear(self.ptr_out, o)  # (B, T, 2H)
         ptr_logits = torch.bmm(q, enc["entries"].transpose(1, 2))  # (B, T, E)
         ptr_logits = ptr_logits + (q @ self.cov_subject.weight.t()).gather(2, c[..., 0])  # (B, T, E)
         ptr_logits = ptr_logits + (q @ self.cov_object.weight.t()).gather(2, c[..., 1])
@@ -435,11 +442,15 @@ class EpisodicNet(nn.Module):
             per_occ = torch.einsum("btd,bekd->btek", q, occ)  # (B, T, E, K)
             ptr_logits = ptr_logits + per_occ.gather(3, nxt.unsqueeze(-1)).squeeze(-1)
         ptr_logits = ptr_logits.masked_fill(~enc["entry_mask"].unsqueeze(1), float("-inf"))
-        return torch.cat([self.fixed(o), ptr_logits], dim=-1)
+        return torch.cat([_linear(self.fixed, o), ptr_logits], dim=-1)
 
     def _advance(self, enc: dict[str, Tensor], prev: Tensor, h: Tensor) -> Tensor:
         """The generator's new state (B, state_size) after previous symbols (B,)."""
-        out: Tensor = self.cell(self._dropped(self._inputs(enc, prev.unsqueeze(1)).squeeze(1)), h)
+        x = self._dropped(self._inputs(enc, prev.unsqueeze(1)).squeeze(1))  # (B, emb)
+        if isinstance(self.cell, nn.GRUCell):  # torch's cell itself, without the module call per step
+            c = self.cell
+            return torch.gru_cell(x, h, c.weight_ih, c.weight_hh, c.bias_ih, c.bias_hh)
+        out: Tensor = self.cell(x, h)
         return out
 
     def _step(self, enc: dict[str, Tensor], prev: Tensor, h: Tensor, cov: Tensor) -> tuple[Tensor, Tensor]:
@@ -537,7 +548,8 @@ class EpisodicNet(nn.Module):
             done = done | (nxt == EOS)
             if bool(done.all()):
                 break
-            cov = self._count(cov, nxt, pos)
+            if beam > 1 or bool((pos != 1).any()):  # a verb counts for no object
+                cov = self._count(cov, nxt, pos)
             prev, pos = nxt, (pos + 1) % 3
             if beam == 1 and int(done.sum()) * 4 >= done.numel():  # a quarter has ended: drop those rows
                 live = ~done
