@@ -1,4 +1,4 @@
-"""The episodic memory's network (paper Figs. 3 and 4), in one file.
+"""The episodic memory's network (paper Figs. 3 and 4); its layers are in `memory/layers.py`.
 
 Two bidirectional encoders share one word embedding: E_obj over the
 object list's words, E_com over the command's.  A word's vector is its
@@ -6,12 +6,13 @@ word embedding plus the mean of its hashed character n-grams (fastText
 style), so a typo or an unseen word still lands near the word it resembles.
 The generator G is a recurrent cell with Bahdanau attention over both
 encoders' states.  Cells: GRU (the default), LSTM or SRU (the paper's,
-written out below); `bench/memory_variants.py` compares them.  Its output
+written out in `memory/layers.py`); `bench/memory_variants.py` compares them.  Its output
 symbols are the verbs, `table`, `button`, end-of-plan, and a *pointer* to
 each distinct object of the list: the object's score is the decoder state
 against the object's encoding (plus its coverage, its multiplicity and, with
-`lexical_match`, how well the command's words match its name), so a plan
-can only name listed objects and unseen names are copied, not generated.
+`lexical_match`, how well the command's words match its name, and with
+`order_rank`, where its next unserved occurrence stands in the list), so a
+plan can only name listed objects and unseen names are copied, not generated.
 E_hall, trained afterwards to reproduce E_com's
 last state from the object list alone (Eq. 4), stands in for E_com when
 the user acts instead of speaking.
@@ -27,6 +28,7 @@ from torch import Tensor, nn
 from torch.nn.utils.rnn import pack_padded_sequence, pad_packed_sequence
 
 from memory.language import ONE_OBJECT_VERBS, VERBS
+from memory.layers import SRU, Attention, LSTMCell, SRUCell, linear
 
 #: Fixed output symbols; pointers to objects follow them.
 EOS, TABLE, BUTTON = 0, 1, 2
@@ -102,76 +104,6 @@ MAX_RANK = 15
 NO_POSITION = 1 << 20
 
 
-def _linear(layer: nn.Linear, x: Tensor) -> Tensor:
-    """`layer(x)` without the module call, which costs as much as the product
-    itself at one decoding step of one command."""
-    return F.linear(x, layer.weight, layer.bias)
-
-
-class SRU(nn.Module):
-    """The Simple Recurrent Unit (Lei et al. 2018), one bidirectional layer:
-    every matrix product runs over the whole sequence at once, and only an
-    element-wise recurrence is left to the time loop."""
-
-    def __init__(self, inp: int, hidden: int) -> None:
-        super().__init__()
-        self.hidden = hidden
-        self.w = nn.Linear(inp, 2 * 4 * hidden)  # candidate, forget, reset, highway input; both directions
-        self.v = nn.Parameter(torch.zeros(2, 2, hidden))  # peephole weights of forget and reset gates
-
-    def forward(self, x: Tensor, lengths: Tensor) -> tuple[Tensor, Tensor]:
-        b, t, _ = x.shape
-        u = self.w(x).view(b, t, 2, 4, self.hidden)  # (B, T, dir, 4, H)
-        valid = (torch.arange(t, device=x.device).unsqueeze(0) < lengths.to(x.device).unsqueeze(1))  # (B, T)
-        outs, lasts = [], []
-        for d in range(2):
-            c = x.new_zeros(b, self.hidden)
-            hs: list[Tensor] = [x.new_zeros(0)] * t
-            steps = range(t) if d == 0 else range(t - 1, -1, -1)
-            for i in steps:
-                cand, f_in, r_in, hw = u[:, i, d].unbind(1)  # (B, H) each
-                f = torch.sigmoid(f_in + self.v[d, 0] * c)
-                r = torch.sigmoid(r_in + self.v[d, 1] * c)
-                c_new = f * c + (1 - f) * cand
-                c = torch.where(valid[:, i].unsqueeze(-1), c_new, c)  # padding leaves the state alone
-                hs[i] = r * torch.tanh(c) + (1 - r) * hw
-            outs.append(torch.stack(hs, dim=1) * valid.unsqueeze(-1))  # (B, T, H)
-            lasts.append(torch.tanh(c))
-        return torch.cat(outs, dim=-1), torch.cat(lasts, dim=-1)  # (B, T, 2H), (B, 2H)
-
-
-class SRUCell(nn.Module):
-    """The SRU's recurrence for the generator, one step at a time; the state
-    is (h, c) packed side by side so the generator code stays cell-agnostic."""
-
-    def __init__(self, inp: int, hidden: int) -> None:
-        super().__init__()
-        self.hidden = hidden
-        self.w = nn.Linear(inp, 4 * hidden)
-        self.v = nn.Parameter(torch.zeros(2, hidden))
-
-    def forward(self, x: Tensor, state: Tensor) -> Tensor:
-        c = state[:, self.hidden:]
-        cand, f_in, r_in, hw = self.w(x).chunk(4, dim=-1)  # (B, H) each
-        f = torch.sigmoid(f_in + self.v[0] * c)
-        r = torch.sigmoid(r_in + self.v[1] * c)
-        c = f * c + (1 - f) * cand
-        return torch.cat([r * torch.tanh(c) + (1 - r) * hw, c], dim=-1)  # (B, 2H): h, c
-
-
-class LSTMCell(nn.Module):
-    """nn.LSTMCell with (h, c) packed side by side as one state tensor."""
-
-    def __init__(self, inp: int, hidden: int) -> None:
-        super().__init__()
-        self.hidden = hidden
-        self.cell = nn.LSTMCell(inp, hidden)
-
-    def forward(self, x: Tensor, state: Tensor) -> Tensor:
-        h, c = self.cell(x, (state[:, : self.hidden], state[:, self.hidden:]))
-        return torch.cat([h, c], dim=-1)
-
-
 class _Encoder(nn.Module):
     def __init__(self, cfg: MemoryConfig) -> None:
         super().__init__()
@@ -194,25 +126,6 @@ class _Encoder(nn.Module):
         return states, torch.cat([h[0], h[1]], dim=-1)  # (B, 2H)
 
 
-class _Attention(nn.Module):
-    """Bahdanau (additive) attention for T queries at once; the keys are
-    shared by every query (B, W, key) or one set per query (B, T, W, key)."""
-
-    def __init__(self, query: int, key: int, dim: int) -> None:
-        super().__init__()
-        self.q, self.k, self.v = nn.Linear(query, dim, bias=False), nn.Linear(key, dim), nn.Linear(dim, 1, bias=False)
-
-    def forward(self, query: Tensor, keys: Tensor, projected: Tensor, mask: Tensor) -> Tensor:
-        shared = keys.dim() == 3
-        proj = projected.unsqueeze(1) if shared else projected  # (B, 1 or T, W, dim)
-        q = F.linear(query, self.q.weight)  # (B, T, dim); functional: no module-call overhead per step
-        scores = F.linear(torch.tanh(proj + q.unsqueeze(2)), self.v.weight).squeeze(-1)  # (B, T, W)
-        weights = F.softmax(scores.masked_fill(~mask.unsqueeze(1), float("-inf")), dim=-1)  # (B, T, W)
-        if shared:
-            return torch.bmm(weights, keys)  # (B, T, key)
-        return (weights.unsqueeze(-1) * keys).sum(2)  # (B, T, key)
-
-
 class EpisodicNet(nn.Module):
     def __init__(self, cfg: MemoryConfig) -> None:
         super().__init__()
@@ -230,8 +143,8 @@ class EpisodicNet(nn.Module):
         self.state_size = h2 if cfg.cell == "gru" else 2 * h2
         self.h2 = h2
         self.cell: nn.Module = {"gru": nn.GRUCell, "lstm": LSTMCell, "sru": SRUCell}[cfg.cell](cfg.emb, h2)
-        self.att_obj, self.att_com = _Attention(h2, h2, cfg.attn), _Attention(h2, h2, cfg.attn)
-        self.att_ent = _Attention(h2, h2, cfg.attn) if cfg.coverage_attention else None
+        self.att_obj, self.att_com = Attention(h2, h2, cfg.attn), Attention(h2, h2, cfg.attn)
+        self.att_ent = Attention(h2, h2, cfg.attn) if cfg.coverage_attention else None
         self.out = nn.Linear((4 if cfg.coverage_attention else 3) * h2, h2)
         self.fixed = nn.Linear(h2, N_FIXED)
         self.ptr_out = nn.Linear(h2, h2)
@@ -421,16 +334,16 @@ class EpisodicNet(nn.Module):
             if rank is not None:
                 keys = keys + self.order(rank)  # (B, T, E, 2H)
             reads.append(self.att_ent(h, keys, self.att_ent.k(keys), enc["entry_mask"]))  # (B, T, 2H)
-        o = torch.tanh(_linear(self.out, self._dropped(torch.cat(reads, dim=-1))))  # (B, T, 2H)
+        o = torch.tanh(linear(self.out, self._dropped(torch.cat(reads, dim=-1))))  # (B, T, 2H)
         waiting = ((cov[..., 1] == 0) & enc["entry_mask"].unsqueeze(1)).to(o.dtype)  # (B, T, E)
         if self.cfg.lexical_match:  # what the command named that no behaviour has served yet
-            o = o + _linear(self.unserved, torch.bmm(waiting, enc["named"]))  # (B, T, 2H)
+            o = o + linear(self.unserved, torch.bmm(waiting, enc["named"]))  # (B, T, 2H)
         if self.cfg.unserved_pool:  # what is listed and not served yet
-            o = o + _linear(self.pool_unserved, torch.bmm(waiting, enc["entries"]))  # (B, T, 2H)
+            o = o + linear(self.pool_unserved, torch.bmm(waiting, enc["entries"]))  # (B, T, 2H)
         if self.cfg.waiting_max:  # whether anything of a kind still waits: -1 where nothing does
             feats = enc["waiting_feats"].unsqueeze(1).masked_fill(waiting.unsqueeze(-1) == 0, -1.0)  # (B, T, E, 2H)
-            o = o + _linear(self.waiting_out, feats.max(2).values)  # (B, T, 2H)
-        q = _linear(self.ptr_out, o)  # (B, T, 2H)
+            o = o + linear(self.waiting_out, feats.max(2).values)  # (B, T, 2H)
+        q = linear(self.ptr_out, o)  # (B, T, 2H)
         ptr_logits = torch.bmm(q, enc["entries"].transpose(1, 2))  # (B, T, E)
         ptr_logits = ptr_logits + (q @ self.cov_subject.weight.t()).gather(2, c[..., 0])  # (B, T, E)
         ptr_logits = ptr_logits + (q @ self.cov_object.weight.t()).gather(2, c[..., 1])
@@ -442,7 +355,7 @@ class EpisodicNet(nn.Module):
             per_occ = torch.einsum("btd,bekd->btek", q, occ)  # (B, T, E, K)
             ptr_logits = ptr_logits + per_occ.gather(3, nxt.unsqueeze(-1)).squeeze(-1)
         ptr_logits = ptr_logits.masked_fill(~enc["entry_mask"].unsqueeze(1), float("-inf"))
-        return torch.cat([_linear(self.fixed, o), ptr_logits], dim=-1)
+        return torch.cat([linear(self.fixed, o), ptr_logits], dim=-1)
 
     def _advance(self, enc: dict[str, Tensor], prev: Tensor, h: Tensor) -> Tensor:
         """The generator's new state (B, state_size) after previous symbols (B,)."""
