@@ -151,6 +151,10 @@ def one_cycle(total: int, warmup: float = 0.15) -> Callable[[int], float]:
     return factor
 
 
+#: The network's switches that training passes on to `MemoryConfig` as they are
+MODEL_FEATURES = ("coverage_attention", "lexical_match", "modifier_match", "unserved_pool", "unspoken_unnamed",
+                  "occurrence_keys", "order_rank", "waiting_max", "hall_named")
+
 #: Features a trained network can gain (their weights start at zero): the
 #: modules each one adds
 GROWABLE: dict[str, tuple[str, ...]] = {
@@ -163,9 +167,8 @@ GROWABLE: dict[str, tuple[str, ...]] = {
 def grown(net: EpisodicNet, cfg: TrainConfig) -> EpisodicNet:
     """`net` with the growable features `cfg` asks for and it lacks; they
     start at zero, so it computes what it did until fine-tuning moves them."""
-    wanted = {"lexical_match": cfg.lexical_match, "modifier_match": cfg.lexical_match and cfg.modifier_match,
-              "unserved_pool": cfg.unserved_pool, "occurrence_keys": cfg.occurrence_keys, "order_rank": cfg.order_rank,
-              "waiting_max": cfg.waiting_max, "hall_named": cfg.hall_named}
+    wanted = {k: bool(getattr(cfg, k)) for k in GROWABLE}
+    wanted["modifier_match"] &= cfg.lexical_match
     add = {k for k, on in wanted.items() if on and not getattr(net.cfg, k)}
     unnamed = cfg.lexical_match and cfg.unspoken_unnamed  # no weights of its own: how user mode reads them
     if not add and net.cfg.unspoken_unnamed == unnamed:
@@ -186,16 +189,8 @@ def _train_main(cfg: TrainConfig, vocab: Vocab, train_set: list[Example], val: l
                 start: float, world: int, rank: int, init: EpisodicNet | None = None) -> EpisodicNet:
     """Phase 1, keeping the best epoch on `cfg.out`; resumable from the
     `.resume.pt` file written after every epoch; fine-tunes `init` if given."""
-    net = init if init is not None else EpisodicNet(MemoryConfig(vocab_size=len(vocab), cell=cfg.cell,
-                                                                 coverage_attention=cfg.coverage_attention,
-                                                                 lexical_match=cfg.lexical_match,
-                                                                 modifier_match=cfg.modifier_match,
-                                                                 unserved_pool=cfg.unserved_pool,
-                                                                 unspoken_unnamed=cfg.unspoken_unnamed,
-                                                                 occurrence_keys=cfg.occurrence_keys,
-                                                                 order_rank=cfg.order_rank,
-                                                                 waiting_max=cfg.waiting_max,
-                                                                 hall_named=cfg.hall_named))
+    features = {k: getattr(cfg, k) for k in MODEL_FEATURES}
+    net = init if init is not None else EpisodicNet(MemoryConfig(vocab_size=len(vocab), cell=cfg.cell, **features))
     if cfg.pretrained and init is None:
         from memory.pretrained import initial_embedding
 
@@ -427,13 +422,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     cfg = TrainConfig(data=args.data, out=args.out, epochs=args.epochs, hall_epochs=args.hall_epochs,
                       user_epochs=args.user_epochs, limit=args.limit, seed=args.seed, batch=args.batch,
                       resume=args.resume, lr=args.lr, init=args.init, cell=args.cell,
-                      pretrained=args.pretrained, coverage_attention=args.coverage_attention,
-                      lexical_match=args.lexical_match, modifier_match=args.modifier_match,
-                      unserved_pool=args.unserved_pool, unspoken_unnamed=args.unspoken_unnamed,
-                      occurrence_keys=args.occurrence_keys,
-                      order_rank=args.order_rank, waiting_max=args.waiting_max,
-                      hall_named=args.hall_named, user_lr=args.user_lr,
-                      user_tunes=args.user_tunes)
+                      pretrained=args.pretrained, user_lr=args.user_lr, user_tunes=args.user_tunes,
+                      **{k: getattr(args, k) for k in MODEL_FEATURES})
     keep_freed_memory()
     metrics = train(cfg)
     if not metrics:  # a DDP worker other than rank 0
