@@ -43,7 +43,7 @@ class MemoryConfig:
     vocab_size: int = 1000
     emb: int = 96
     hidden: int = 128
-    attn: int = 64  # Bahdanau attention's width: 128 costs a fifth more training time for no gain
+    attn: int = 64  # Bahdanau attention's width; 128 cost a fifth more time per training batch
     dropout: float = 0.1
     max_steps: int = 90  # output symbols, 3 per behaviour, plus end
     cell: str = "gru"  # gru | lstm | sru
