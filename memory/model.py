@@ -27,15 +27,8 @@ import torch.nn.functional as F
 from torch import Tensor, nn
 from torch.nn.utils.rnn import pack_padded_sequence, pad_packed_sequence
 
-from memory.language import ONE_OBJECT_VERBS, VERBS
+from memory.grammar import EOS, N_FIXED, grammar_mask, grammar_table
 from memory.layers import SRU, Attention, LSTMCell, SRUCell, linear
-
-#: Fixed output symbols; pointers to objects follow them.
-EOS, TABLE, BUTTON = 0, 1, 2
-FIXED = ("<eos>", "table", "button", *VERBS)
-N_FIXED = len(FIXED)
-VERB_IDS = tuple(range(3, N_FIXED))
-ONE_OBJECT_IDS = frozenset(3 + VERBS.index(v) for v in ONE_OBJECT_VERBS)
 
 
 @dataclass
@@ -427,7 +420,7 @@ class EpisodicNet(nn.Module):
         # greedy: finished rows leave the batch, and their symbols wait in `res`
         res = torch.full((b, self.cfg.max_steps), EOS, dtype=torch.long, device=dev)
         rows, steps = torch.arange(b, device=dev), 0
-        table, one_object = self._grammar_table(N_FIXED + enc["entry_mask"].size(1), dev)
+        table, one_object = grammar_table(N_FIXED + enc["entry_mask"].size(1), dev)
         for t in range(self.cfg.max_steps):
             # the object of a one-object verb is its subject: the grammar leaves one symbol, so greedy
             # decoding needs only the new state, not the step's scores
@@ -438,7 +431,7 @@ class EpisodicNet(nn.Module):
             else:
                 logits, h = self._step(enc, prev, h, cov)
                 if constrained:
-                    logits = logits + self._grammar(table, one_object, pos, subject, verb)
+                    logits = logits + grammar_mask(table, one_object, pos, subject, verb)
             if beam == 1:
                 nxt = torch.where(done, torch.full_like(prev, EOS), subject if logits is None else logits.argmax(-1))
                 res[rows, t] = nxt
@@ -472,29 +465,3 @@ class EpisodicNet(nn.Module):
         if beam == 1:
             return res[:, :steps]
         return torch.stack(out, dim=1)[::beam]  # topk sorts: each example's first row is its best
-
-    @staticmethod
-    def _grammar_table(n: int, device: torch.device) -> tuple[Tensor, Tensor]:
-        """The constrained decoder's additive masks over `n` symbols, built
-        once per decoding: by triple position (3, n), subjects being objects
-        (or button) or the end, verbs verbs, objects objects, table or
-        button; and which verb symbols take their subject as their object
-        (N_FIXED,)."""
-        idx = torch.arange(n, device=device)
-        is_ptr = idx >= N_FIXED
-        ok = torch.stack([is_ptr | (idx == BUTTON) | (idx == EOS), (idx >= 3) & ~is_ptr,
-                          is_ptr | (idx == TABLE) | (idx == BUTTON)])  # (3, n)
-        one_object = torch.zeros(N_FIXED, dtype=torch.bool, device=device)
-        one_object[sorted(ONE_OBJECT_IDS)] = True
-        return torch.zeros(3, n, device=device).masked_fill(~ok, float("-inf")), one_object
-
-    @staticmethod
-    def _grammar(table: Tensor, one_object: Tensor, pos: Tensor, subject: Tensor, verb: Tensor) -> Tensor:
-        """The additive mask (B, n) at triple positions `pos` (B,): the
-        position's row of `table`, and for a one-object verb only its subject."""
-        mask = table[pos]  # (B, n)
-        only_subject = (pos == 2) & one_object[verb.clamp(min=0, max=N_FIXED - 1)]  # (B,)
-        if bool(only_subject.any()):
-            own = torch.full_like(mask, float("-inf")).scatter_(1, subject.unsqueeze(1), 0.0)  # (B, n)
-            mask = torch.where(only_subject.unsqueeze(-1), own, mask)
-        return mask

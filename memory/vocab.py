@@ -21,8 +21,9 @@ from torch import Tensor
 
 from memory.catalogue import catalogue
 from memory.errors import BehaviourError
+from memory.grammar import BUTTON, EOS, N_FIXED, TABLE
 from memory.language import VERBS, Behaviour
-from memory.model import BUTTON, EOS, N_FIXED, NO_MODIFIER, NO_POSITION, TABLE, MemoryConfig
+from memory.model import NO_MODIFIER, NO_POSITION, MemoryConfig
 
 PAD, UNK, SEP = 0, 1, 2
 _SPECIAL = ("<pad>", "<unk>", "<sep>")

@@ -12,8 +12,9 @@ import torch
 from memory import checkpoint
 from memory.checkpoint import CheckpointError
 from memory.dataset import write_splits
+from memory.grammar import EOS, N_FIXED
 from memory.language import parse_sequence
-from memory.model import EOS, MAX_RANK, N_FIXED, NO_POSITION, EpisodicNet, MemoryConfig
+from memory.model import MAX_RANK, NO_POSITION, EpisodicNet, MemoryConfig
 from memory.scoring import Example, evaluate, predict, token_f1
 from memory.train import TrainConfig, _train_user, load_examples, train
 from memory.vocab import NO_MODIFIER, Vocab, collate, plan_symbols, symbols_to_plan
