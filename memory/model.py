@@ -82,6 +82,11 @@ class MemoryConfig:
     #: goes): the generator learnt to pick a drink on request by its name, and
     #: the user's cup says nothing about which object is the drink
     hall_named: bool = False
+    #: how well the command names `table` (its lexical-match level), fed to
+    #: every step: a tidy goes to the table only when told so, as it goes to
+    #: a listed tray only when the command names it ("breakfast cereal
+    #: please" names no place, so it is no tidy); unnamed without a command
+    table_named: bool = False
 
     def to_dict(self) -> dict[str, float | int]:
         return asdict(self)
@@ -170,6 +175,9 @@ class EpisodicNet(nn.Module):
                 self.hall_named_head = nn.Linear(h2, h2)
             nn.init.zeros_(self.hall_named_head.weight)
             nn.init.zeros_(self.hall_named_head.bias)
+        if cfg.table_named:
+            self.table_match = nn.Embedding(4, h2)  # match levels 0-3
+            nn.init.zeros_(self.table_match.weight)
         if cfg.waiting_max:
             self.waiting_in, self.waiting_out = nn.Linear(h2, h2), nn.Linear(h2, h2, bias=False)
             nn.init.zeros_(self.waiting_out.weight)
@@ -235,6 +243,9 @@ class EpisodicNet(nn.Module):
             extra["occ"] = self.occurrence(torch.bmm(occ.view(b, e * k, w), obj_states)).view(b, e, k, -1)  # (B, E, K, 2H)
         if self.cfg.order_rank:
             extra["occ_pos"] = batch["occ_pos"]
+        if self.cfg.table_named:  # E_hall and the zero vector hear no words: the table is not named
+            level = batch["table_match"] if mode == "command" else torch.zeros_like(batch["table_match"])
+            extra["table_named"] = self.table_match(level)  # (B, 2H)
         if self.cfg.waiting_max:
             extra["waiting_feats"] = torch.tanh(self.waiting_in(entries))  # (B, E, 2H)
         return {**extra,
@@ -336,6 +347,8 @@ class EpisodicNet(nn.Module):
         if self.cfg.waiting_max:  # whether anything of a kind still waits: -1 where nothing does
             feats = enc["waiting_feats"].unsqueeze(1).masked_fill(waiting.unsqueeze(-1) == 0, -1.0)  # (B, T, E, 2H)
             o = o + linear(self.waiting_out, feats.max(2).values)  # (B, T, 2H)
+        if "table_named" in enc:
+            o = o + enc["table_named"].unsqueeze(1)  # (B, T, 2H)
         q = linear(self.ptr_out, o)  # (B, T, 2H)
         ptr_logits = torch.bmm(q, enc["entries"].transpose(1, 2))  # (B, T, E)
         ptr_logits = ptr_logits + (q @ self.cov_subject.weight.t()).gather(2, c[..., 0])  # (B, T, E)

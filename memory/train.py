@@ -71,6 +71,7 @@ class TrainConfig:
     order_rank: bool = True
     waiting_max: bool = True
     hall_named: bool = True
+    table_named: bool = True
     limit: int | None = None  # use only this many training pairs (CI's tiny run)
     val: int = 2000
     threads: int = 2
@@ -153,7 +154,7 @@ def one_cycle(total: int, warmup: float = 0.15) -> Callable[[int], float]:
 
 #: The network's switches that training passes on to `MemoryConfig` as they are
 MODEL_FEATURES = ("coverage_attention", "lexical_match", "modifier_match", "unserved_pool", "unspoken_unnamed",
-                  "occurrence_keys", "order_rank", "waiting_max", "hall_named")
+                  "occurrence_keys", "order_rank", "waiting_max", "hall_named", "table_named")
 
 #: Features a trained network can gain (their weights start at zero): the
 #: modules each one adds
@@ -161,6 +162,7 @@ GROWABLE: dict[str, tuple[str, ...]] = {
     "lexical_match": ("match_first", "match_all", "unserved"), "modifier_match": ("match_modifier",),
     "unserved_pool": ("pool_unserved",), "occurrence_keys": ("occurrence",), "order_rank": ("order",),
     "waiting_max": ("waiting_in", "waiting_out"), "hall_named": ("hall_named_head",),
+    "table_named": ("table_match",),
 }
 
 
@@ -407,6 +409,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                     help="feed every step a max over the objects not served yet (default: on)")
     ap.add_argument("--hall-named", action=argparse.BooleanOptionalAction, default=TrainConfig.hall_named,
                     help="E_hall also imagines how a command would name each object (default: on)")
+    ap.add_argument("--table-named", action=argparse.BooleanOptionalAction, default=TrainConfig.table_named,
+                    help="tell every step how well the command names the table (default: on)")
     ap.add_argument("--order-rank", action=argparse.BooleanOptionalAction, default=TrainConfig.order_rank,
                     help="key each object by the list-order rank of its next unserved occurrence (default: on)")
     ap.add_argument("--limit", type=int, default=None)

@@ -261,6 +261,8 @@ def collate(vocab: Vocab, examples: Sequence[tuple[str, Sequence[str], Sequence[
             for j, name in enumerate(distinct(objects)):
                 match[i, j] = torch.tensor(vocab.lexical_match(command, name))
         batch["match"] = match
+    if cfg is not None and cfg.table_named:
+        batch["table_match"] = torch.tensor([vocab.lexical_match(c, "table")[0] for c, _, _ in examples])
     if buckets:
         batch["com_ng"] = _gram_tensor(com_grams, wc)
         batch["obj_ng"] = _gram_tensor(obj_grams, wo)

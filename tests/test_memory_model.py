@@ -152,7 +152,7 @@ def test_data_parallel_training_with_two_processes(tmp_path: Path) -> None:
 
 ALL_FEATURES = {"lexical_match": True, "modifier_match": True, "unserved_pool": True, "coverage_attention": True,
                 "occurrence_keys": True, "unspoken_unnamed": True, "order_rank": True,
-                "waiting_max": True, "hall_named": True}
+                "waiting_max": True, "hall_named": True, "table_named": True}
 
 
 @pytest.mark.parametrize(("cell", "features"), [("gru", {}), ("lstm", {}), ("sru", {}), ("gru", ALL_FEATURES)],
@@ -242,10 +242,11 @@ def test_growing_features_keeps_what_a_network_computes(vocab: Vocab) -> None:
     torch.manual_seed(2)
     net = EpisodicNet(MemoryConfig(vocab_size=len(vocab), max_steps=30)).eval()
     everything = TrainConfig(lexical_match=True, modifier_match=True, unserved_pool=True, occurrence_keys=True,
-                             order_rank=True, waiting_max=True, hall_named=True)
+                             order_rank=True, waiting_max=True, hall_named=True, table_named=True)
     bigger = grown(net, everything).eval()
     assert bigger.cfg.lexical_match and bigger.cfg.modifier_match and bigger.cfg.unserved_pool
     assert bigger.cfg.occurrence_keys and bigger.cfg.order_rank and bigger.cfg.waiting_max
+    assert bigger.cfg.hall_named and bigger.cfg.table_named
     examples = [("water the yellow pot", OBJECTS, PLAN)]
     a, _ = net(collate(vocab, examples, net.cfg))
     b, _ = bigger(collate(vocab, examples, bigger.cfg))
@@ -327,6 +328,22 @@ def test_e_hall_imagines_how_a_command_would_name_each_object(vocab: Vocab) -> N
     assert not torch.allclose(hall[0, 1], hall[0, 2])  # one imagined name per object, from E_hall's own states
     torch.nn.init.normal_(net.hall_named_head.bias)
     assert torch.equal(command, net.encode(batch, "command")["named"])
+
+
+def test_every_step_hears_whether_the_command_named_the_table(vocab: Vocab) -> None:
+    # a tidy goes to the table only when the command says so: "breakfast cereal please" names no place
+    torch.manual_seed(7)
+    cfg = MemoryConfig(vocab_size=len(vocab), max_steps=30, table_named=True)
+    net = EpisodicNet(cfg).eval()
+    torch.nn.init.normal_(net.table_match.weight)
+    objects = ("corn flake cereal", "fresh milk", "tray")
+    commands = ["put the cereal on the table", "put the cereal on the tabel", "breakfast cereal please"]
+    batch = collate(vocab, [(c, objects, None) for c in commands], cfg)
+    assert batch["table_match"].tolist() == [3, 2, 0]
+    told = net.encode(batch)["table_named"]
+    assert not torch.allclose(told[0], told[2]) and not torch.allclose(told[1], told[2])
+    # with no command to hear, the table is not named, whatever words the batch holds
+    assert torch.equal(net.encode(batch, "hall")["table_named"], told[2].expand(3, -1))
 
 
 def test_user_phase_leaves_out_requests_only_a_command_could_settle() -> None:
