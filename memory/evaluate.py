@@ -85,7 +85,7 @@ def table(result: dict[str, Any]) -> str:
 
 
 def plot(history: list[dict[str, Any]], path: Path) -> bool:
-    """Training curves as the paper's Fig. 7: perplexity, EM and F1 per epoch, and E_hall's loss."""
+    """Training curves as the paper's Fig. 7: perplexity, EM and F1 per epoch, and E_hall's losses."""
     main = [h for h in history if h.get("phase") == "main"]
     hall = [h for h in history if h.get("phase") == "hall"]
     if not main:
@@ -105,9 +105,15 @@ def plot(history: list[dict[str, Any]], path: Path) -> bool:
     ax[1].set_title("exact match (validation)")
     ax[2].plot(ep, [h["val_f1"] for h in main])
     ax[2].set_title("token F1 (validation)")
-    if hall:
-        ax[3].plot([h["epoch"] for h in hall], [h["hall_loss"] for h in hall])
-    ax[3].set_title("E_hall Euclidean loss (train)")
+    # E_hall's phases one after the other: Eq. (4)'s distance, then the user phase's cross-entropy
+    user = [h for h in history if h.get("phase") == "user"]
+    ax[3].plot(range(1, len(hall) + 1), [h["hall_loss"] for h in hall], "o-", label="Eq. (4) distance")
+    ax[3].set_ylabel("Eq. (4) distance")
+    right = ax[3].twinx()
+    right.plot(range(len(hall) + 1, len(hall) + len(user) + 1), [h["train_loss_hall"] for h in user], "s-",
+               color="C1")
+    right.set_ylabel("user phase cross-entropy", color="C1")
+    ax[3].set_title("E_hall (train): Eq. (4), then the user phase")
     for a in ax:
         a.set_xlabel("epoch")
     fig.tight_layout()
