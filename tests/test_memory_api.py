@@ -99,7 +99,7 @@ def test_shipped_checkpoint_is_small() -> None:
 def test_shipped_checkpoint_on_the_iid_test_split(mem: EpisodicMemory, data: Path) -> None:
     result = evaluate(mem.net, mem.vocab, load_examples(data / "test.tsv"))
     assert result["well_formed"] == 1.0
-    # the shipped checkpoint measures EM 0.9980, F1 0.9998 here (the issue asks 0.995 and 0.995)
+    # the shipped checkpoint measures EM 0.9984, F1 0.9998 here (the issue asks 0.995 and 0.995)
     assert result["em"] >= 0.995 and result["f1"] >= 0.995, result
 
 
@@ -107,8 +107,8 @@ def test_shipped_checkpoint_in_user_mode(mem: EpisodicMemory, data: Path) -> Non
     rows = {(r["encoder"], r["prefix"], r["pairs"]): r
             for r in ablation(mem.net, mem.vocab, load_examples(data / "test.tsv", 1500))}
     assert rows[("E_hall", True, "all")]["em"] > rows[("zero vector", True, "all")]["em"]
-    # where the prefix settles the rest, E_hall must find it: the shipped checkpoint measures 0.955 on these
-    # pairs (0.946 on the whole test split; the issue asks 0.95), the zero vector 0.797 (cereal and drink on
+    # where the prefix settles the rest, E_hall must find it: the shipped checkpoint measures 0.980 on these
+    # pairs (0.987 on the whole test split; the issue asks 0.95), the zero vector 0.614 (cereal and drink on
     # request are where it fails; the order rank alone sorts toys)
     assert rows[("E_hall", True, "determined")]["em"] >= 0.93
     assert rows[("E_hall", True, "determined")]["em"] > rows[("zero vector", True, "determined")]["em"] + 0.1
