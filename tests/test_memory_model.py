@@ -198,6 +198,15 @@ def test_a_typo_keeps_most_of_its_character_ngrams(vocab: Vocab) -> None:
     assert batch["com_ng"][0, 2].count_nonzero().item() == len(typo)  # ...but its n-grams stay
 
 
+def test_ngram_ids_land_on_their_own_token() -> None:
+    from memory.vocab import _gram_tensor
+
+    rows = [[[5, 6], [], [7]], [[8, 9, 10]]]  # a word with no n-grams in between, rows of other lengths
+    assert _gram_tensor(rows, 4).tolist() == [[[5, 6, 0], [0, 0, 0], [7, 0, 0], [0, 0, 0]],
+                                              [[8, 9, 10], [0, 0, 0], [0, 0, 0], [0, 0, 0]]]
+    assert _gram_tensor([[], [[]]], 2).shape == (2, 2, 0)
+
+
 def test_the_network_counts_repeats_past_three(vocab: Vocab) -> None:
     toys = ("red arc toy",) * 5 + ("toy box a",)
     batch = collate(vocab, [("sort the toys", toys, None)], MemoryConfig(vocab_size=len(vocab)))
