@@ -27,6 +27,8 @@ from memory.language import VERBS, Behaviour
 from memory.model import NO_MODIFIER, NO_POSITION, MemoryConfig
 
 PAD, UNK, SEP = 0, 1, 2
+#: (command, name) lexical matches kept at most: the training split's 190,594 pairs fit
+MAX_MEMOISED = 1_000_000
 _SPECIAL = ("<pad>", "<unk>", "<sep>")
 _TOKEN = re.compile(r"[a-z0-9']+")
 
@@ -85,6 +87,8 @@ class Vocab:
                 v = cache[(a, b)] = similarity(a, b)
             return v
 
+        if len(pairs) >= MAX_MEMOISED:  # a long-lived executive hears new commands without end
+            pairs.clear()
         found = pairs[(command, name)] = _lexical_match(tokenize(command), tokenize(name), sim)
         return found
 

@@ -198,6 +198,16 @@ def test_a_typo_keeps_most_of_its_character_ngrams(vocab: Vocab) -> None:
     assert batch["com_ng"][0, 2].count_nonzero().item() == len(typo)  # ...but its n-grams stay
 
 
+def test_memoised_lexical_matches_stay_bounded(monkeypatch: pytest.MonkeyPatch, vocab: Vocab) -> None:
+    import memory.vocab
+
+    monkeypatch.setattr(memory.vocab, "MAX_MEMOISED", 3)
+    for i in range(10):
+        assert vocab.lexical_match(f"water the pot {i}", "pot")[0] == 3
+    assert len(vocab.__dict__["_match_cache"]) <= 3
+    assert vocab.lexical_match("water the pot 9", "pot") == vocab.lexical_match("water the pot 9", "pot")
+
+
 def test_ngram_ids_land_on_their_own_token() -> None:
     from memory.vocab import _gram_tensor
 
