@@ -107,7 +107,7 @@ def plot(history: list[dict[str, Any]], path: Path) -> bool:
     ax[2].set_title("token F1 (validation)")
     # E_hall's phases one after the other: Eq. (4)'s distance, then the user phase's cross-entropy
     user = [h for h in history if h.get("phase") == "user"]
-    ax[3].plot(range(1, len(hall) + 1), [h["hall_loss"] for h in hall], "o-", label="Eq. (4) distance")
+    ax[3].plot(range(1, len(hall) + 1), [h["hall_loss"] for h in hall], "o-")
     ax[3].set_ylabel("Eq. (4) distance")
     right = ax[3].twinx()
     right.plot(range(len(hall) + 1, len(hall) + len(user) + 1), [h["train_loss_hall"] for h in user], "s-",
