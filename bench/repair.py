@@ -24,11 +24,11 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from bt_exec.planning.domain import load_domain  # noqa: E402
-from bt_exec.planning.repair import RepairPlanner  # noqa: E402
-from bt_exec.world import World, load_yaml  # noqa: E402
-from memory.catalogue import catalogue  # noqa: E402
-from memory.language import Behaviour, parse_behaviour  # noqa: E402
+from core.catalogue import catalogue  # noqa: E402
+from core.language import Behaviour, parse_behaviour  # noqa: E402
+from core.world import World, load_yaml  # noqa: E402
+from planning.domain import load_domain  # noqa: E402
+from planning.repair import RepairPlanner  # noqa: E402
 
 ENGINES = {"pyperplan": "pyperplan EHS+hFF", "pyperplan-gbf": "pyperplan GBFS+hFF", "fast-downward": "Fast Downward"}
 BLOCKERS = [n for c in ("shaker", "squeezer", "drink", "sauce", "toy") for n in catalogue()[c]]

@@ -1,19 +1,30 @@
 """The `bt-exec` command line.  The only place errors become exit codes:
-0 success, 1 a normal failure (no repair exists), 2 bad input."""
+0 success, 1 a normal failure (expectations failed, no repair exists), 2 bad
+input, 3 a crash inside the project (one line on stderr; with `run --out`,
+the traceback in the run folder's crash.txt).  Also the only place that
+sets process-wide things: log levels, torch's thread count, Python's thread
+switch interval."""
 
 from __future__ import annotations
 
 import argparse
+import atexit
 import json
+import logging
+import os
 import sys
+import traceback
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from bt_exec.errors import BtExecError, InputError
-from memory.errors import EpisodicMemoryError
+from core.errors import BehaviourError, BtExecError, InputError
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_CRASH = 0, 1, 2, 3
+#: Seconds between Python's thread switches: OMPL calls back into Python for
+#: every collision check, and at the default 5 ms a busy control loop makes
+#: each callback wait a whole interval (a 10x slower planner).
+SWITCH_INTERVAL_S = 0.0002
 
 
 #: `bt-exec memory NAME ...` runs this module's main with the rest of the line
@@ -22,6 +33,7 @@ DELEGATED = {"generate": "memory.dataset", "train": "memory.train", "eval": "mem
 
 def main(argv: Sequence[str] | None = None) -> int:
     words = list(sys.argv[1:] if argv is None else argv)
+    crash_dir: list[Path] = []
     try:
         if len(words) >= 2 and words[0] == "memory" and words[1] in DELEGATED:
             # before argparse, which cannot hand a subcommand's leading options on (REMAINDER)
@@ -30,17 +42,74 @@ def main(argv: Sequence[str] | None = None) -> int:
             code: int = importlib.import_module(DELEGATED[words[1]]).main(words[2:])
             return code
         args = _parser().parse_args(words)
+        _configure_process(args.verbose - args.quiet_logs)
+        if getattr(args, "out", None) is not None and args.command == "run":
+            crash_dir.append(args.out)
         code = args.run(args)
         return code
-    except (BtExecError, EpisodicMemoryError) as exc:
+    except BtExecError as exc:
         print(f"bt-exec: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("bt-exec: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # a bug of ours: one line here, the traceback in the run folder
+        where = _write_crash(crash_dir[0] if crash_dir else None)
+        print(f"bt-exec: crash: {type(exc).__name__}: {exc}" + (f" (traceback in {where})" if where else ""),
+              file=sys.stderr)
+        return EXIT_CRASH
+
+
+def _configure_process(verbosity: int) -> None:
+    """What a library must not do to its host process, done once for the command."""
+    level = logging.WARNING - 10 * verbosity
+    logging.basicConfig(level=max(logging.DEBUG, min(logging.ERROR, level)),
+                        format="%(levelname)s %(name)s: %(message)s")
+    sys.setswitchinterval(min(sys.getswitchinterval(), SWITCH_INTERVAL_S))
+    if os.environ.get("BT_EXEC_SHOW_LEAKS") != "1":
+        atexit.register(_mute_stderr_at_exit)
+
+
+def _mute_stderr_at_exit() -> None:
+    """The ompl wheel's nanobind prints a reference-leak report at
+    interpreter exit (a known artefact of the wheel): kept out of the
+    terminal once the command has said everything it has to say."""
+    try:
+        sys.stderr.flush()
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 2)
+    except OSError:
+        pass
+
+
+def _one_torch_thread() -> None:
+    """Memory queries run beside the control loop: one intra-op thread, so
+    they never take both cores away from the ticks."""
+    try:
+        import torch  # only the memory uses it; a robot-only install may lack it
+    except ImportError:
+        return
+    torch.set_num_threads(1)
+
+
+def _write_crash(folder: Path | None) -> Path | None:
+    if folder is None:
+        return None
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        path = folder / "crash.txt"
+        path.write_text(traceback.format_exc(), encoding="utf-8")
+        return path
+    except OSError:
+        return None
 
 
 def _parser() -> argparse.ArgumentParser:
-    from bt_exec.planning.engines import available_engines
+    from planning.engines import available_engines
 
     parser = argparse.ArgumentParser(prog="bt-exec", description="Adaptive task executive for home-service robots.")
+    parser.add_argument("-v", "--verbose", action="count", default=0, help="more diagnostics on stderr (-vv: debug)")
+    parser.add_argument("-q", "--quiet-logs", action="count", default=0, help="only errors on stderr")
     sub = parser.add_subparsers(dest="command", required=True)
     rep = sub.add_parser("repair", help="check a behaviour in a world and repair it if it cannot run")
     rep.add_argument("--world", required=True, type=Path, help="world YAML file")
@@ -89,6 +158,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from bt_exec.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
+    _one_torch_thread()
     if args.snapshots and args.out is None:
         raise InputError("--snapshots", "", "expected --out DIR to write the snapshots to")
     echo = None if args.quiet else print
@@ -138,10 +208,11 @@ def _cmd_dot(args: argparse.Namespace) -> int:
 
 
 def _cmd_ask(args: argparse.Namespace) -> int:
+    from core.language import parse_sequence
     from memory.episodic import EpisodicMemory
-    from memory.language import parse_sequence
 
     objects = [o.strip() for o in args.objects.split(",") if o.strip()]
+    _one_torch_thread()
     mem = EpisodicMemory.load(args.checkpoint, beam=args.beam)
     if args.user is not None:
         plan = mem.from_user_behaviors(parse_sequence(args.user, objects), objects)
@@ -157,11 +228,11 @@ def _cmd_ask(args: argparse.Namespace) -> int:
 
 
 def _cmd_repair(args: argparse.Namespace) -> int:
-    from bt_exec.internal_sim import InternalSimulator
-    from bt_exec.planning.grounding import unknown_names
-    from bt_exec.planning.repair import RepairPlanner
-    from bt_exec.world import World, load_yaml
-    from memory.language import parse_behaviour
+    from core.language import parse_behaviour
+    from core.world import World, load_yaml
+    from planning.grounding import unknown_names
+    from planning.internal_sim import InternalSimulator
+    from planning.repair import RepairPlanner
 
     source = str(args.world)
     data = load_yaml(args.world)
@@ -179,7 +250,7 @@ def _cmd_repair(args: argparse.Namespace) -> int:
     where = "--behaviour" if args.behaviour is not None else f"{source}: behaviour"
     try:
         behaviour = parse_behaviour(text)
-    except EpisodicMemoryError as exc:
+    except BehaviourError as exc:
         raise InputError(where, "", str(exc)) from None
     missing = unknown_names(world, behaviour)
     if missing:

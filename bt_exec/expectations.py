@@ -13,7 +13,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from bt_exec.world import World
+from core.world import World
 
 _CALL = re.compile(r"^\s*(not\s+)?([a-z ]+?)\s*\(\s*([^()]*?)\s*\)\s*$")
 _ARITY = {"in": 2, "on": 2, "contains": 2, "watered": 1, "toasted": 1, "held": 1, "robot at": 1}

@@ -1,6 +1,7 @@
 """Every blackboard key of the executive, in one place.
 
-All live under the namespace `/bt_exec/`; a behaviour registers the keys it
+All live under a run's namespace (`/bt_exec/` by default, one of its own per
+run of the scenario runner); a behaviour registers the keys it
 reads and writes in its constructor (py_trees checks the access).  Values:
 
 - `world` (World): the perceived world state, written by Perceive every tick.
@@ -17,6 +18,9 @@ reads and writes in its constructor (py_trees checks the access).  Values:
   behaviour, when executable (Execute reads it).
 - `repair_pending` (Verdict | None): a behaviour that cannot run, waiting
   for Repair.
+- `repair_failure` (str | None): why the last repair of `repair_pending`
+  failed (the planner found none, or the retry limit was reached); Give up
+  reports it.
 - `executing` (Behaviour | None): the behaviour the arms are doing now.
 - `gaze_target` (str | None): what the head looks at: an object, `left
   hand` / `right hand`, `user`, or None (ahead).
@@ -36,9 +40,10 @@ LAST_USER_ACTIVITY = "last_user_activity"
 PENDING_COMMANDS = "pending_commands"
 VERDICT = "verdict"
 REPAIR_PENDING = "repair_pending"
+REPAIR_FAILURE = "repair_failure"
 EXECUTING = "executing"
 GAZE_TARGET = "gaze_target"
 WENT_HOME = "went_home"
 
 ALL = (WORLD, USER_ACTIVE, USER_HAND_IN_VIEW, USER_BEHAVIOURS, USER_OBJECT, LAST_USER_ACTIVITY, PENDING_COMMANDS,
-       VERDICT, REPAIR_PENDING, EXECUTING, GAZE_TARGET, WENT_HOME)
+       VERDICT, REPAIR_PENDING, REPAIR_FAILURE, EXECUTING, GAZE_TARGET, WENT_HOME)

@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import statistics
 import time
+import uuid
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -15,19 +16,21 @@ from typing import Any
 import py_trees
 
 from bt_exec import expectations, keys
-from bt_exec.context import ExecutiveContext, Settings
+from bt_exec.backends import load_memory, make_robot
 from bt_exec.eventlog import EventLog
-from bt_exec.internal_sim import InternalSimulator
-from bt_exec.jobs import Worker
-from bt_exec.planning.repair import RepairPlanner
 from bt_exec.scenario import Scenario, TimelineEvent
 from bt_exec.scheduler import TaskScheduler
-from bt_exec.tree.base import initialise_blackboard
+from bt_exec.tree.base import blackboard, forget
 from bt_exec.tree.build import build_tree, find, write_dot
 from bt_exec.tree.command import CommandIntake
+from bt_exec.tree.context import ExecutiveContext, Settings
 from bt_exec.tree.perceive import Perceive
 from bt_exec.tree.robot_turn import Execute
-from memory.language import parse_behaviour
+from core.jobs import SimTimeExecutor
+from core.language import Behaviour, parse_behaviour
+from core.ports import MemoryPort, SimulationPort
+from planning.internal_sim import InternalSimulator
+from planning.repair import RepairPlanner
 
 SETTLE_S = 0.5  # sim seconds of calm that end a run
 
@@ -53,41 +56,38 @@ class Report:
 
 
 class ScenarioRunner:
-    def __init__(self, scenario: Scenario, source: str = "<scenario>", *, memory: Any = None,
-                 out: Path | None = None, snapshots: bool = False, echo: Callable[[str], None] | None = None,
-                 seed: int | None = None, engine: str = "pyperplan") -> None:
-        import torch
+    """Builds a run (robot, memory, planners, tree) from a typed scenario,
+    then advances it.  Nothing process-wide changes: the run's blackboard
+    keys live in a namespace of its own, removed by `close()`."""
 
-        from memory.episodic import EpisodicMemory
-        from robot.controller import RobotController
-
-        # memory queries run beside the control loop: one intra-op thread, so
-        # they never take both cores away from the ticks
-        torch.set_num_threads(1)
+    def __init__(self, scenario: Scenario, source: str = "<scenario>", *, memory: MemoryPort | None = None,
+                 robot: SimulationPort | None = None, out: Path | None = None, snapshots: bool = False,
+                 echo: Callable[[str], None] | None = None, seed: int | None = None,
+                 engine: str = "pyperplan") -> None:
         self.scenario, self.source, self.out, self.snapshots = scenario, source, out, snapshots
         self.seed = scenario.seed if seed is None else seed
-        self.robot = RobotController(scenario.world, source, seed=self.seed)
+        repairer = RepairPlanner(engine)  # checks the engine name before the robot is built
+        memory = memory if memory is not None else load_memory()
+        self.robot = robot if robot is not None else make_robot(scenario.world, source, seed=self.seed)
         self.log = EventLog(clock=lambda: self.robot.time, echo=echo)
+        self.namespace = f"{keys.NAMESPACE}run-{uuid.uuid4().hex[:12]}/"
+        settings = Settings(quiet_period=scenario.quiet_period)
         self.ctx = ExecutiveContext(
-            robot=self.robot, memory=memory if memory is not None else EpisodicMemory.load(),
-            scheduler=TaskScheduler(clock=lambda: self.robot.time),
-            simulator=InternalSimulator(self.robot.feasibility), repairer=RepairPlanner(engine),
-            worker=Worker(clock=lambda: self.robot.time),
-            log=self.log, settings=Settings(quiet_period=scenario.quiet_period), home=scenario.world.robot.at)
-        py_trees.blackboard.Blackboard.clear()
-        initialise_blackboard()
-        self.root = build_tree()
+            robot=self.robot, memory=memory, scheduler=TaskScheduler(clock=lambda: self.robot.time),
+            simulator=InternalSimulator(self.robot.feasibility), repairer=repairer,
+            worker=SimTimeExecutor(clock=lambda: self.robot.time),
+            log=self.log, settings=settings, home=scenario.world.robot.at, namespace=self.namespace)
+        self.bb = blackboard(self.namespace)
+        self.root = build_tree(settings)
         self.tree = py_trees.trees.BehaviourTree(self.root)
         self.tree.setup(context=self.ctx)
         self.perceive = find(self.root, Perceive)
         self.commands = find(self.root, CommandIntake)
         self.execute = find(self.root, Execute)
-        self.bb = py_trees.blackboard.Client(name="runner", namespace=keys.NAMESPACE)
-        for key in keys.ALL:
-            self.bb.register_key(key=key, access=py_trees.common.Access.WRITE)
         self._pending = sorted(scenario.timeline, key=lambda e: e.at)
         self._tick_s: list[tuple[float, bool]] = []
         self._snap = 0
+        self._closed = False
         if snapshots and out is not None:
             self.ctx.on_boundary.append(self._snapshot)
 
@@ -132,7 +132,7 @@ class ScenarioRunner:
         the user, physics and perception advance 1/60 s."""
         self._apply_events()
         self.ctx.worker.settle()
-        self.robot.planning.settle(self.robot.time)
+        self.robot.settle()
         in_flight = self.ctx.worker.pending > 0 or self._planning()
         t0 = time.perf_counter()
         self.tree.tick()
@@ -140,9 +140,13 @@ class ScenarioRunner:
         self.perceive.see(self.robot.step())
 
     def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
         self.tree.shutdown()
         self.ctx.worker.close()
         self.robot.close()
+        forget(self.namespace)
 
     def _planning(self) -> bool:
         ex = self.execute.execution
@@ -150,7 +154,7 @@ class ScenarioRunner:
 
     def _calm(self) -> bool:
         bb, ctx = self.bb, self.ctx
-        if self._pending or self.robot.user.busy or bb.get(keys.USER_ACTIVE) or bb.get(keys.USER_BEHAVIOURS):
+        if self._pending or self.robot.user_busy or bb.get(keys.USER_ACTIVE) or bb.get(keys.USER_BEHAVIOURS):
             return False
         if bb.get(keys.PENDING_COMMANDS) or self.commands.busy or ctx.worker.pending:
             return False
@@ -169,7 +173,7 @@ class ScenarioRunner:
             self.bb.set(keys.PENDING_COMMANDS, [*self.bb.get(keys.PENDING_COMMANDS), e.command])
         elif e.user is not None:
             self.log.add("disturbance", f"the user starts: {', '.join(e.user)}", user=e.user)
-            self.robot.user.perform(e.behaviours)
+            self.robot.user_perform(e.behaviours)
         elif e.disturbance is not None:
             d = e.disturbance
             if d.move is not None and d.to is not None:
@@ -181,9 +185,7 @@ class ScenarioRunner:
 
     # -- results -------------------------------------------------------------------
     def _report(self, wall: float, timed_out: bool) -> Report:
-        from robot.perception import read_world
-
-        truth = read_world(self.robot.live, list(self.robot.live.bodies))
+        truth = self.robot.truth()
         floor = self.robot.things_on_floor()
         results = []
         for e in self.scenario.expected_end():
@@ -196,10 +198,7 @@ class ScenarioRunner:
         ticks = [t for t, _ in self._tick_s]
         busy = [t for t, f in self._tick_s if f]
         idle = [t for t, f in self._tick_s if not f]
-        shares = dict(self.ctx.worker.busy)
-        shares["motion planning"] = self.robot.planning.planning_time
-        shares["physics"] = self.robot.timing.physics
-        shares["perception"] = self.robot.timing.perception
+        shares = dict(self.ctx.worker.busy) | self.robot.time_spent()
         return Report(
             scenario=self.scenario.name, success=all(r["ok"] for r in results), expectations=results,
             behaviours_executed=list(self.ctx.executed), repairs=[e for e in self.log.events if e["kind"] == "repair"],
@@ -208,7 +207,7 @@ class ScenarioRunner:
             tick_ms={"p50": _pct(ticks, 50), "p99": _pct(ticks, 99), "p50_job_in_flight": _pct(busy, 50),
                      "p99_job_in_flight": _pct(busy, 99), "p50_idle": _pct(idle, 50), "p99_idle": _pct(idle, 99)},
             time_share={k: round(v / wall, 4) for k, v in shares.items()},
-            user_behaviours=[str(b) for b in self.robot.recognizer.behaviours],
+            user_behaviours=[str(b) for b in self.robot.recognised()],
         )
 
     def _run_expectations(self) -> list[dict[str, Any]]:
@@ -233,7 +232,7 @@ class ScenarioRunner:
                 out.append({"expectation": text if want_flag else f"not: {text}", "ok": happened == want_flag,
                             "detail": "it did" if happened else "it did not"})
         if run.user is not None:
-            seen = [str(b) for b in self.robot.recognizer.behaviours]
+            seen = [str(b) for b in self.robot.recognised()]
             want_user = [str(parse_behaviour(b)) for b in run.user]
             out.append({"expectation": "recognised: " + "; ".join(want_user), "ok": seen == want_user,
                         "detail": "recognised: " + "; ".join(seen)})
@@ -253,11 +252,10 @@ class ScenarioRunner:
         (self.out / "report.json").write_text(json.dumps(report.to_dict(), indent=1, default=str), encoding="utf-8")
         write_dot(self.root, self.out / "tree.dot")
 
-    def _snapshot(self, b: Any, final: bool = False) -> None:
-        from robot.render import save_png
+    def _snapshot(self, b: Behaviour | None, final: bool = False) -> None:
         assert self.out is not None
         label = "end" if final else ("start" if b is None else str(b).replace(" ", "_"))
-        save_png(self.robot.live, self.out / "snapshots" / f"{self._snap:03d}_{label}.png", size=(480, 360))
+        self.robot.save_png(self.out / "snapshots" / f"{self._snap:03d}_{label}.png", (480, 360))
         self._snap += 1
 
 

@@ -16,10 +16,9 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from bt_exec import expectations
-from bt_exec.errors import InputError
-from bt_exec.world import World, _Yaml12Loader, load_yaml
-from memory.errors import BehaviourError
-from memory.language import Behaviour, parse_behaviour
+from core.errors import BehaviourError, InputError
+from core.language import Behaviour, parse_behaviour
+from core.world import World, _Yaml12Loader, load_yaml
 
 
 class ScenarioError(InputError):

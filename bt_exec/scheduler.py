@@ -33,7 +33,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
 
-from memory.language import Behaviour, as_behaviour, split_parts
+from core.language import Behaviour, as_behaviour, split_parts
 
 
 class EventKind(StrEnum):

@@ -1,22 +1,16 @@
-"""The episodic memory and the behaviour language it speaks.
+"""The episodic memory: a seq2seq network from a command and the perceived
+objects (or from the user's own behaviours) to a behaviour sequence.
 
-The language (`Behaviour`, the verbs, the catalogue) is light and imported
-by the executive; the network arrives with the memory itself.
+The contract's interface (`from memory import EpisodicMemory, catalogue`)
+is here; the behaviour language and the catalogue themselves live in
+`core` and are re-exported for it.
 """
 
-from memory.catalogue import catalogue, categories, categories_of
-from memory.errors import BehaviourError, EpisodicMemoryError
-from memory.language import VERBS, Behaviour, make_behaviour, parse_behaviour, parse_sequence
-
-
-def __getattr__(name: str) -> object:
-    # the network needs torch; the language must not (the executive imports it)
-    if name == "EpisodicMemory":
-        from memory.episodic import EpisodicMemory
-
-        return EpisodicMemory
-    raise AttributeError(f"module 'memory' has no attribute {name!r}")
-
+from core.catalogue import catalogue, categories, categories_of
+from core.errors import BehaviourError
+from core.language import VERBS, Behaviour, make_behaviour, parse_behaviour, parse_sequence
+from memory.episodic import EpisodicMemory
+from memory.errors import EpisodicMemoryError
 
 __all__ = [
     "VERBS",

@@ -27,8 +27,8 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from memory.catalogue import catalogue
-from memory.language import Behaviour, sequence_text, split_parts, user_first
+from core.catalogue import catalogue
+from core.language import Behaviour, sequence_text, split_parts, user_first
 from memory.rules import DRINK_ITEMS, FAMILIES, Intent, is_a, plan_for
 
 CAT = catalogue()

@@ -19,9 +19,10 @@ from typing import Any
 
 import torch
 
+from core.errors import BehaviourError
+from core.language import ALWAYS_KNOWN, Behaviour, as_behaviour
 from memory import checkpoint
-from memory.errors import BehaviourError, EpisodicMemoryError
-from memory.language import ALWAYS_KNOWN, Behaviour, as_behaviour
+from memory.errors import EpisodicMemoryError
 from memory.model import EpisodicNet
 from memory.scoring import Example, predict
 from memory.vocab import Vocab, tokenize

@@ -1,9 +1,8 @@
-"""The memory package's exceptions: one root, a subclass per kind of bad input."""
+"""The memory package's exceptions, under the project's one root."""
+
+from core.errors import BtExecError
 
 
-class EpisodicMemoryError(Exception):
-    """Root of everything `memory` raises on purpose."""
-
-
-class BehaviourError(EpisodicMemoryError, ValueError):
-    """A behaviour or sequence that is not in the behaviour language."""
+class EpisodicMemoryError(BtExecError):
+    """Root of everything `memory` raises on purpose (a bad checkpoint, a
+    bad object list); a bad behaviour is `core.errors.BehaviourError`."""

@@ -90,12 +90,10 @@ def plot(history: list[dict[str, Any]], path: Path) -> bool:
     hall = [h for h in history if h.get("phase") == "hall"]
     if not main:
         return False
-    import matplotlib
+    from matplotlib.figure import Figure  # the object API: no pyplot, the host's backend is untouched
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(1, 4, figsize=(16, 3.5))
+    fig = Figure(figsize=(16, 3.5))
+    ax = fig.subplots(1, 4)
     ep = [h["epoch"] for h in main]
     ax[0].plot(ep, [h["train_ppl"] for h in main], label="train")
     ax[0].plot(ep, [h["val_ppl"] for h in main], label="validation")
@@ -119,7 +117,6 @@ def plot(history: list[dict[str, Any]], path: Path) -> bool:
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=90)
-    plt.close(fig)
     return True
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import torch
 from torch import Tensor
 
-from memory.language import ONE_OBJECT_VERBS, VERBS
+from core.language import ONE_OBJECT_VERBS, VERBS
 
 #: Fixed output symbols; pointers to objects follow them.
 EOS, TABLE, BUTTON = 0, 1, 2

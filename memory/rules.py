@@ -11,8 +11,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from memory.catalogue import categories_of
-from memory.language import Behaviour
+from core.catalogue import categories_of
+from core.language import Behaviour
 
 FAMILIES: tuple[str, ...] = ("toys", "watering", "toast", "cereal", "drinks", "tidy", "drink on request")
 _BOXES = {"red": "toy box a", "green": "toy box b", "blue": "toy box c"}

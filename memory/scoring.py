@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import torch
 import torch.nn.functional as F
 
-from memory.language import Behaviour, sequence_text, split_parts
+from core.language import Behaviour, sequence_text, split_parts
 from memory.model import EpisodicNet
 from memory.rules import FAMILIES, continuations
 from memory.vocab import Vocab, collate, plan_symbols, symbols_to_plan

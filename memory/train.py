@@ -35,9 +35,9 @@ import torch.distributed as dist
 from torch.nn.parallel import DistributedDataParallel
 from tqdm import tqdm
 
+from core.language import Behaviour, parse_sequence
 from memory import checkpoint
 from memory.dataset import another_drink, read_pairs, user_mode_pairs, write_splits
-from memory.language import Behaviour, parse_sequence
 from memory.model import EpisodicNet, MemoryConfig
 from memory.rules import Intent, plan_for
 from memory.scoring import Example, evaluate, user_examples

@@ -20,10 +20,10 @@ from itertools import chain
 import torch
 from torch import Tensor
 
-from memory.catalogue import catalogue
-from memory.errors import BehaviourError
+from core.catalogue import catalogue
+from core.errors import BehaviourError
+from core.language import VERBS, Behaviour
 from memory.grammar import BUTTON, EOS, N_FIXED, TABLE
-from memory.language import VERBS, Behaviour
 from memory.model import NO_MODIFIER, NO_POSITION, MemoryConfig
 
 PAD, UNK, SEP = 0, 1, 2

@@ -15,7 +15,7 @@ import numpy as np
 import pybullet as p
 import pybullet_data
 
-from bt_exec.world import HANDS, Hand
+from core.world import HANDS, Hand
 
 ARM_JOINTS = tuple(range(7))
 FINGER_JOINTS = (9, 10)

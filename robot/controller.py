@@ -5,24 +5,24 @@ recognizer, and advances them together one control step at a time."""
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from pathlib import Path
 
 import numpy as np
 
-from bt_exec.planning.grounding import GroundAction
-from bt_exec.reasons import Reason
-from bt_exec.world import HANDS, Hand, World
-from memory.language import Behaviour
+from core.actions import GroundAction
+from core.language import Behaviour
+from core.ports import ExecStatus, SimulatorPort
+from core.reasons import Reason
+from core.world import HANDS, Hand, World
 from robot.execution import CONTROL_DT, SUBSTEPS, Execution, Planning
 from robot.feasibility import ArmFeasibility
 from robot.geometry import top
-from robot.perception import Perception, in_view
+from robot.perception import Perception, in_view, read_world
+from robot.render import save_png
 from robot.scene import TABLE_TOP, Scene, Snapshot
 from robot.user import SimulatedUser, UserRecognizer
-
-if TYPE_CHECKING:
-    from bt_exec.internal_sim import InternalSimulator
 
 LOOK_EVERY = 3.0  # seconds of sim time between camera renders, besides gaze changes
 
@@ -48,7 +48,8 @@ class RobotController:
                  plan_timeout: float = 1.0, seed: int = 0, user_table: str | None = None) -> None:
         self.live = Scene(world, source)
         try:
-            self.planning = Planning(Scene(world, source, planning=True), planner=planner, timeout=plan_timeout,
+            self.planning = Planning(Scene(world, source, planning=True), lambda: self.live.time, planner=planner,
+                                     timeout=plan_timeout,
                                      seed=seed)
         except Exception:
             self.live.close()
@@ -65,7 +66,6 @@ class RobotController:
         self._gaze: str | None = None
         self._executions = 0
         self._look_requested = False
-        self._sim: InternalSimulator | None = None
 
     @property
     def time(self) -> float:
@@ -143,21 +143,20 @@ class RobotController:
             self.request_look()
         return target
 
-    def perform(self, behaviour: Behaviour | tuple[str, str, str], *, limit: float = 60.0) -> Outcome:
-        """Check and execute one behaviour to its end (blocking; tests,
-        benchmarks and scripts use it, the executive ticks instead)."""
-        from bt_exec.internal_sim import InternalSimulator
-        sim = self._sim or InternalSimulator(self.feasibility)
-        self._sim = sim
-        verdict = sim.check(self.world(), behaviour)
+    def perform(self, behaviour: Behaviour | tuple[str, str, str], simulator: SimulatorPort, *,
+                limit: float = 60.0) -> Outcome:
+        """Check (with `simulator`, an internal simulator over this robot's
+        `feasibility`) and execute one behaviour to its end: blocking; tests,
+        benchmarks and scripts use it, the executive ticks instead."""
+        verdict = simulator.check(self.world(), behaviour)
         if not verdict.executable or verdict.action is None:
             return Outcome(False, verdict.reason, 0.0)
         execution = self.start(verdict.action)
         self.look_at_object(verdict.action.items[0] if verdict.action.items else None)
         start = self.live.time
-        while execution.update() == "running":
+        while execution.update() is ExecStatus.RUNNING:
             self.step()
-            self.planning.settle(self.live.time)
+            self.planning.settle()
             if self.live.time - start > limit:
                 execution.cancel()
                 break
@@ -183,6 +182,40 @@ class RobotController:
 
     def holding(self) -> dict[Hand, str]:
         return {h: v.name for h, v in self.live.held.items()}
+
+    # -- the rest of the robot port (core.ports.RobotPort) ---------------------
+    def user_holding(self) -> str | None:
+        return self.recognizer.holding
+
+    def hold_still(self) -> None:
+        self.live.robot.hold_still()
+
+    def base_table(self) -> str:
+        return self.live.current_table().name
+
+    # -- the simulation port (core.ports.SimulationPort) -----------------------
+    def settle(self) -> None:
+        self.planning.settle()
+
+    @property
+    def user_busy(self) -> bool:
+        return self.user.busy
+
+    def user_perform(self, behaviours: Sequence[Behaviour]) -> None:
+        self.user.perform(list(behaviours))
+
+    def recognised(self) -> list[Behaviour]:
+        return list(self.recognizer.behaviours)
+
+    def truth(self) -> World:
+        return read_world(self.live, list(self.live.bodies))
+
+    def time_spent(self) -> dict[str, float]:
+        return {"motion planning": self.planning.planning_time, "physics": self.timing.physics,
+                "perception": self.timing.perception}
+
+    def save_png(self, path: Path, size: tuple[int, int] = (480, 360)) -> None:
+        save_png(self.live, path, size=size)
 
     def things_on_floor(self) -> list[str]:
         return [n for n in self.live.bodies if self.live.position(n)[2] < TABLE_TOP - 0.1]

@@ -6,7 +6,7 @@ a reason); these are for inputs the robot cannot be built from.
 
 from __future__ import annotations
 
-from bt_exec.errors import BtExecError, InputError
+from core.errors import BtExecError, InputError
 
 
 class RobotError(BtExecError):

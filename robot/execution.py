@@ -9,19 +9,18 @@ where the arm stopped.
 
 from __future__ import annotations
 
-import sys
 import threading
 from collections.abc import Callable
-from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
-from enum import StrEnum
 
 import numpy as np
 import pybullet as p
 
-from bt_exec.planning.grounding import GroundAction
-from bt_exec.reasons import Reason, ReasonKind
-from bt_exec.world import Hand
+from core.actions import GroundAction
+from core.jobs import Job, SimTimeExecutor
+from core.ports import ExecStatus
+from core.reasons import Reason, ReasonKind
+from core.world import Hand
 from robot.body import ARM_JOINTS
 from robot.kinematics import line_ik, orn_error, solve_ik
 from robot.motion import CollisionCounter, MotionPlanner, get_collision_fn, get_extend_fn, time_parameterize
@@ -36,12 +35,6 @@ DRIVE_SPEED = 0.8  # m/s
 TURNS = (0.0, 0.2, -0.2, 0.45, -0.45, 0.7, -0.7)
 
 
-class ExecStatus(StrEnum):
-    RUNNING = "running"
-    SUCCESS = "success"
-    FAILURE = "failure"
-
-
 @dataclass
 class Planned:
     trajectory: list[np.ndarray]
@@ -53,58 +46,45 @@ class Planned:
 LATENCY_S = 0.15  # sim seconds from asking for a plan to seeing it
 
 
-@dataclass
-class Pending:
-    future: Future[Planned]
-    ready_at: float  # sim time
-
-    def done(self, now: float) -> bool:
-        return self.future.done() and now >= self.ready_at
-
-    def result(self) -> Planned:
-        return self.future.result()
-
-
 class Planning:
-    """The planning scene and the one worker that may touch it."""
+    """The planning scene and the one worker that may touch it (the
+    project's sim-time executor: results appear `LATENCY_S` of sim time
+    after the request, so a run never depends on wall time).
 
-    def __init__(self, scene: Scene, *, planner: str = "RRTConnect", timeout: float = 1.0, seed: int = 0) -> None:
+    OMPL calls back into Python for every collision check; with Python's
+    default 5 ms GIL switch interval a busy control loop makes each callback
+    wait a whole interval (a 10x slower planner).  The CLI lowers it
+    (`sys.setswitchinterval(0.0002)`); a program that embeds the robot
+    should do the same.
+    """
+
+    def __init__(self, scene: Scene, clock: Callable[[], float], *, planner: str = "RRTConnect",
+                 timeout: float = 1.0, seed: int = 0) -> None:
         self.scene = scene
         self.motion = MotionPlanner(scene, planner, timeout=timeout, seed=seed)
-        self.pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="robot-planning")
-        # OMPL calls back into Python for every collision check; with the
-        # default 5 ms GIL switch interval a busy control loop makes each
-        # callback wait a whole interval (a 10x slower planner).
-        sys.setswitchinterval(min(sys.getswitchinterval(), 0.0002))
+        self.executor = SimTimeExecutor(clock, latency={"motion": LATENCY_S}, name="robot-planning")
         self.lock = threading.Lock()
         self.planning_time = 0.0
-        self._pending: list[Pending] = []
 
-    def submit(self, snap: Snapshot, job: Callable[[Scene], Planned]) -> Pending:
-        """Plan in the worker; the result shows `LATENCY_S` of sim time later
-        (reproducible runs: see `settle`)."""
+    def submit(self, snap: Snapshot, job: Callable[[Scene], Planned]) -> Job[Planned]:
+        """Plan in the worker, from the state in `snap`."""
         def run() -> Planned:
             with self.lock:
                 self.scene.apply(snap)
                 out = job(self.scene)
                 self.planning_time += out.planning_time
                 return out
-        pending = Pending(self.pool.submit(run), snap.time + LATENCY_S)
-        self._pending.append(pending)
-        return pending
+        return self.executor.submit("motion", run)
 
-    def settle(self, now: float) -> None:
-        """Wait for every plan due by sim time `now` (the caller's loop does
-        this between ticks, so what a run does never depends on wall time)."""
-        for due in [q for q in self._pending if q.ready_at <= now]:
-            due.future.exception()
-            self._pending.remove(due)
+    def settle(self) -> None:
+        """Wait for every plan due by now (between ticks)."""
+        self.executor.settle()
 
     def run_now(self, snap: Snapshot, job: Callable[[Scene], Planned]) -> Planned:
-        return self.submit(snap, job).future.result()
+        return self.submit(snap, job).result()
 
     def close(self) -> None:
-        self.pool.shutdown(wait=True, cancel_futures=True)
+        self.executor.close()
         self.scene.close()
 
 
@@ -216,7 +196,7 @@ class Execution:
         self.status = ExecStatus.RUNNING
         self.reason: Reason | None = None
         self.paused = False
-        self._future: Pending | None = None
+        self._future: Job[Planned] | None = None
         self._traj: list[np.ndarray] | None = None
         self._i = 0
         self._t = 0.0
@@ -239,7 +219,7 @@ class Execution:
 
     @property
     def waiting_for_planner(self) -> bool:
-        return self._future is not None and not self._future.done(self.live.time)
+        return self._future is not None and not self._future.done()
 
     def update(self) -> ExecStatus:
         """One control step's worth of commands; the caller steps the scene."""
@@ -254,7 +234,7 @@ class Execution:
                 action, rng = self.action, self.rng
                 self._future = self.planning.submit(
                     self.live.snapshot(), lambda scene: Planned([], prims=primitives(scene, action, rng)))
-            if not self._future.done(self.live.time):
+            if not self._future.done():
                 self.live.robot.hold_still()
                 return self.status
             self.queue = [*(Home(h) for h in self.park), *self._future.result().prims]
@@ -312,7 +292,7 @@ class Execution:
             if self._future is None:
                 job = plan_turn(prim) if isinstance(prim, Turn) else plan_primitive(self.planning, prim)
                 self._future = self.planning.submit(self.live.snapshot(), job)
-            if not self._future.done(self.live.time):
+            if not self._future.done():
                 robot.hold_still()
                 return False
             planned = self._future.result()

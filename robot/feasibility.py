@@ -1,4 +1,4 @@
-"""The internal simulator's geometric check (`bt_exec.internal_sim.GeometricCheck`):
+"""The internal simulator's geometric check (`planning.internal_sim.GeometricCheck`):
 can the arm do this behaviour in the scene as it is, and if not, why?
 
 It runs the behaviour's primitives kinematically in the planning scene,
@@ -12,9 +12,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from bt_exec.planning.grounding import GroundAction
-from bt_exec.reasons import Reason, ReasonKind
-from bt_exec.world import World
+from core.actions import GroundAction
+from core.reasons import Reason, ReasonKind
+from core.world import World
 from robot.execution import Planned, Planning, plan_primitive, plan_turn
 from robot.geometry import corridor_blockers
 from robot.scene import Scene, Snapshot

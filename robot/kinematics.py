@@ -11,7 +11,7 @@ from collections.abc import Callable
 import numpy as np
 import pybullet as p
 
-from bt_exec.world import Hand
+from core.world import Hand
 from robot.body import ARM_JOINTS, EE_LINK, Robot
 
 POS_TOL = 0.01  # metres

@@ -9,10 +9,7 @@ is a `MotionResult` with a reason, never a hang or an exception.
 
 from __future__ import annotations
 
-import atexit
 import itertools
-import os
-import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -21,7 +18,7 @@ from enum import StrEnum
 import numpy as np
 import pybullet as p
 
-from bt_exec.world import Hand
+from core.world import Hand
 from robot.body import ARM_JOINTS
 from robot.errors import PlannerNotFoundError
 from robot.scene import Scene
@@ -151,25 +148,16 @@ _silenced = False
 
 
 def _silence_ompl() -> None:
-    """OMPL's console log off; nanobind's reference-leak report at interpreter
-    exit (a known artefact of the ompl wheel) kept out of users' terminals."""
+    """OMPL's console log off (its planners print every attempt).  The
+    ompl wheel's nanobind reference-leak report at interpreter exit is the
+    CLI's to hide (`bt_exec.cli`), never the library's: a host program keeps
+    its stderr."""
     global _silenced
     if _silenced:
         return
     _silenced = True
     from ompl import util as ou
     ou.setLogLevel(ou.LOG_NONE)
-    if os.environ.get("BT_EXEC_SHOW_LEAKS") != "1":
-        atexit.register(_mute_stderr_at_exit)
-
-
-def _mute_stderr_at_exit() -> None:
-    try:
-        sys.stderr.flush()
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, 2)
-    except OSError:
-        pass
 
 
 class OmplPlanner:

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pybullet as p
 
-from bt_exec.world import HANDS, Obstruction, RobotState, World, WorldObject
+from core.world import HANDS, Obstruction, RobotState, World, WorldObject
 from robot.geometry import bottom, corridor_blockers, supports_of, top
 from robot.scene import TABLE_TOP, Scene
 
@@ -106,7 +106,7 @@ def read_world(scene: Scene, names: list[str]) -> World:
         ))
     obstructions = []
     for name in names:
-        if name in held_by or scene.attrs[name].category in ("toy box", "toaster", "place"):
+        if name in held_by or "graspable" not in scene.affordances(name):
             continue
         for blocker in corridor_blockers(scene, name):
             if blocker in kept and blocker not in held_by and _same_table(scene, blocker, name):

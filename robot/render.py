@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Literal
 
+import matplotlib.image
 import numpy as np
 import pybullet as p
 
@@ -35,10 +36,7 @@ def render(scene: Scene, camera: Camera = "overview", size: tuple[int, int] = (6
 
 
 def save_png(scene: Scene, path: str | Path, camera: Camera = "overview", size: tuple[int, int] = (640, 480)) -> Path:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    plt.imsave(out, render(scene, camera, size))
+    matplotlib.image.imsave(out, render(scene, camera, size))  # no pyplot: the host's backend is untouched
     return out

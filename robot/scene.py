@@ -18,8 +18,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import pybullet as p
 
-from bt_exec.planning.problem import affordances
-from bt_exec.world import HANDS, Hand, World, WorldObject
+from core.catalogue import affordances_of
+from core.world import HANDS, Hand, World, WorldObject
 from robot.body import EE_LINK, Robot
 from robot.errors import SceneError
 from robot.shapes import Shape, has_model, shape_of
@@ -208,12 +208,12 @@ class Scene:
 
     def _spawn(self, obj: WorldObject, shape: Shape, pos: tuple[float, float, float]) -> None:
         c = self.client
-        dynamic = "graspable" in affordances(obj)
+        dynamic = "graspable" in obj.affordances
         col, vis = _make_shape(c, shape)
         body = p.createMultiBody(shape.mass if dynamic else 0.0, col, vis, list(pos), physicsClientId=c)
         p.changeDynamics(body, -1, lateralFriction=0.9, spinningFriction=0.01, physicsClientId=c)
         self.bodies[obj.name], self.names[body] = body, obj.name
-        if obj.category == "toaster":
+        if "appliance" in obj.affordances:  # every appliance has a button
             bcol = p.createCollisionShape(p.GEOM_BOX, halfExtents=[0.012, 0.012, 0.012], physicsClientId=c)
             bvis = p.createVisualShape(p.GEOM_BOX, halfExtents=[0.012, 0.012, 0.012], rgbaColor=[0.1, 0.1, 0.1, 1],
                                        physicsClientId=c)
@@ -221,6 +221,11 @@ class Scene:
             self.buttons[obj.name] = p.createMultiBody(0, bcol, bvis, bpos, physicsClientId=c)
 
     # -- state ---------------------------------------------------------------
+    def affordances(self, name: str) -> frozenset[str]:
+        """What object `name` can do or take, from its category's declaration."""
+        a = self.attrs.get(name)
+        return affordances_of(name, a.category) if a is not None else frozenset()
+
     def position(self, name: str) -> tuple[float, float, float]:
         """Cached until the next physics step or pose change: perception asks
         for the same positions many times per tick."""

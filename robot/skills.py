@@ -15,8 +15,9 @@ from typing import Literal
 import numpy as np
 import pybullet as p
 
-from bt_exec.planning.grounding import GroundAction
-from bt_exec.world import Hand
+from core.actions import GroundAction
+from core.catalogue import category
+from core.world import Hand
 from robot.geometry import Grasp, bottom, grasp_for, in_corridor_of_any, top
 from robot.kinematics import orn_error, side_grasp_orn, top_grasp_orn
 from robot.scene import TABLE_TOP, Scene
@@ -164,7 +165,7 @@ def primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) -> 
             z, support = TABLE_TOP, (args[2],)
         else:
             s = args[1]
-            spot = _surface_spot(scene, s, x) if scene.attrs[s].category in FLAT else \
+            spot = _surface_spot(scene, s, x) if category(scene.attrs[s].category).flat else \
                 (scene.position(s)[0], scene.position(s)[1])
             z, support = top(scene, s), (s,)
         orn = _orn(scene, hand)
@@ -239,13 +240,10 @@ def _above(scene: Scene, x: str, xy: tuple[float, float], surface: float, offset
 def _next_to(scene: Scene, y: str, x: str, offset: np.ndarray) -> Point:
     """Carried to `y`: over a free part of it when it is something to set
     things on (a tray), else over it, a little towards the robot."""
-    if scene.attrs[y].category in FLAT:
+    if category(scene.attrs[y].category).flat:
         return _above(scene, x, _surface_spot(scene, y, x), top(scene, y) + 0.04, offset)
     yx, yy, _ = scene.position(y)
     return _above(scene, x, (yx - 0.03, yy), top(scene, y) + 0.04, offset)
-
-
-FLAT = ("place", "plate")
 
 
 def _surface_spot(scene: Scene, support: str, x: str) -> tuple[float, float]:
@@ -270,7 +268,7 @@ def _hand_room(scene: Scene, xy: tuple[float, float], x: str, ignore: tuple[str,
     of what it holds and a little behind it."""
     for other, (ox, oy, _), shape in scene.standing((x, *ignore)):
         h = shape.half
-        if scene.attrs[other].category in FLAT and top(scene, other) < TABLE_TOP + 0.03:
+        if category(scene.attrs[other].category).flat and top(scene, other) < TABLE_TOP + 0.03:
             continue  # the hand passes over trays and plates
         if abs(ox - xy[0]) < h[0] + 0.07 and abs(oy - xy[1]) < h[1] + 0.12:
             return False

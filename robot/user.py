@@ -18,9 +18,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pybullet as p
 
-from bt_exec.planning.problem import affordances
-from bt_exec.world import WorldObject
-from memory.language import Behaviour
+from core.catalogue import category
+from core.language import Behaviour, applying_verb
 from robot.geometry import bottom, top
 from robot.scene import TABLE_HALF, TABLE_TOP, TABLE_X, Scene
 
@@ -131,7 +130,7 @@ class SimulatedUser:
             for link in range(-1, 12):
                 p.setCollisionFilterPair(arm.body, body, link, -1, 0 if on else 1, physicsClientId=s.client)
         for other, other_body in s.bodies.items():
-            if other != name and s.attrs[other].category not in ("place", "plate"):
+            if other != name and not category(s.attrs[other].category).flat:
                 p.setCollisionFilterPair(other_body, body, -1, -1, 0 if on else 1, physicsClientId=s.client)
 
     def _waypoints(self, b: Behaviour) -> list[_Waypoint]:
@@ -149,7 +148,7 @@ class SimulatedUser:
             return [*lifted(target - held), _Waypoint(target - held, dwell=0.6)]
         if b.verb in ("pour", "sprinkle", "squeeze"):
             target = self._hover(x, b.object) + np.array([0, 0, 0.03])
-            kind = "water" if "plant" in self._aff(b.object) else "contents"
+            kind = "water" if "plant" in self.scene.affordances(b.object) else "contents"
             return [*lifted(target - held), _Waypoint(target - held),
                     _Waypoint(target - held, tilt=1.9, dwell=0.6, effect=(kind, x, b.object)),
                     _Waypoint(target - held, tilt=0.0, dwell=0.3)]
@@ -212,12 +211,6 @@ class SimulatedUser:
         if spot is None:
             spot = self.spots[x] = self._clear_spot(x)
         return np.array([spot[0], spot[1], TABLE_TOP + s.shapes[x].half[2] + 0.1])
-
-    def _aff(self, name: str) -> frozenset[str]:
-        a = self.scene.attrs.get(name)
-        if a is None:
-            return frozenset()
-        return affordances(WorldObject(name=name, category=a.category, on="table"))
 
 
 @dataclass
@@ -298,7 +291,7 @@ class UserRecognizer:
                 if tilt > 1.0:
                     y = self._nearest(x, pos, receptacle=True)
                     if y is not None and y not in self.poured:
-                        verb = {"shaker": "sprinkle", "squeezer": "squeeze"}.get(s.attrs[x].category, "pour")
+                        verb = applying_verb(s.affordances(x))
                         if self.last_move != y:
                             new.append(Behaviour(x, "move", y))
                             self.last_move = y
@@ -353,7 +346,7 @@ class UserRecognizer:
         for o in s.bodies:
             if o == x:
                 continue
-            if receptacle and s.attrs[o].category not in ("bowl", "container", "pot", "plate"):
+            if receptacle and "receptacle" not in s.affordances(o):
                 continue
             ox, oy, _ = s.position(o)
             d = math.hypot(pos[0] - ox, pos[1] - oy) - max(s.shapes[o].half[:2])

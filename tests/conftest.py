@@ -1,16 +1,24 @@
 """Shared fixtures: worlds from the shipped example files, a clean py_trees
-blackboard for every test (no state leaks between tests)."""
+blackboard for every test (no state leaks between tests).
+
+The test process sets what the CLI sets for its process (and a library
+never does): Python's thread switch interval, for OMPL's callbacks."""
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Iterator
 from pathlib import Path
 
 import py_trees
 import pytest
 
-from bt_exec.world import World, load_yaml
-from memory.language import Behaviour, parse_behaviour
+from bt_exec.cli import SWITCH_INTERVAL_S
+
+from core.language import Behaviour, parse_behaviour
+from core.world import World, load_yaml
+
+sys.setswitchinterval(SWITCH_INTERVAL_S)
 
 ROOT = Path(__file__).resolve().parents[1]
 WORLDS = ROOT / "scenarios" / "worlds"

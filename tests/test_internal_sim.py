@@ -2,14 +2,15 @@ from __future__ import annotations
 
 import pytest
 
-from bt_exec.internal_sim import InternalSimulator
-from bt_exec.planning.conditions import action_instance
-from bt_exec.planning.domain import load_domain
-from bt_exec.planning.grounding import GroundAction, ground
-from bt_exec.planning.problem import build_problem
-from bt_exec.reasons import Reason, ReasonKind
-from bt_exec.world import World
-from memory.language import Behaviour, parse_sequence
+from core.actions import GroundAction
+from core.language import Behaviour, parse_sequence
+from core.reasons import Reason, ReasonKind
+from core.world import World
+from planning.conditions import action_instance
+from planning.domain import load_domain
+from planning.grounding import ground
+from planning.internal_sim import InternalSimulator
+from planning.problem import build_problem
 from tests.conftest import example, world
 
 

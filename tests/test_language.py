@@ -2,8 +2,8 @@ from __future__ import annotations
 
 import pytest
 
+from core.language import make_behaviour, sequence_text, user_first
 from memory import Behaviour, BehaviourError, catalogue, categories_of, parse_behaviour, parse_sequence
-from memory.language import make_behaviour, sequence_text, user_first
 
 
 def test_triples_equal_plain_tuples() -> None:

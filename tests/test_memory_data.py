@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+from core.language import parse_sequence, split_parts
 from memory.dataset import (
     HELD_OUT_PAIRS,
     HELD_OUT_PHRASES,
@@ -17,7 +18,6 @@ from memory.dataset import (
     read_pairs,
     write_splits,
 )
-from memory.language import parse_sequence, split_parts
 from memory.rules import FAMILIES, Intent, plan_for
 
 
@@ -104,7 +104,7 @@ def test_what_the_user_did_settles_the_rest_or_leaves_a_choice() -> None:
 
 
 def test_user_phase_pairs_add_clutter_that_cannot_change_the_plan() -> None:
-    from memory.catalogue import categories_of
+    from core.catalogue import categories_of
     from memory.dataset import user_mode_pairs
 
     pairs = user_mode_pairs(200, seed=3)

@@ -9,11 +9,11 @@ from pathlib import Path
 import pytest
 import torch
 
+from core.language import parse_sequence
 from memory import checkpoint
 from memory.checkpoint import CheckpointError
 from memory.dataset import write_splits
 from memory.grammar import EOS, N_FIXED
-from memory.language import parse_sequence
 from memory.model import MAX_RANK, NO_POSITION, EpisodicNet, MemoryConfig
 from memory.scoring import Example, evaluate, predict, token_f1
 from memory.train import TrainConfig, _train_user, load_examples, train

@@ -10,15 +10,16 @@ from typing import Any
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from bt_exec.internal_sim import InternalSimulator
-from bt_exec.planning.conditions import action_instance
-from bt_exec.planning.domain import load_domain
-from bt_exec.planning.grounding import GroundAction, ground
-from bt_exec.planning.problem import build_problem, relevant_items
-from bt_exec.planning.repair import RepairPlanner, RepairStatus, learn
-from bt_exec.world import World
-from memory.catalogue import catalogue
-from memory.language import ONE_OBJECT_VERBS, VERBS, Behaviour
+from core.actions import GroundAction
+from core.catalogue import catalogue
+from core.language import ONE_OBJECT_VERBS, VERBS, Behaviour
+from core.world import World
+from planning.conditions import action_instance
+from planning.domain import load_domain
+from planning.grounding import ground
+from planning.internal_sim import InternalSimulator
+from planning.problem import build_problem, relevant_items
+from planning.repair import RepairPlanner, RepairStatus, learn
 
 CATALOGUE = [(c, n) for c, names in catalogue().items() for n in names if n != "table"]
 TABLES = ("table", "side table", "counter")

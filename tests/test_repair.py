@@ -2,15 +2,16 @@ from __future__ import annotations
 
 import pytest
 
-from bt_exec.errors import EngineNotFoundError
-from bt_exec.planning.domain import load_domain
-from bt_exec.planning.engines import get_engine
-from bt_exec.planning.grounding import GroundAction, ground
-from bt_exec.planning.problem import build_problem, relevant_items
-from bt_exec.planning.pyperplan_ff import compile_for_pyperplan
-from bt_exec.planning.repair import RepairPlanner, RepairStatus
-from bt_exec.reasons import Reason, ReasonKind
-from memory.language import Behaviour
+from core.actions import GroundAction
+from core.errors import EngineNotFoundError
+from core.language import Behaviour
+from core.reasons import Reason, ReasonKind
+from planning.domain import load_domain
+from planning.engines import get_engine
+from planning.grounding import ground
+from planning.problem import build_problem, relevant_items
+from planning.pyperplan_ff import compile_for_pyperplan
+from planning.repair import RepairPlanner, RepairStatus
 from tests.conftest import example, world
 
 ENGINES = ["pyperplan", "fast-downward"]

@@ -9,13 +9,14 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 
-from bt_exec.reasons import ReasonKind
-from bt_exec.world import World
-from memory.catalogue import categories
-from memory.language import Behaviour as B
-from robot.controller import RobotController
+from core.catalogue import categories
+from core.language import Behaviour as B
+from core.ports import ExecStatus
+from core.reasons import ReasonKind
+from core.world import World
+from planning.internal_sim import InternalSimulator
+from robot.controller import Outcome, RobotController
 from robot.errors import SceneError
-from robot.execution import ExecStatus
 from robot.motion import MotionPlanner, MotionStatus
 from robot.scene import Scene
 from robot.shapes import has_model
@@ -35,9 +36,14 @@ def controller(w: World) -> Iterator[RobotController]:
         c.close()
 
 
+def perform(c: RobotController, b: tuple[str, str, str]) -> Outcome:
+    """Check with the internal simulator over the robot's geometric check, then execute."""
+    return c.perform(b, InternalSimulator(c.feasibility))
+
+
 def run(c: RobotController, *behaviours: tuple[str, str, str]) -> None:
     for b in behaviours:
-        out = c.perform(b)
+        out = perform(c, b)
         assert out.ok, f"{b}: {out.reason}"
 
 
@@ -77,7 +83,7 @@ def test_picks_up_each_category_and_sets_it_back(category: str) -> None:
 def test_obstructed_by_pepper_then_pours_milk_into_the_bowl() -> None:
     w, _ = example("obstruction")
     for c in controller(w):
-        out = c.perform(("milk carton", "grasp", "milk carton"))
+        out = perform(c, ("milk carton", "grasp", "milk carton"))
         assert not out.ok and out.reason is not None
         assert out.reason.kind is ReasonKind.OBSTRUCTED and out.reason.objects == ("pepper",)
         perceived = c.world()
@@ -116,7 +122,7 @@ def test_toasts_bread_and_throws_a_toy() -> None:
 def test_drives_to_the_other_table_and_picks_there() -> None:
     w, _ = example("other_table")
     for c in controller(w):
-        out = c.perform(("wine sauce", "grasp", "wine sauce"))
+        out = perform(c, ("wine sauce", "grasp", "wine sauce"))
         assert not out.ok and out.reason is not None and out.reason.kind is ReasonKind.OTHER_TABLE
         run(c, ("side table", "go", "side table"))
         assert c.world().robot.at == "side table"
@@ -149,7 +155,7 @@ def test_pauses_mid_motion_and_resumes() -> None:
     w, _ = example("obstruction")
     for c in controller(w):
         verdict_world = c.world()
-        from bt_exec.planning.grounding import ground
+        from planning.grounding import ground
         action = ground(verdict_world, B("cereal box", "grasp", "cereal box"))
         ex = c.start(action)  # type: ignore[arg-type]
         moving = False

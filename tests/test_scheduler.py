@@ -1,7 +1,7 @@
 from __future__ import annotations
 
 from bt_exec.scheduler import EventKind, TaskScheduler, split_parts
-from memory.language import parse_sequence
+from core.language import parse_sequence
 
 NAMES = ["cereal box", "milk carton", "bowl", "red arc toy", "toy box a", "pepper", "bread", "bagel", "toaster",
          "plate"]

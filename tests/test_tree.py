@@ -44,7 +44,7 @@ def show(runner: ScenarioRunner) -> str:
 
 @pytest.mark.slow
 def test_the_user_interrupts_the_robot_pauses_then_resumes(memory: EpisodicMemory) -> None:
-    from memory.language import parse_behaviour
+    from core.language import parse_behaviour
 
     s = scenario(TOYS, [{"at": 0.5, "command": "Arrange toys"}])
     user = [parse_behaviour(b) for b in ("cereal box grasp cereal box", "cereal box move bowl", "cereal box pour bowl",
@@ -80,7 +80,7 @@ def test_the_user_interrupts_the_robot_pauses_then_resumes(memory: EpisodicMemor
 @pytest.mark.slow
 def test_ticks_do_not_wait_for_a_planner_job(memory: EpisodicMemory) -> None:
     from bench.repair import synthetic
-    from bt_exec.planning.repair import RepairPlanner
+    from planning.repair import RepairPlanner
 
     s = scenario(TOYS, [{"at": 0.0, "command": "Arrange toys"}])
     runner = ScenarioRunner(s, memory=memory)

@@ -5,8 +5,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from bt_exec.errors import WorldError
-from bt_exec.world import World
+from core.errors import WorldError
+from core.world import World
 from tests.conftest import WORLDS, example, world
 
 

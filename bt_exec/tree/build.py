@@ -15,7 +15,10 @@
             │   ├── Has next?
             │   ├── Internal simulation   symbolic + geometric check (worker)
             │   └── Execute               OMPL planning in the robot's worker
-            ├── Repair           FF-style planner (worker)
+            ├── Recovery (selector)
+            │   ├── At most 3 repairs   per failed behaviour (RepairLimit)
+            │   │   └── Repair          FF-style planner (worker)
+            │   └── Give up             "no executable behaviour"
             ├── Finish task      nothing left but something in hand: set it down
             └── Idle
 """
@@ -29,21 +32,26 @@ import py_trees
 from py_trees.composites import Selector, Sequence
 
 from bt_exec.tree.command import CommandIntake
+from bt_exec.tree.context import Settings
 from bt_exec.tree.gaze import FinishTask, Gaze, Idle
 from bt_exec.tree.go_home import GoHome
 from bt_exec.tree.perceive import Perceive
-from bt_exec.tree.repairing import Repair
+from bt_exec.tree.repairing import GiveUp, Repair, RepairLimit
 from bt_exec.tree.robot_turn import CheckNext, Execute, HasNext
 from bt_exec.tree.turn_taking import InferIntent, UsersTurn, WatchUser
 
 
-def build_tree() -> Sequence:
+def build_tree(settings: Settings | None = None) -> Sequence:
+    """The executive's tree; `settings.max_repairs` bounds the repairs of one behaviour."""
+    limit = (settings or Settings()).max_repairs
+    recovery = Selector("Recovery", memory=False,
+                        children=[RepairLimit(f"At most {limit} repairs", Repair("Repair"), limit), GiveUp("Give up")])
     users_turn = Sequence("User's turn", memory=False,
                           children=[UsersTurn("User's turn?"), WatchUser("Watch user"), InferIntent("Infer intention")])
     next_behaviour = Sequence("Next behaviour", memory=True,
                               children=[HasNext("Has next?"), CheckNext("Internal simulation"), Execute("Execute")])
     robots_turn = Selector("Robot's turn", memory=False,
-                           children=[GoHome("Go home"), next_behaviour, Repair("Repair"), FinishTask("Finish task"),
+                           children=[GoHome("Go home"), next_behaviour, recovery, FinishTask("Finish task"),
                                      Idle("Idle")])
     turn = Selector("Turn-taking", memory=False, children=[users_turn, robots_turn])
     return Sequence("Adaptive executive", memory=False,

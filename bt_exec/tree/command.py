@@ -7,46 +7,47 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from bt_exec import keys
-from bt_exec.jobs import Job
-from bt_exec.tree.base import ExecutiveBehaviour
-from memory.errors import EpisodicMemoryError
-from memory.language import Behaviour
+from bt_exec.tree.job import JobBehaviour, Request
+from core.errors import BtExecError
+from core.language import Behaviour
 
 
-class CommandIntake(ExecutiveBehaviour):
+class CommandIntake(JobBehaviour[list[Behaviour]]):
+    KIND = "memory"
+    WHILE_WAITING = Status.SUCCESS
     READS = (keys.WORLD,)
     WRITES = (keys.PENDING_COMMANDS,)
 
     def __init__(self, name: str = "Commands") -> None:
         super().__init__(name)
-        self._job: Job[list[Behaviour]] | None = None
         self._command = ""
 
-    @property
-    def busy(self) -> bool:
-        return self._job is not None
-
-    def update(self) -> Status:
-        if self._job is None:
-            pending = list(self.bb.get(keys.PENDING_COMMANDS))
-            if pending:
-                self._command = pending.pop(0)
-                self.bb.set(keys.PENDING_COMMANDS, pending)
-                objects = list(self.bb.get(keys.WORLD).names)
-                self.ctx.log.add("command", f'"{self._command}" with {len(objects)} objects in view',
-                                 command=self._command, objects=objects)
-                self._job = self.ctx.worker.submit("memory", self.ctx.memory.from_command, self._command, objects)
-            self.feedback_message = "no command" if self._job is None else f'asking the memory: "{self._command}"'
+    def on_tick(self) -> Request | Status:
+        pending = list(self.bb.get(keys.PENDING_COMMANDS))
+        if not pending:
+            self.feedback_message = "no command"
             return Status.SUCCESS
-        if self._job.done():
-            try:
-                plan = self._job.result()
-            except EpisodicMemoryError as exc:
-                self.ctx.log.add("sequence", f'"{self._command}": {exc}')
-                plan = []
-            self._job = None
-            self.ctx.log.add("sequence", f'"{self._command}": ' + (", ".join(map(str, plan)) or "empty plan"),
-                             source="command", behaviours=[list(b) for b in plan])
-            if plan:
-                self.ctx.scheduler.receive(plan, source="command")
+        self._command = pending.pop(0)
+        self.bb.set(keys.PENDING_COMMANDS, pending)
+        objects = list(self.bb.get(keys.WORLD).names)
+        self.ctx.log.add("command", f'"{self._command}" with {len(objects)} objects in view',
+                         command=self._command, objects=objects)
+        return self.ctx.memory.from_command, (self._command, objects)
+
+    def on_wait_for_result(self) -> str:
+        return f'asking the memory: "{self._command}"'
+
+    def on_success(self, result: list[Behaviour]) -> Status:
+        self.ctx.log.add("sequence", f'"{self._command}": ' + (", ".join(map(str, result)) or "empty plan"),
+                         source="command", behaviours=[list(b) for b in result])
+        if result:
+            self.ctx.scheduler.receive(result, source="command")
         return Status.SUCCESS
+
+    def on_aborted(self, error: Exception) -> Status:
+        # a command the memory cannot read is an empty plan, not a stop
+        if not isinstance(error, BtExecError):
+            super().on_aborted(error)
+        else:
+            self.ctx.log.add("sequence", f'"{self._command}": {error}')
+        return self.on_success([])

@@ -8,7 +8,7 @@ from py_trees.common import Status
 
 from bt_exec import keys
 from bt_exec.tree.base import ExecutiveBehaviour
-from memory.language import Behaviour
+from core.language import Behaviour
 
 
 class Gaze(ExecutiveBehaviour):
@@ -34,7 +34,7 @@ class Idle(ExecutiveBehaviour):
     WRITES = (keys.GAZE_TARGET,)
 
     def update(self) -> Status:
-        self.ctx.robot.live.robot.hold_still()
+        self.ctx.robot.hold_still()
         self.bb.set(keys.GAZE_TARGET, None)
         self.feedback_message = "no executable behaviour" if self.ctx.scheduler.stopped else "waiting"
         return Status.RUNNING

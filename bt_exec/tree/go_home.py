@@ -7,10 +7,10 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from bt_exec import keys
-from bt_exec.planning.grounding import GroundAction
 from bt_exec.tree.base import ExecutiveBehaviour
-from memory.language import Behaviour
-from robot.execution import ExecStatus, Execution
+from core.actions import GroundAction
+from core.language import Behaviour
+from core.ports import ExecStatus, Execution
 
 
 class GoHome(ExecutiveBehaviour):
@@ -28,7 +28,7 @@ class GoHome(ExecutiveBehaviour):
 
     def _plan_the_way_home(self) -> None:
         robot = self.ctx.robot
-        table = robot.live.current_table().name
+        table = robot.base_table()
         self._queue = []
         for hand, name in robot.holding().items():
             self._queue += [GroundAction(Behaviour(name, "locate", "table"), "locate-table", (name, hand, table), hand),
@@ -68,7 +68,7 @@ class GoHome(ExecutiveBehaviour):
             if action.action == "locate-table" and action.hand is not None:
                 # never drop it: back at its original place instead
                 name = action.args[0]
-                origin = self.ctx.robot.live.attrs[name].origin_table
+                origin = self.ctx.robot.world().origin_of(name) or self.ctx.home
                 self._queue.insert(0, GroundAction(Behaviour(name, "locate", name), "locate-back",
                                                    (name, action.hand, origin), action.hand))
         self._execution = None

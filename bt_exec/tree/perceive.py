@@ -7,7 +7,7 @@ from py_trees.common import Status
 
 from bt_exec import keys
 from bt_exec.tree.base import ExecutiveBehaviour
-from memory.language import Behaviour
+from core.language import Behaviour
 
 
 class Perceive(ExecutiveBehaviour):
@@ -37,9 +37,9 @@ class Perceive(ExecutiveBehaviour):
             self.bb.set(keys.USER_BEHAVIOURS, behaviours)
             self.bb.set(keys.USER_OBJECT, self._seen[-1].subject)
             self._seen.clear()
-        if in_view or robot.recognizer.holding is not None:
+        if in_view or robot.user_holding() is not None:
             self.bb.set(keys.LAST_USER_ACTIVITY, now)
-            self.bb.set(keys.USER_OBJECT, robot.recognizer.holding or self.bb.get(keys.USER_OBJECT))
+            self.bb.set(keys.USER_OBJECT, robot.user_holding() or self.bb.get(keys.USER_OBJECT))
         active = now - self.bb.get(keys.LAST_USER_ACTIVITY) < settings.quiet_period
         self.bb.set(keys.USER_ACTIVE, active)
         self.feedback_message = f"user {'acting' if active else 'still'}; {len(self.bb.get(keys.WORLD).objects)} objects"

@@ -1,67 +1,133 @@
-"""Repair: the FF-style planner makes a failed behaviour executable; the
-scheduler inserts the repair before it.  No repair: "no executable
-behaviour", the scheduler is cleared and GoHome takes over."""
+"""Recovery, as a visible part of the tree (after nav2's RecoveryNode):
+
+    Recovery (selector)
+    ├── At most N repairs (RepairLimit)   per failed behaviour
+    │   └── Repair                        FF-style planner (worker)
+    └── Give up                           "no executable behaviour"
+
+Repair inserts a local plan before the behaviour that cannot run; the
+retry limit counts the repairs of each behaviour; when the planner finds
+none or the limit is reached, Give up clears the scheduler and the robot
+goes home.
+"""
 
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Iterator
 
-from py_trees.common import Status
+import py_trees
+from py_trees.common import Access, Status
 
 from bt_exec import keys
-from bt_exec.internal_sim import Verdict
-from bt_exec.jobs import Job
-from bt_exec.planning.repair import RepairResult, RepairStatus
 from bt_exec.tree.base import ExecutiveBehaviour
+from bt_exec.tree.job import JobBehaviour, Request
+from core.language import Behaviour
+from core.ports import RepairResult, RepairStatus, Verdict
 
-MAX_REPAIRS_PER_BEHAVIOUR = 3
 
-
-class Repair(ExecutiveBehaviour):
+class Repair(JobBehaviour[RepairResult]):
+    KIND = "repair"
     READS = (keys.WORLD, keys.REPAIR_PENDING)
-    WRITES = (keys.REPAIR_PENDING, keys.WENT_HOME)
+    WRITES = (keys.REPAIR_PENDING, keys.REPAIR_FAILURE)
 
     def __init__(self, name: str = "Repair") -> None:
         super().__init__(name)
-        self._job: Job[RepairResult] | None = None
-        self._attempts: Counter[str] = Counter()
+        #: The behaviour the current (or last) repair is for.
+        self.target: Behaviour | None = None
+
+    def on_tick(self) -> Request | Status:
+        verdict: Verdict | None = self.bb.get(keys.REPAIR_PENDING)
+        if verdict is None:
+            return Status.FAILURE
+        self.target = verdict.behaviour
+        return self.ctx.repairer.repair, (self.bb.get(keys.WORLD), verdict.behaviour, verdict.reason)
+
+    def on_wait_for_result(self) -> str:
+        return f"repairing {self.target}"
+
+    def on_success(self, result: RepairResult) -> Status:
+        b = result.behaviour
+        if result.status is RepairStatus.NOT_NEEDED:
+            self.bb.set(keys.REPAIR_PENDING, None)  # the world changed meanwhile: check again
+            return Status.SUCCESS
+        if not result.ok or result.plan is None:
+            self.bb.set(keys.REPAIR_FAILURE, result.reason)
+            return Status.FAILURE
+        self.ctx.log.add("repair", f"{b}: insert " + ", ".join(map(str, result.plan)), **result.to_dict())
+        self.ctx.scheduler.insert_repair(b, result.plan)
+        self.bb.set(keys.REPAIR_PENDING, None)
+        return Status.SUCCESS
+
+    def on_aborted(self, error: Exception) -> Status:
+        super().on_aborted(error)
+        self.bb.set(keys.REPAIR_FAILURE, f"the repair planner raised {type(error).__name__}: {error}")
+        return Status.FAILURE
+
+
+class RepairLimit(py_trees.decorators.Decorator):
+    """Ticks its repair child at most `limit` times per failed behaviour;
+    past that it fails without ticking it, and Give up takes over."""
+
+    def __init__(self, name: str, child: Repair, limit: int) -> None:
+        super().__init__(name=name, child=child)
+        self.repair = child
+        self.limit = limit
+        self.repairs: Counter[str] = Counter()
+        self._exhausted = False
+        self._bb: py_trees.blackboard.Client | None = None
+
+    def setup(self, **kwargs: object) -> None:
+        context = kwargs.get("context")
+        namespace = getattr(context, "namespace", keys.NAMESPACE)
+        self._bb = self.attach_blackboard_client(name=self.name, namespace=namespace)
+        self._bb.register_key(key=keys.REPAIR_PENDING, access=Access.READ)
+        self._bb.register_key(key=keys.REPAIR_FAILURE, access=Access.WRITE)
+
+    def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
+        assert self._bb is not None, f"{self.name}: setup() was not called"
+        verdict: Verdict | None = self._bb.get(keys.REPAIR_PENDING)
+        self._exhausted = verdict is not None and self.repairs[str(verdict.behaviour)] >= self.limit
+        if self._exhausted:
+            assert verdict is not None
+            self._bb.set(keys.REPAIR_FAILURE, f"still not executable after {self.limit} repairs")
+            self.repairs.clear()
+            if self.decorated.status is Status.RUNNING:
+                self.decorated.stop(Status.INVALID)
+            yield from py_trees.behaviour.Behaviour.tick(self)  # update() only: the child is not ticked
+            return
+        yield from super().tick()
+
+    def update(self) -> Status:
+        if self._exhausted:
+            self.feedback_message = f"{self.limit} repairs done: giving up"
+            return Status.FAILURE
+        status = self.decorated.status
+        pending = self._bb.get(keys.REPAIR_PENDING) if self._bb is not None else None
+        if status is Status.SUCCESS:  # a finished repair (inserted, or not needed) of its behaviour
+            self.repairs[str(self.repair.target)] += 1
+        elif status is Status.FAILURE and pending is not None:
+            self.repairs.clear()  # Give up follows; a new sequence starts afresh
+        self.feedback_message = ", ".join(f"{b}: {n}/{self.limit}" for b, n in self.repairs.items()) or "no repairs yet"
+        return status
+
+
+class GiveUp(ExecutiveBehaviour):
+    """"No executable behaviour": the scheduler is cleared and Go home runs."""
+
+    READS = (keys.REPAIR_PENDING, keys.REPAIR_FAILURE)
+    WRITES = (keys.REPAIR_PENDING, keys.REPAIR_FAILURE, keys.WENT_HOME)
 
     def update(self) -> Status:
         verdict: Verdict | None = self.bb.get(keys.REPAIR_PENDING)
         if verdict is None:
             return Status.FAILURE
         b = verdict.behaviour
-        if self._job is None:
-            self._attempts[str(b)] += 1
-            if self._attempts[str(b)] > MAX_REPAIRS_PER_BEHAVIOUR:
-                return self._give_up(verdict, f"still not executable after {MAX_REPAIRS_PER_BEHAVIOUR} repairs")
-            self._job = self.ctx.worker.submit("repair", self.ctx.repairer.repair, self.bb.get(keys.WORLD), b,
-                                               verdict.reason)
-        if not self._job.done():
-            self.feedback_message = f"repairing {b}"
-            return Status.RUNNING
-        result = self._job.result()
-        self._job = None
-        if result.status is RepairStatus.NOT_NEEDED:
-            self.bb.set(keys.REPAIR_PENDING, None)  # the world changed meanwhile: check again
-            return Status.SUCCESS
-        if not result.ok or result.plan is None:
-            return self._give_up(verdict, result.reason)
-        self.ctx.log.add("repair", f"{b}: insert " + ", ".join(map(str, result.plan)), **result.to_dict())
-        self.ctx.scheduler.insert_repair(b, result.plan)
-        self.bb.set(keys.REPAIR_PENDING, None)
-        return Status.SUCCESS
-
-    def _give_up(self, verdict: Verdict, why: str) -> Status:
-        b = verdict.behaviour
+        why = self.bb.get(keys.REPAIR_FAILURE) or "no repair"
         self.ctx.log.add("stopped", f"no executable behaviour: {b}: {why}", behaviour=list(b), reason=why)
         self.ctx.scheduler.repair_failed(b, why)
         self.bb.set(keys.REPAIR_PENDING, None)
+        self.bb.set(keys.REPAIR_FAILURE, None)
         self.bb.set(keys.WENT_HOME, False)
-        self._attempts.clear()
+        self.feedback_message = f"gave up on {b}"
         return Status.SUCCESS
-
-    def terminate(self, new_status: Status) -> None:
-        if new_status is Status.INVALID and self._job is not None:
-            self._job.cancel()
-            self._job = None

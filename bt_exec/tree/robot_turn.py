@@ -7,12 +7,11 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from bt_exec import keys
-from bt_exec.internal_sim import Verdict
-from bt_exec.jobs import Job
 from bt_exec.tree.base import ExecutiveBehaviour
-from bt_exec.world import Hand, World
-from memory.language import Behaviour, split_parts
-from robot.execution import ExecStatus, Execution
+from bt_exec.tree.job import JobBehaviour, Request
+from core.language import VERB, Behaviour, split_parts
+from core.ports import ExecStatus, Execution, Verdict
+from core.world import Hand, World
 
 
 class HasNext(ExecutiveBehaviour):
@@ -73,39 +72,37 @@ def hand_for_part(world: World, part: tuple[Behaviour, ...]) -> Hand | None:
     return None
 
 
-class CheckNext(ExecutiveBehaviour):
+class CheckNext(JobBehaviour[Verdict]):
+    """The internal simulator's verdict on the scheduler's next behaviour."""
+
+    KIND = "internal simulation"
     READS = (keys.WORLD,)
     WRITES = (keys.VERDICT, keys.REPAIR_PENDING)
 
     def __init__(self, name: str = "Internal simulation") -> None:
         super().__init__(name)
-        self._job: Job[Verdict] | None = None
         self._b: Behaviour | None = None
 
-    def initialise(self) -> None:
-        self._job, self._b = None, None
-
-    def update(self) -> Status:
+    def on_tick(self) -> Request | Status:
         world: World = self.bb.get(keys.WORLD)
-        if self._job is None:
-            b = self.ctx.scheduler.next()
-            if b is None:
-                return Status.FAILURE
-            head = split_parts(self.ctx.scheduler.sequence)[0]
-            done = list(head) if part_done(world, head) else [b] if already_done(world, b) else []
-            if done:
-                for d in done:
-                    self.ctx.log.add("finished", f"{d} (already true)", behaviour=list(d))
-                    self.ctx.scheduler.performed(d)
-                return Status.FAILURE  # nothing to execute; the next tick takes the next one
-            self._b = b
-            self._job = self.ctx.worker.submit("internal simulation", self.ctx.simulator.check, world, b,
-                                               hand_for_part(world, head))
-        if not self._job.done():
-            self.feedback_message = f"checking {self._b}"
-            return Status.RUNNING
-        verdict = self._job.result()
-        self._job = None
+        b = self.ctx.scheduler.next()
+        if b is None:
+            return Status.FAILURE
+        head = split_parts(self.ctx.scheduler.sequence)[0]
+        done = list(head) if part_done(world, head) else [b] if already_done(world, b) else []
+        if done:
+            for d in done:
+                self.ctx.log.add("finished", f"{d} (already true)", behaviour=list(d))
+                self.ctx.scheduler.performed(d)
+            return Status.FAILURE  # nothing to execute; the next tick takes the next one
+        self._b = b
+        return self.ctx.simulator.check, (world, b, hand_for_part(world, head))
+
+    def on_wait_for_result(self) -> str:
+        return f"checking {self._b}"
+
+    def on_success(self, result: Verdict) -> Status:
+        verdict = result
         self.ctx.log.add("verdict", f"{verdict.behaviour}: " + ("executable" if verdict.executable else
                                                                  f"not executable, {verdict.reason}"),
                          **verdict.to_dict())
@@ -115,17 +112,14 @@ class CheckNext(ExecutiveBehaviour):
         self.bb.set(keys.REPAIR_PENDING, verdict)
         return Status.FAILURE
 
-    def terminate(self, new_status: Status) -> None:
-        if new_status is Status.INVALID and self._job is not None:
-            self._job.cancel()
-            self._job = None
-
 
 def gaze_for(b: Behaviour, hand: str | None) -> str | None:
-    """Paper Fig. 2: the object of the behaviour; the hand during locate and release."""
-    if b.verb in ("locate", "release") and hand is not None:
+    """Paper Fig. 2, as each verb declares it: the object of the behaviour;
+    the hand during locate and release; ahead while driving."""
+    rule = VERB[b.verb].gaze
+    if rule == "hand" and hand is not None:
         return f"{hand} hand"
-    if b.verb == "go":
+    if rule == "ahead":
         return None
     return b.subject if b.object == b.subject else b.object
 
@@ -167,7 +161,7 @@ class Execute(ExecutiveBehaviour):
             self.ctx.log.add("finished", str(b), behaviour=list(b))
             self.ctx.robot.request_look()
             for callback in self.ctx.on_boundary:
-                callback(b)  # type: ignore[operator]
+                callback(b)
             return Status.SUCCESS
         reason = execution.reason
         self.ctx.log.add("failed", f"{b}: {reason}", behaviour=list(b), reason=reason.to_dict() if reason else None)

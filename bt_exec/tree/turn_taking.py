@@ -8,10 +8,10 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from bt_exec import keys
-from bt_exec.jobs import Job
 from bt_exec.tree.base import ExecutiveBehaviour
-from memory.errors import EpisodicMemoryError
-from memory.language import Behaviour, user_first
+from bt_exec.tree.job import JobBehaviour, Request
+from core.errors import BtExecError
+from core.language import ALWAYS_KNOWN, Behaviour, user_first
 
 
 class UsersTurn(ExecutiveBehaviour):
@@ -43,7 +43,7 @@ class WatchUser(ExecutiveBehaviour):
             if self._since is None:
                 self._since = robot.time
                 self.ctx.log.add("pause", "the user acts: the robot pauses and watches")
-            robot.live.robot.hold_still()
+            robot.hold_still()
             self.bb.set(keys.GAZE_TARGET, self.bb.get(keys.USER_OBJECT) or "user")
             self.feedback_message = f"watching the user ({robot.time - self._since:.1f} s)"
             return Status.RUNNING
@@ -54,37 +54,30 @@ class WatchUser(ExecutiveBehaviour):
         return Status.SUCCESS
 
 
-class InferIntent(ExecutiveBehaviour):
+class InferIntent(JobBehaviour[list[Behaviour]]):
     """The memory's continuation of the user's behaviours, in a worker."""
 
+    KIND = "memory"
     READS = (keys.WORLD,)
     WRITES = (keys.USER_BEHAVIOURS,)
 
     def __init__(self, name: str = "Infer intention") -> None:
         super().__init__(name)
-        self._job: Job[list[Behaviour]] | None = None
         self._prefix: list[Behaviour] = []
 
-    def initialise(self) -> None:
-        self._job = None
-
-    def update(self) -> Status:
+    def on_tick(self) -> Request | Status:
         prefix = list(self.bb.get(keys.USER_BEHAVIOURS))
         if not prefix:
             return Status.SUCCESS
-        if self._job is None:
-            objects = list(self.bb.get(keys.WORLD).names)
-            self._prefix = prefix
-            self._job = self.ctx.worker.submit("memory", self._ask, prefix, objects)
-        if not self._job.done():
-            self.feedback_message = "inferring the user's intention"
-            return Status.RUNNING
-        try:
-            continuation = self._job.result()
-        except EpisodicMemoryError as exc:
-            self.ctx.log.add("sequence", f"no intention inferred: {exc}")
-            continuation = []
-        self._job = None
+        objects = list(self.bb.get(keys.WORLD).names)
+        self._prefix = prefix
+        return self._ask, (prefix, objects)
+
+    def on_wait_for_result(self) -> str:
+        return "inferring the user's intention"
+
+    def on_success(self, result: list[Behaviour]) -> Status:
+        continuation = result
         self.bb.set(keys.USER_BEHAVIOURS, [])
         text = ", ".join(map(str, continuation)) or "nothing to continue"
         self.ctx.log.add("sequence", f"intention from {len(self._prefix)} user behaviours: {text}",
@@ -94,15 +87,20 @@ class InferIntent(ExecutiveBehaviour):
             self.ctx.scheduler.receive(continuation, source="intention")
         return Status.SUCCESS
 
+    def on_aborted(self, error: Exception) -> Status:
+        # the memory cannot continue these behaviours: nothing to continue
+        if isinstance(error, BtExecError):
+            self.ctx.log.add("sequence", f"no intention inferred: {error}")
+        else:
+            super().on_aborted(error)
+        return self.on_success([])
+
     def _ask(self, prefix: list[Behaviour], objects: list[str]) -> list[Behaviour]:
-        names = set(objects) | {"table", "button"}
+        names = set(objects) | ALWAYS_KNOWN
         usable = [b for b in prefix if all(n in names for n in b.names)]
         # what the user handled first comes first: plans go in list order, and the
         # user's part is the beginning of the plan
         ordered = list(user_first(objects, [usable]))
         return self.ctx.memory.from_user_behaviors(usable, ordered) if usable else []
 
-    def terminate(self, new_status: Status) -> None:
-        if new_status is Status.INVALID and self._job is not None:
-            self._job.cancel()  # the user moved again: ask later with the longer prefix
-            self._job = None
+    # terminate (JobBehaviour) cancels: the user moved again, ask later with the longer prefix

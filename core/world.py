@@ -20,8 +20,8 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from bt_exec.errors import WorldError
-from memory.catalogue import categories, categories_of
+from core.catalogue import affordances_of, categories, categories_of
+from core.errors import WorldError
 
 Hand = Literal["left", "right"]
 HANDS: tuple[Hand, Hand] = ("left", "right")
@@ -64,6 +64,11 @@ class WorldObject(_Frozen):
     running: bool = False
     #: Hands that can reach it from its table; `[]` means out of reach.
     reachable_by: tuple[Hand, ...] = HANDS
+
+    @property
+    def affordances(self) -> frozenset[str]:
+        """What it can do or take, from its category's declaration."""
+        return affordances_of(self.name, self.category)
 
 
 class Obstruction(_Frozen):
@@ -122,6 +127,11 @@ class World(_Frozen):
         if obj is None:
             return None
         return obj.origin or self.table_of(name)
+
+    def affordances(self, name: str) -> frozenset[str]:
+        """The affordances of object `name` (empty for a table or an unknown name)."""
+        obj = self.get(name)
+        return obj.affordances if obj is not None else frozenset()
 
     def held_by(self, hand: Hand) -> str | None:
         return next((o.name for o in self.objects if o.hand == hand), None)

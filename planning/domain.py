@@ -2,7 +2,9 @@
 
 Parsing costs tens of milliseconds, so `load_domain` caches one `HomeDomain`
 per file; problems are clones of its template with objects and facts added
-in code (`bt_exec.planning.problem`), never re-parsed.
+in code (`planning.problem`), never re-parsed.  The shipped domain is
+package data of `domains` (`domains/pddl/home.pddl`), found with
+`importlib.resources` whether the project is installed or run from a clone.
 """
 
 from __future__ import annotations
@@ -11,11 +13,13 @@ import os
 import threading
 from dataclasses import dataclass
 from functools import cache
+from importlib.resources import files
 from pathlib import Path
 
-from bt_exec.errors import DomainError
+from core.errors import DomainError
+from core.language import VERB_DECLARATIONS
 
-DEFAULT_DOMAIN = Path(__file__).resolve().parents[2] / "domains" / "pddl" / "home.pddl"
+DEFAULT_DOMAIN = Path(str(files("domains").joinpath("pddl", "home.pddl")))
 #: unified-planning's environment (expression manager, factory) is shared
 #: and not thread-safe; every use of it from bt_exec holds this lock, so the
 #: executive's worker threads may plan while the tree checks behaviours.
@@ -29,11 +33,7 @@ REQUIRED_FLUENTS = (
     "graspable", "pourable", "sprinkler", "shaker", "squeezer", "receptacle", "plant",
     "appliance", "box", "place", "support", "destination",
 )
-REQUIRED_ACTIONS = (
-    "grasp", "move-to-item", "move-to-table", "pour", "water", "sprinkle", "squeeze", "put",
-    "locate-on", "locate-at-place", "locate-table", "locate-back", "release", "push", "wait",
-    "throw", "go",
-)
+REQUIRED_ACTIONS = tuple(a for verb in VERB_DECLARATIONS for a in verb.pddl_actions)
 
 
 @dataclass(frozen=True)

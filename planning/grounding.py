@@ -8,31 +8,12 @@ means, and which PDDL action a verb becomes for the object kinds involved.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
-from bt_exec.planning.problem import affordances
-from bt_exec.reasons import Reason, ReasonKind
-from bt_exec.world import HANDS, Hand, World
-from memory.language import Behaviour
+from core.actions import GroundAction
+from core.language import Behaviour
+from core.reasons import Reason, ReasonKind
+from core.world import HANDS, Hand, World
 
 _TARGET_ACTION = {"sprinkle": "sprinkle", "squeeze": "squeeze", "put": "put", "throw": "throw"}
-
-
-@dataclass(frozen=True)
-class GroundAction:
-    """A PDDL action with world names as arguments (items, tables, hands)."""
-
-    behaviour: Behaviour
-    action: str
-    args: tuple[str, ...]
-    hand: Hand | None = None
-
-    @property
-    def items(self) -> tuple[str, ...]:
-        return tuple(a for a in self.args if a not in HANDS)
-
-    def __str__(self) -> str:
-        return f"{self.action}({', '.join(self.args)})"
 
 
 def choose_hand(world: World, name: str) -> Hand:
@@ -91,7 +72,7 @@ def ground(world: World, behaviour: Behaviour, prefer: Hand | None = None) -> Gr
             return GroundAction(b, "locate-back", (subject, hand, world.origin_of(subject) or here), hand)
         if target in world.tables:
             return GroundAction(b, "locate-table", (subject, hand, target), hand)
-        kind = "locate-at-place" if "place" in _affordances(world, target) else "locate-on"
+        kind = "locate-at-place" if "place" in world.affordances(target) else "locate-on"
         return GroundAction(b, kind, (subject, target, hand, at), hand)
     if b.verb == "move":
         if target in world.tables:
@@ -100,7 +81,7 @@ def ground(world: World, behaviour: Behaviour, prefer: Hand | None = None) -> Gr
     if target in world.tables:
         return _wrong_kind(target, f"an object to {b.verb} into or onto, not a table")
     if b.verb == "pour":
-        waters = "sprinkler" in _affordances(world, subject) and "plant" in _affordances(world, target)
+        waters = "sprinkler" in world.affordances(subject) and "plant" in world.affordances(target)
         return GroundAction(b, "water" if waters else "pour", (subject, target, hand, at), hand)
     assert b.verb in _TARGET_ACTION, b.verb
     return GroundAction(b, _TARGET_ACTION[b.verb], (subject, target, hand, at), hand)
@@ -125,23 +106,18 @@ def _resolve(world: World, name: str, verb: str) -> str | None:
 
 def _ground_push(world: World, b: Behaviour, subject: str) -> GroundAction | Reason:
     if subject == "button":
-        appliances = [o for o in world.objects if "appliance" in affordances(o)]
+        appliances = [o for o in world.objects if "appliance" in o.affordances]
         if not appliances:
             return Reason(ReasonKind.NOT_FOUND, "no appliance with a button is in the world", objects=("button",))
         # the robot's table first, then one with something inside
         appliances.sort(key=lambda o: (world.table_of(o.name) != world.robot.at,
                                        not any(x.in_ == o.name for x in world.objects)))
         subject = appliances[0].name
-    elif "appliance" not in _affordances(world, subject):
+    elif "appliance" not in world.affordances(subject):
         return _wrong_kind(subject, "an appliance (or its button) to push")
     free = world.free_hands()
     hand = min(HANDS, key=lambda h: (h not in free, world.hand_distance(subject, h)))
     return GroundAction(b, "push", (subject, hand, world.table_of(subject) or world.robot.at), hand)
-
-
-def _affordances(world: World, name: str) -> frozenset[str]:
-    obj = world.get(name)
-    return affordances(obj) if obj is not None else frozenset()
 
 
 def _wrong_kind(name: str, expected: str) -> Reason:

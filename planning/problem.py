@@ -13,47 +13,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
-from bt_exec.planning.domain import HomeDomain
-from bt_exec.world import HANDS, World, WorldObject
-
-#: Static predicates an object's category gives it.
-_CATEGORY_AFFORDANCES: dict[str, frozenset[str]] = {
-    "toy": frozenset({"graspable"}),
-    "toy box": frozenset({"box"}),
-    "pot": frozenset({"graspable", "receptacle", "plant"}),
-    "sprinkler": frozenset({"graspable", "pourable", "sprinkler"}),
-    "bread": frozenset({"graspable"}),
-    "plate": frozenset({"graspable", "receptacle", "support"}),
-    "toaster": frozenset({"appliance", "support"}),
-    "bowl": frozenset({"graspable", "receptacle"}),
-    "cereal": frozenset({"graspable", "pourable"}),
-    "milk": frozenset({"graspable", "pourable"}),
-    "shaker": frozenset({"graspable", "shaker"}),
-    "squeezer": frozenset({"graspable", "squeezer"}),
-    "drink": frozenset({"graspable", "pourable"}),
-    "sauce": frozenset({"graspable", "pourable"}),
-    "container": frozenset({"graspable", "receptacle"}),
-    "place": frozenset({"place"}),
-    "other": frozenset({"graspable"}),
-}
-
-
-def affordances(obj: WorldObject) -> frozenset[str]:
-    """What an object can do or take, from its category (and, for containers,
-    its kind: a bottle or sauce container pours, a sprinkler waters)."""
-    found = _CATEGORY_AFFORDANCES.get(obj.category, frozenset())
-    if obj.category == "container":
-        if obj.name.endswith(("bottle", "sauce container")):
-            found |= {"pourable"}
-        if obj.name.endswith("sprinkler"):
-            found |= {"pourable", "sprinkler"}
-    if found & _DESTINATIONS:
-        found |= {"destination"}
-    return found
-
-
-#: What `X move Y` may carry things to.
-_DESTINATIONS = frozenset({"receptacle", "plant", "appliance", "box", "place", "support"})
+from core.world import HANDS, World
+from planning.domain import HomeDomain
 
 
 def pddl_id(name: str) -> str:
@@ -111,7 +72,7 @@ def relevant_items(world: World, names: Iterable[str]) -> tuple[str, ...]:
         name = frontier.pop()
         more = set(world.blockers_of(name))
         obj = world.get(name)
-        if obj is not None and "appliance" in affordances(obj):
+        if obj is not None and "appliance" in obj.affordances:
             more |= {o.name for o in world.objects if o.in_ == name}
         for m in more - wanted:
             wanted.add(m)
@@ -156,7 +117,7 @@ def _facts(world: World, items: tuple[str, ...]) -> Iterable[tuple[str, ...]]:
     for name in items:
         obj = world.get(name)
         assert obj is not None
-        for pred in sorted(affordances(obj)):
+        for pred in sorted(obj.affordances):
             yield (pred, name)
         for h in obj.reachable_by:
             yield ("reachable", name, h)

@@ -11,8 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from bt_exec.planning.grounding import GroundAction
-from bt_exec.planning.problem import BuiltProblem
+from core.actions import GroundAction
+from planning.problem import BuiltProblem
 
 
 @dataclass(frozen=True)

@@ -9,48 +9,17 @@ comes back with a structured `Reason`, which the repair planner reads.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
-from typing import Any, Protocol
 
-from bt_exec.planning.conditions import Literal, action_instance, holds, precondition_literals
-from bt_exec.planning.domain import UP_LOCK, HomeDomain, load_domain
-from bt_exec.planning.grounding import GroundAction, ground
-from bt_exec.planning.problem import BuiltProblem, build_problem, relevant_items
-from bt_exec.reasons import Reason, ReasonKind
-from bt_exec.world import Hand, World
-from memory.language import Behaviour, as_behaviour
-
-
-class GeometricCheck(Protocol):
-    """Whether the arm can do a symbolically executable action; None when it
-    can, else the reason (`obstructed` with the blocking object, `no path`,
-    `unreachable`, ...).  Must not change `world` or the simulation."""
-
-    def check(self, world: World, action: GroundAction) -> Reason | None: ...
-
-
-class SymbolicOnly:
-    """The geometric check before the robot exists: defers to the symbolic result."""
-
-    def check(self, world: World, action: GroundAction) -> Reason | None:
-        return None
-
-
-@dataclass(frozen=True)
-class Verdict:
-    behaviour: Behaviour
-    executable: bool
-    action: GroundAction | None = None
-    reason: Reason | None = None
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "behaviour": list(self.behaviour),
-            "executable": self.executable,
-            "action": str(self.action) if self.action else None,
-            "hand": self.action.hand if self.action else None,
-            "reason": self.reason.to_dict() if self.reason else None,
-        }
+from core.actions import GroundAction
+from core.catalogue import AFFORDANCES
+from core.language import Behaviour, as_behaviour
+from core.ports import GeometricCheck, SymbolicOnly, Verdict
+from core.reasons import Reason, ReasonKind
+from core.world import Hand, World
+from planning.conditions import Literal, action_instance, holds, precondition_literals
+from planning.domain import UP_LOCK, HomeDomain, load_domain
+from planning.grounding import ground
+from planning.problem import BuiltProblem, build_problem, relevant_items
 
 
 class InternalSimulator:
@@ -107,7 +76,7 @@ def explain(built: BuiltProblem, ga: GroundAction, failed: Iterable[Literal]) ->
     kinds = [lit for lit in failed if lit.fluent in static and lit.fluent not in {"reachable", "origin"}]
     if kinds:
         lit = kinds[0]
-        return Reason(ReasonKind.WRONG_KIND, f"'{lit.args[0]}' is not {_KIND_WORDS.get(lit.fluent, lit.fluent)}",
+        return Reason(ReasonKind.WRONG_KIND, f"'{lit.args[0]}' is not {_kind_words(lit.fluent)}",
                       objects=(lit.args[0],), conditions=conds)
     if "reachable" in by:
         x, h = by["reachable"].args
@@ -152,13 +121,12 @@ def explain(built: BuiltProblem, ga: GroundAction, failed: Iterable[Literal]) ->
     return Reason(ReasonKind.PRECONDITION, f"'{b}' is not executable: {'; '.join(conds)}", conditions=conds)
 
 
-_KIND_WORDS = {
-    "graspable": "something a hand can lift", "pourable": "something that pours",
-    "sprinkler": "a sprinkler", "shaker": "a shaker (salt, pepper, sugar)",
-    "squeezer": "a squeezer (ketchup, mayonnaise)", "receptacle": "a bowl, cup, pot, plate or container",
-    "plant": "a pot", "appliance": "an appliance", "box": "a box", "place": "a place",
-    "support": "a surface to set things on", "blocker": "free to go back to its place",
-}
+#: Static predicates that are not a category's affordance.
+_NOT_A_KIND = {"blocker": "free to go back to its place"}
+
+
+def _kind_words(fluent: str) -> str:
+    return AFFORDANCES.get(fluent) or _NOT_A_KIND.get(fluent, fluent)
 
 
 def _table_reason(world: World, ga: GroundAction, conds: tuple[str, ...]) -> Reason:

@@ -1,12 +1,16 @@
-"""bt_exec's exceptions.  Library code raises these; only the CLI turns them
-into exit codes and one-line messages.  A planner that finds no plan is not
-an error: it is a result with a reason."""
+"""The one exception root of the project and its input errors.
+
+Library code raises these; only the CLI turns them into exit codes and
+one-line messages.  A planner that finds no plan, or an arm motion that
+cannot be planned, is not an error: it is a result with a reason.
+"""
 
 from __future__ import annotations
 
 
 class BtExecError(Exception):
-    """Root of everything bt_exec raises on purpose."""
+    """Root of everything the project raises on purpose (core, memory,
+    planning, robot and the executive alike)."""
 
 
 class InputError(BtExecError, ValueError):
@@ -21,6 +25,10 @@ class InputError(BtExecError, ValueError):
 class WorldError(InputError):
     """A world state that breaks the rules of the world (unknown category, an
     object in two places, a hand holding two objects, ...)."""
+
+
+class BehaviourError(BtExecError, ValueError):
+    """A behaviour or sequence that is not in the behaviour language."""
 
 
 class DomainError(BtExecError):

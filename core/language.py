@@ -7,25 +7,80 @@ text back into triples needs the names that may occur (the object list).
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from itertools import pairwise
-from typing import NamedTuple
+from types import MappingProxyType
+from typing import Literal, NamedTuple
 
-from memory.errors import BehaviourError
+from core.errors import BehaviourError
+
+Gaze = Literal["object", "hand", "ahead"]
+
+
+@dataclass(frozen=True)
+class Verb:
+    """One verb of the behaviour language and everything the rest of the
+    system needs to know about it, declared once (see docs/extending.md)."""
+
+    name: str
+    #: `X verb X`: the triple's object is its subject.
+    one_object: bool
+    #: The PDDL actions (domains/pddl/home.pddl) a triple of this verb
+    #: grounds to, by the kinds of objects involved.
+    pddl_actions: tuple[str, ...]
+    #: One object's part of a plan ends after this verb (the contract's
+    #: intention rules: a user's prefix ends after a `throw` or `release`).
+    ends_part: bool = False
+    #: Where the head looks while the robot does it (paper Fig. 2): the
+    #: behaviour's object, the hand that does it, or straight ahead.
+    gaze: Gaze = "object"
+    #: In the contract (the memory speaks it), or added by this project (by
+    #: adding only: the memory never produces it).
+    contract: bool = True
+    #: The affordance the held subject must have for this verb to apply it
+    #: to a receptacle (`sprinkle` takes a shaker); the user recognizer reads
+    #: which verb a tilted object means from it.
+    subject_affordance: str | None = None
+
+
+#: Every verb, in the contract's order, then the project's additions.
+VERB_DECLARATIONS: tuple[Verb, ...] = (
+    Verb("grasp", True, ("grasp",)),
+    Verb("move", False, ("move-to-item", "move-to-table")),
+    Verb("pour", False, ("pour", "water"), subject_affordance="pourable"),
+    Verb("sprinkle", False, ("sprinkle",), subject_affordance="shaker"),
+    Verb("squeeze", False, ("squeeze",), subject_affordance="squeezer"),
+    Verb("put", False, ("put",)),
+    Verb("locate", False, ("locate-on", "locate-at-place", "locate-table", "locate-back"), gaze="hand"),
+    Verb("release", True, ("release",), ends_part=True, gaze="hand"),
+    Verb("push", True, ("push",)),
+    Verb("wait", True, ("wait",)),
+    Verb("throw", False, ("throw",), ends_part=True),
+    #: `T go T` drives the base to table T.  Only repair produces it.
+    Verb("go", True, ("go",), gaze="ahead", contract=False),
+)
+VERB: Mapping[str, Verb] = MappingProxyType({v.name: v for v in VERB_DECLARATIONS})
 
 #: The eleven verbs of the contract, in the contract's order.
-CONTRACT_VERBS: tuple[str, ...] = (
-    "grasp", "move", "pour", "sprinkle", "squeeze", "put",
-    "locate", "release", "push", "wait", "throw",
-)
-#: Verbs added to the contract (by adding only): `T go T` drives the base to
-#: table T.  Only repair produces it; the memory never does.
-EXTENSION_VERBS: tuple[str, ...] = ("go",)
+CONTRACT_VERBS: tuple[str, ...] = tuple(v.name for v in VERB_DECLARATIONS if v.contract)
+#: Verbs added to the contract (by adding only).
+EXTENSION_VERBS: tuple[str, ...] = tuple(v.name for v in VERB_DECLARATIONS if not v.contract)
 VERBS: tuple[str, ...] = CONTRACT_VERBS + EXTENSION_VERBS
 #: Verbs whose triple has one object, so `object == subject`.
-ONE_OBJECT_VERBS: frozenset[str] = frozenset({"grasp", "release", "push", "wait", "go"})
+ONE_OBJECT_VERBS: frozenset[str] = frozenset(v.name for v in VERB_DECLARATIONS if v.one_object)
+#: Verbs after which one object's part of a plan ends.
+PART_ENDS: frozenset[str] = frozenset(v.name for v in VERB_DECLARATIONS if v.ends_part)
 #: The words a plan may name without them being in the object list.
 ALWAYS_KNOWN: frozenset[str] = frozenset({"table", "button"})
+
+
+def applying_verb(affordances: frozenset[str]) -> str:
+    """The verb that applies a held object with these affordances to a
+    receptacle: `sprinkle` for a shaker, `squeeze` for a squeezer, else `pour`."""
+    special = [v.name for v in VERB_DECLARATIONS
+               if v.subject_affordance not in (None, "pourable") and v.subject_affordance in affordances]
+    return special[0] if special else "pour"
 
 
 class Behaviour(NamedTuple):
@@ -113,9 +168,6 @@ def sequence_text(behaviours: Iterable[tuple[str, str, str]]) -> str:
     return " ".join(" ".join(b) for b in behaviours)
 
 
-#: Verbs after which one object's part of a plan ends (the contract's
-#: intention rules: a user's prefix ends after a `throw` or `release`).
-PART_ENDS = frozenset({"release", "throw"})
 
 
 def split_parts(seq: Sequence[Behaviour]) -> list[tuple[Behaviour, ...]]:

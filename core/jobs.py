@@ -1,26 +1,28 @@
-"""The executive's worker: memory queries, internal-simulator checks and
-repairs run here, so no tick waits for them.  A behaviour submits a job in
-`update`, returns RUNNING while it runs, and polls it on later ticks.
+"""The one sim-time executor: background work (memory queries, internal
+simulator checks, repairs, arm motion plans) runs in a worker thread so no
+tick waits for it.
 
 Runs are reproducible: a job's result becomes visible at a fixed sim-time
-latency after it was submitted (`LATENCY_S`), never earlier, whatever the
-wall clock did; the runner calls `settle()` between ticks, which waits for
-any job due by now (the tick itself never waits).
+latency after it was submitted, never earlier, whatever the wall clock did;
+the caller's loop calls `settle()` between ticks, which waits for any job
+due by now (the tick itself never waits).
 """
 
 from __future__ import annotations
 
 import time
 from collections import defaultdict
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any, Generic, TypeVar
 
 T = TypeVar("T")
 
-#: Sim seconds from submitting a job to seeing its result, per kind.
-LATENCY_S: dict[str, float] = {"memory": 0.3, "internal simulation": 0.2, "repair": 0.4}
+#: Sim seconds from submitting a job to seeing its result, per kind (the
+#: executive's defaults; the robot's motion planner has its own).
+LATENCY_S: Mapping[str, float] = {"memory": 0.3, "internal simulation": 0.2, "repair": 0.4}
+DEFAULT_LATENCY_S = 0.2
 
 
 @dataclass
@@ -32,9 +34,11 @@ class Job(Generic[T]):
     started: float = field(default_factory=time.perf_counter)
 
     def done(self) -> bool:
+        """Finished, and its latency has passed in sim time."""
         return self.future.done() and self.clock() >= self.ready_at
 
     def result(self) -> T:
+        """The job's value; re-raises what the job raised."""
         return self.future.result()
 
     def cancel(self) -> None:
@@ -42,25 +46,26 @@ class Job(Generic[T]):
         self.future.cancel()
 
 
-class Worker:
-    def __init__(self, clock: Callable[[], float] = time.monotonic) -> None:
-        self.pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="bt-exec-worker")
+class SimTimeExecutor:
+    """One worker thread whose results appear at sim-time latencies."""
+
+    def __init__(self, clock: Callable[[], float] = time.monotonic, *, latency: Mapping[str, float] = LATENCY_S,
+                 name: str = "bt-exec-worker") -> None:
+        self.pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix=name)
         self.clock = clock
-        #: Wall seconds spent per job kind (memory, internal simulation, repair).
+        self.latency = dict(latency)
+        #: Wall seconds spent per job kind.
         self.busy: dict[str, float] = defaultdict(float)
-        self.in_flight = 0
         self._jobs: list[Job[Any]] = []
 
     def submit(self, kind: str, fn: Callable[..., T], *args: Any) -> Job[T]:
         def run() -> T:
-            self.in_flight += 1
             t0 = time.perf_counter()
             try:
                 return fn(*args)
             finally:
                 self.busy[kind] += time.perf_counter() - t0
-                self.in_flight -= 1
-        job = Job(kind, self.pool.submit(run), self.clock() + LATENCY_S.get(kind, 0.2), self.clock)
+        job = Job(kind, self.pool.submit(run), self.clock() + self.latency.get(kind, DEFAULT_LATENCY_S), self.clock)
         self._jobs.append(job)
         return job
 
@@ -69,7 +74,7 @@ class Worker:
         now = self.clock()
         for job in [j for j in self._jobs if j.ready_at <= now]:
             if not job.future.cancelled():
-                job.future.exception()  # waits; a failure surfaces when the behaviour reads the result
+                job.future.exception()  # waits; a failure surfaces when its owner reads the result
             self._jobs.remove(job)
 
     @property

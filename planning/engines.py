@@ -14,13 +14,13 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any, ClassVar, Protocol
 
-from bt_exec.errors import EngineNotFoundError
-from bt_exec.planning.domain import UP_LOCK
+from core.errors import EngineNotFoundError
+from planning.domain import UP_LOCK
 
 ENGINES: dict[str, str] = {
-    "pyperplan": "bt_exec.planning.engines:PyperplanFFEngine",
-    "pyperplan-gbf": "bt_exec.planning.engines:PyperplanGBFEngine",
-    "fast-downward": "bt_exec.planning.engines:FastDownwardEngine",
+    "pyperplan": "planning.engines:PyperplanFFEngine",
+    "pyperplan-gbf": "planning.engines:PyperplanGBFEngine",
+    "fast-downward": "planning.engines:FastDownwardEngine",
 }
 #: Fast Downward's FF-like configuration: lazy greedy search on hFF with
 #: preferred operators (FF's helpful actions).
@@ -108,7 +108,7 @@ class PyperplanFFEngine(_UPEngine):
     params: ClassVar[dict[str, Any]] = {"search": "ehs", "heuristic": "hff"}
 
     def _prepare(self, env: Any) -> None:
-        from bt_exec.planning.pyperplan_ff import register
+        from planning.pyperplan_ff import register
 
         register(env)
 

@@ -12,59 +12,21 @@ action is applicable at its end, before it is returned.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
-from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
-from bt_exec.internal_sim import explain
-from bt_exec.planning.conditions import Literal, holds, precondition_literals
-from bt_exec.planning.domain import UP_LOCK, HomeDomain, load_domain
-from bt_exec.planning.engines import EngineStatus, get_engine
-from bt_exec.planning.grounding import ground
-from bt_exec.planning.problem import BuiltProblem, build_problem, relevant_items
-from bt_exec.reasons import Reason, ReasonKind
-from bt_exec.world import HANDS, World
-from memory.language import Behaviour, as_behaviour
+from core.language import Behaviour, as_behaviour
+from core.ports import RepairResult, RepairStatus
+from core.reasons import Reason, ReasonKind
+from core.world import HANDS, World
+from planning.conditions import Literal, holds, precondition_literals
+from planning.domain import UP_LOCK, HomeDomain, load_domain
+from planning.engines import EngineStatus, get_engine
+from planning.grounding import ground
+from planning.internal_sim import explain
+from planning.problem import BuiltProblem, build_problem, relevant_items
 
 DEFAULT_TIMEOUT_S = 2.0
-
-
-class RepairStatus(StrEnum):
-    REPAIRED = "repaired"
-    NOT_NEEDED = "not needed"
-    FAILED = "failed"
-    TIMEOUT = "timeout"
-
-
-@dataclass(frozen=True)
-class RepairResult:
-    status: RepairStatus
-    behaviour: Behaviour
-    plan: tuple[Behaviour, ...] | None
-    engine: str
-    time_s: float
-    valid: bool | None = None
-    reason: str = ""
-    strategy: str = ""
-    pddl_plan: tuple[str, ...] = field(default=())
-
-    @property
-    def ok(self) -> bool:
-        return self.status in (RepairStatus.REPAIRED, RepairStatus.NOT_NEEDED)
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "status": str(self.status),
-            "behaviour": list(self.behaviour),
-            "repair": None if self.plan is None else [list(b) for b in self.plan],
-            "engine": self.engine,
-            "time_s": round(self.time_s, 6),
-            "valid": self.valid,
-            "reason": self.reason,
-            "strategy": self.strategy,
-            "pddl_plan": list(self.pddl_plan),
-        }
 
 
 class RepairPlanner:

@@ -1,0 +1,49 @@
+"""The Python API: one call runs a scenario and returns its report.
+
+`run_scenario` composes the pieces the package exports (the scenario
+model, the runner, the backends) and changes nothing process-wide: no
+thread counts, no log levels, no stderr redirection, a blackboard
+namespace of its own.  Two runs one after another in one process give the
+same event logs as two processes.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from bt_exec.runner import Report, ScenarioRunner
+from bt_exec.scenario import Scenario, load_scenario
+from core.errors import InputError
+from core.ports import MemoryPort, SimulationPort
+from planning.engines import available_engines
+
+
+def run_scenario(path_or_model: str | Path | Scenario, *, seed: int | None = None, engine: str = "pyperplan",
+                 out: str | Path | None = None, memory: MemoryPort | None = None,
+                 robot: SimulationPort | None = None) -> Report:
+    """Run a scenario file (or a `Scenario`) headless to its end.
+
+    `seed` overrides the scenario's; `engine` is the repair planner
+    (`planning.engines.available_engines()`); `out` is a folder for
+    events.jsonl, report.json and tree.dot; `memory` and `robot` replace the
+    shipped episodic memory and the PyBullet robot (anything implementing
+    `core.ports.MemoryPort` / `SimulationPort`).  Bad input raises an
+    `InputError` naming what was expected.
+    """
+    if isinstance(path_or_model, Scenario):
+        scenario, source = path_or_model, f"<scenario {path_or_model.name}>"
+    elif isinstance(path_or_model, str | Path):
+        scenario, source = load_scenario(path_or_model), str(path_or_model)
+    else:
+        raise InputError("run_scenario", "path_or_model",
+                         f"expected a scenario file path or a bt_exec.Scenario, got {type(path_or_model).__name__}")
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
+        raise InputError("run_scenario", "seed", f"expected a non-negative integer, got {seed!r}")
+    if engine not in available_engines():
+        raise InputError("run_scenario", "engine", f"expected one of {', '.join(available_engines())}, got {engine!r}")
+    runner = ScenarioRunner(scenario, source, memory=memory, robot=robot, seed=seed, engine=engine,
+                            out=Path(out) if out is not None else None)
+    try:
+        return runner.run()
+    finally:
+        runner.close()

@@ -1,0 +1,45 @@
+"""The concrete robot and memory a run gets when the caller passes none,
+behind a lazy registry (as unified-planning's engines are): the executive
+names them by a dotted path and imports the module only when a run needs
+it, so the executive (and `import bt_exec.tree`) works without PyBullet,
+OMPL or torch, and another robot or memory is one entry here.
+"""
+
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+from typing import Any
+
+from core.errors import BtExecError
+from core.ports import MemoryPort, SimulationPort
+from core.world import World
+
+#: name -> "module:attribute" of a SimulationPort factory `(world, source, *, seed)`.
+ROBOTS: dict[str, str] = {"pybullet": "robot.controller:RobotController"}
+#: name -> "module:attribute" of a class with `load(checkpoint=None)` giving a MemoryPort.
+MEMORIES: dict[str, str] = {"episodic": "memory.episodic:EpisodicMemory"}
+
+
+class BackendError(BtExecError):
+    """A robot or memory backend that is not registered or cannot be imported."""
+
+
+def _resolve(table: dict[str, str], name: str, what: str) -> Any:
+    if name not in table:
+        raise BackendError(f"no {what} backend '{name}'; expected one of {', '.join(sorted(table))}")
+    module, _, attribute = table[name].partition(":")
+    try:
+        return getattr(importlib.import_module(module), attribute)
+    except ImportError as exc:
+        raise BackendError(f"the {what} backend '{name}' cannot be imported ({exc})") from None
+
+
+def make_robot(world: World, source: str, *, seed: int, name: str = "pybullet") -> SimulationPort:
+    robot: SimulationPort = _resolve(ROBOTS, name, "robot")(world, source, seed=seed)
+    return robot
+
+
+def load_memory(checkpoint: Path | None = None, *, name: str = "episodic") -> MemoryPort:
+    memory: MemoryPort = _resolve(MEMORIES, name, "memory").load(checkpoint)
+    return memory

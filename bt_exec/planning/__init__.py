@@ -1,1 +1,0 @@
-"""Symbolic planning: the PDDL domain, problems from world states, engines, repair."""
