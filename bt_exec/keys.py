@@ -25,7 +25,8 @@ reads and writes in its constructor (py_trees checks the access).  Values:
 - `gaze_target` (str | None): what the head looks at: an object, `left
   hand` / `right hand`, `user`, or None (ahead).
 - `went_home` (bool): the robot reached its initial state after "no
-  executable behaviour" (reset when a new sequence arrives).
+  executable behaviour" (Give up resets it at each stop; Go home runs
+  only while the scheduler is stopped, so a new sequence ends it).
 """
 
 from __future__ import annotations

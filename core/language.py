@@ -42,6 +42,10 @@ class Verb:
     #: to a receptacle (`sprinkle` takes a shaker); the user recognizer reads
     #: which verb a tilted object means from it.
     subject_affordance: str | None = None
+    #: One of the shipped memory's output symbols (its checkpoint was
+    #: trained with exactly these, in this order); a verb added later is not,
+    #: until a checkpoint is trained with it.
+    memory: bool = True
 
 
 #: Every verb, in the contract's order, then the project's additions.
@@ -59,6 +63,7 @@ VERB_DECLARATIONS: tuple[Verb, ...] = (
     Verb("throw", False, ("throw",), ends_part=True),
     #: `T go T` drives the base to table T.  Only repair produces it.
     Verb("go", True, ("go",), gaze="ahead", contract=False),
+    # a verb added here takes `memory=False` until the memory is retrained with it
 )
 VERB: Mapping[str, Verb] = MappingProxyType({v.name: v for v in VERB_DECLARATIONS})
 
@@ -67,6 +72,8 @@ CONTRACT_VERBS: tuple[str, ...] = tuple(v.name for v in VERB_DECLARATIONS if v.c
 #: Verbs added to the contract (by adding only).
 EXTENSION_VERBS: tuple[str, ...] = tuple(v.name for v in VERB_DECLARATIONS if not v.contract)
 VERBS: tuple[str, ...] = CONTRACT_VERBS + EXTENSION_VERBS
+#: The episodic memory's verb symbols, in the order its checkpoint knows them.
+MEMORY_VERBS: tuple[str, ...] = tuple(v.name for v in VERB_DECLARATIONS if v.memory)
 #: Verbs whose triple has one object, so `object == subject`.
 ONE_OBJECT_VERBS: frozenset[str] = frozenset(v.name for v in VERB_DECLARATIONS if v.one_object)
 #: Verbs after which one object's part of a plan ends.

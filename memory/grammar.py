@@ -12,14 +12,15 @@ from __future__ import annotations
 import torch
 from torch import Tensor
 
-from core.language import ONE_OBJECT_VERBS, VERBS
+from core.language import MEMORY_VERBS, ONE_OBJECT_VERBS
 
 #: Fixed output symbols; pointers to objects follow them.
 EOS, TABLE, BUTTON = 0, 1, 2
-FIXED = ("<eos>", "table", "button", *VERBS)
+FIXED = ("<eos>", "table", "button", *MEMORY_VERBS)
 N_FIXED = len(FIXED)
 VERB_IDS = tuple(range(3, N_FIXED))
-ONE_OBJECT_IDS = frozenset(3 + VERBS.index(v) for v in ONE_OBJECT_VERBS)
+ONE_OBJECT_IDS = frozenset(3 + MEMORY_VERBS.index(v) for v in ONE_OBJECT_VERBS
+                           if v in MEMORY_VERBS)
 
 
 def grammar_table(n: int, device: torch.device) -> tuple[Tensor, Tensor]:

@@ -22,7 +22,7 @@ from torch import Tensor
 
 from core.catalogue import catalogue
 from core.errors import BehaviourError
-from core.language import VERBS, Behaviour
+from core.language import MEMORY_VERBS, Behaviour
 from memory.grammar import BUTTON, EOS, N_FIXED, TABLE
 from memory.model import NO_MODIFIER, NO_POSITION, MemoryConfig
 
@@ -131,9 +131,9 @@ def plan_symbols(plan: Sequence[tuple[str, str, str]], objects: Sequence[str]) -
 
     out: list[int] = []
     for s, v, o in plan:
-        if v not in VERBS:
+        if v not in MEMORY_VERBS:
             raise BehaviourError(f"verb '{v}' is not in the behaviour language")
-        out += [sym(s), 3 + VERBS.index(v), sym(o)]
+        out += [sym(s), 3 + MEMORY_VERBS.index(v), sym(o)]
     return out
 
 
@@ -152,13 +152,13 @@ def symbols_to_plan(symbols: Sequence[int], objects: Sequence[str]) -> tuple[lis
         elif s >= N_FIXED:
             words.append(names[s - N_FIXED] if s - N_FIXED < len(names) else "<bad>")
         else:
-            words.append(VERBS[s - 3])
+            words.append(MEMORY_VERBS[s - 3])
     if len(words) % 3:
         ok = False
         words = words[: len(words) - len(words) % 3]
     plan = [Behaviour(*words[i:i + 3]) for i in range(0, len(words), 3)]
     for b in plan:
-        if b.verb not in VERBS or b.subject in VERBS or b.object in VERBS or "<bad>" in b:
+        if b.verb not in MEMORY_VERBS or b.subject in MEMORY_VERBS or b.object in MEMORY_VERBS or "<bad>" in b:
             ok = False
     return plan, ok
 

@@ -9,7 +9,7 @@ means, and which PDDL action a verb becomes for the object kinds involved.
 from __future__ import annotations
 
 from core.actions import GroundAction
-from core.language import Behaviour
+from core.language import Behaviour, as_behaviour
 from core.reasons import Reason, ReasonKind
 from core.world import HANDS, Hand, World
 
@@ -32,12 +32,13 @@ def choose_hand(world: World, name: str) -> Hand:
     return min(HANDS, key=key)
 
 
-def ground(world: World, behaviour: Behaviour, prefer: Hand | None = None) -> GroundAction | Reason:
+def ground(world: World, behaviour: Behaviour | tuple[str, str, str],
+           prefer: Hand | None = None) -> GroundAction | Reason:
     """The action for `behaviour` in `world`, or why there is none (an object
     that does not exist, an object of the wrong kind for the verb).  A grasp
     takes the `prefer`red hand when it is free and reaches the object (the
     executive prefers the hand on the side the object is going to)."""
-    b = behaviour
+    b = as_behaviour(behaviour)
     here = world.robot.at
     subject = _resolve(world, b.subject, b.verb)
     target = subject if b.object == b.subject else _resolve(world, b.object, b.verb)

@@ -14,7 +14,6 @@ import py_trees
 import pytest
 
 from bt_exec.cli import SWITCH_INTERVAL_S
-
 from core.language import Behaviour, parse_behaviour
 from core.world import World, load_yaml
 

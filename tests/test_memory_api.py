@@ -96,6 +96,7 @@ def test_shipped_checkpoint_is_small() -> None:
     assert DEFAULT_CHECKPOINT.stat().st_size < 30 * 1024 * 1024
 
 
+@pytest.mark.slow
 def test_shipped_checkpoint_on_the_iid_test_split(mem: EpisodicMemory, data: Path) -> None:
     result = evaluate(mem.net, mem.vocab, load_examples(data / "test.tsv"))
     assert result["well_formed"] == 1.0
@@ -103,6 +104,7 @@ def test_shipped_checkpoint_on_the_iid_test_split(mem: EpisodicMemory, data: Pat
     assert result["em"] >= 0.995 and result["f1"] >= 0.995, result
 
 
+@pytest.mark.slow
 def test_shipped_checkpoint_in_user_mode(mem: EpisodicMemory, data: Path) -> None:
     rows = {(r["encoder"], r["prefix"], r["pairs"]): r
             for r in ablation(mem.net, mem.vocab, load_examples(data / "test.tsv", 1500))}

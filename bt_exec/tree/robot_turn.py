@@ -11,6 +11,7 @@ from bt_exec.tree.base import ExecutiveBehaviour
 from bt_exec.tree.job import JobBehaviour, Request
 from core.language import VERB, Behaviour, split_parts
 from core.ports import ExecStatus, Execution, Verdict
+from core.reasons import Reason, ReasonKind
 from core.world import Hand, World
 
 
@@ -100,6 +101,15 @@ class CheckNext(JobBehaviour[Verdict]):
 
     def on_wait_for_result(self) -> str:
         return f"checking {self._b}"
+
+    def on_aborted(self, error: Exception) -> Status:
+        """The check itself raised: the behaviour counts as not executable
+        (so Recovery repairs or gives up) instead of being checked forever."""
+        super().on_aborted(error)
+        assert self._b is not None
+        reason = Reason(ReasonKind.PRECONDITION, f"the internal simulator raised {type(error).__name__}: {error}")
+        self.bb.set(keys.REPAIR_PENDING, Verdict(self._b, False, reason=reason))
+        return Status.FAILURE
 
     def on_success(self, result: Verdict) -> Status:
         verdict = result

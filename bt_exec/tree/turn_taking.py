@@ -47,11 +47,20 @@ class WatchUser(ExecutiveBehaviour):
             self.bb.set(keys.GAZE_TARGET, self.bb.get(keys.USER_OBJECT) or "user")
             self.feedback_message = f"watching the user ({robot.time - self._since:.1f} s)"
             return Status.RUNNING
+        self._resume()
+        self.feedback_message = "the user is still"
+        return Status.SUCCESS
+
+    def terminate(self, new_status: Status) -> None:
+        # the user's turn ended without this node seeing the user still (a hand
+        # in view and gone, nothing recognised): the pause ends all the same
+        if new_status is Status.INVALID:
+            self._resume()
+
+    def _resume(self) -> None:
         if self._since is not None:
             self._since = None
             self.ctx.log.add("resume", "the user has been still for the quiet period")
-        self.feedback_message = "the user is still"
-        return Status.SUCCESS
 
 
 class InferIntent(JobBehaviour[list[Behaviour]]):

@@ -1,7 +1,7 @@
 ; bt-exec home-service domain.
 ;
 ; One action (or a few, split by the kind of target) per verb of the behaviour
-; language (shared/spec/behaviour-language.md), plus `go`, which drives the
+; language (docs/behaviour-language.md), plus `go`, which drives the
 ; base between tables and exists only for repair.  Parameters follow the
 ; triples: the subject first, then the object, then the hand that does it and
 ; the table the robot stands at.  Static predicates (graspable, pourable, ...)
