@@ -18,7 +18,18 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import py_trees
+
+from bt_exec.runner import ScenarioRunner
+from bt_exec.scenario import load_scenario, schema
+from bt_exec.tree.build import build_tree, write_dot
 from core.errors import BehaviourError, BtExecError, InputError
+from core.language import parse_behaviour, parse_sequence
+from core.world import World, load_yaml
+from planning.engines import available_engines
+from planning.grounding import unknown_names
+from planning.internal_sim import InternalSimulator
+from planning.repair import RepairPlanner
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_CRASH = 0, 1, 2, 3
 #: Seconds between Python's thread switches: OMPL calls back into Python for
@@ -105,7 +116,6 @@ def _write_crash(folder: Path | None) -> Path | None:
 
 
 def _parser() -> argparse.ArgumentParser:
-    from planning.engines import available_engines
 
     parser = argparse.ArgumentParser(prog="bt-exec", description="Adaptive task executive for home-service robots.")
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more diagnostics on stderr (-vv: debug)")
@@ -154,8 +164,6 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from bt_exec.runner import ScenarioRunner
-    from bt_exec.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
     _one_torch_thread()
@@ -177,7 +185,6 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
-    from bt_exec.scenario import load_scenario
 
     for path in args.scenarios:
         s = load_scenario(path)
@@ -187,19 +194,15 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _cmd_schema(args: argparse.Namespace) -> int:
-    from bt_exec.scenario import schema
 
     print(json.dumps(schema(), indent=1))
     return EXIT_OK
 
 
 def _cmd_dot(args: argparse.Namespace) -> int:
-    from bt_exec.tree.build import build_tree, write_dot
 
     root = build_tree()
     if args.out is None:
-        import py_trees
-
         print(py_trees.display.dot_tree(root).to_string())
         return EXIT_OK
     for path in write_dot(root, args.out):
@@ -208,8 +211,7 @@ def _cmd_dot(args: argparse.Namespace) -> int:
 
 
 def _cmd_ask(args: argparse.Namespace) -> int:
-    from core.language import parse_sequence
-    from memory.episodic import EpisodicMemory
+    from memory.episodic import EpisodicMemory  # torch loads for the memory's commands only
 
     objects = [o.strip() for o in args.objects.split(",") if o.strip()]
     _one_torch_thread()
@@ -228,11 +230,6 @@ def _cmd_ask(args: argparse.Namespace) -> int:
 
 
 def _cmd_repair(args: argparse.Namespace) -> int:
-    from core.language import parse_behaviour
-    from core.world import World, load_yaml
-    from planning.grounding import unknown_names
-    from planning.internal_sim import InternalSimulator
-    from planning.repair import RepairPlanner
 
     source = str(args.world)
     data = load_yaml(args.world)

@@ -225,6 +225,16 @@ def all_names() -> frozenset[str]:
     return frozenset(n for c in _REGISTRY.by_name.values() for n in c.names)
 
 
+def kind_of(name: str) -> str | None:
+    """The kind noun of `name` in the categories that list it (`blue cup`
+    -> `cup`), None when none declares one."""
+    for cat in categories_of(name):
+        kind = category(cat).kind_of(name)
+        if kind is not None:
+            return kind.noun
+    return None
+
+
 def affordances_of(name: str, category_name: str) -> frozenset[str]:
     """What object `name` of `category_name` can do or take (empty for an
     undeclared category)."""

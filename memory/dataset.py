@@ -27,7 +27,7 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from core.catalogue import catalogue
+from core.catalogue import catalogue, kind_of
 from core.language import Behaviour, sequence_text, split_parts, user_first
 from memory.rules import DRINK_ITEMS, FAMILIES, Intent, is_a, plan_for
 
@@ -277,7 +277,7 @@ class Generator:
     def _drinks(self) -> tuple[str, list[str], Intent]:
         pool = [n for c in DRINK_ITEMS for n in CAT[c]]
         items = self._sample(pool, self.rng.randint(1, 3))
-        cups = [n for n in CAT["container"] if n.endswith(("cup", "bottle", "sauce container"))]
+        cups = [n for n in CAT["container"] if kind_of(n) in ("cup", "bottle", "sauce container")]
         containers = [] if self.rng.random() < 0.05 else self._sample(cups, self.rng.randint(1, 2))
         objects = self._force_pair("drinks", items + containers)
         self.rng.shuffle(objects)
@@ -304,18 +304,18 @@ class Generator:
         return self._wrap(phrase.format(p=place)), objects, Intent(place=place)
 
     def _drink_on_request(self) -> tuple[str, list[str], Intent]:
-        cup = self.rng.choice([n for n in CAT["container"] if n.endswith("cup")])
+        cup = self.rng.choice([n for n in CAT["container"] if kind_of(n) == "cup"])
         pool = [n for c in ("drink", "sauce", "milk") for n in CAT[c]]
-        bottles = [n for n in CAT["container"] if n.endswith("bottle")]
+        bottles = [n for n in CAT["container"] if kind_of(n) == "bottle"]
         drinks = self._sample(pool, self.rng.randint(0, 2)) + self._sample(bottles, self.rng.randint(0, 1))
         if not drinks:
             drinks = [self.rng.choice(pool)]
         objects = self._force_pair("drink on request", [cup, *drinks])
-        cups = [o for o in objects if o.endswith("cup")]
-        objects = [cups[0]] + [o for o in objects if not o.endswith("cup")]
+        cups = [o for o in objects if kind_of(o) == "cup"]
+        objects = [cups[0]] + [o for o in objects if kind_of(o) != "cup"]
         self.rng.shuffle(objects)
-        named = self.rng.choice([o for o in objects if not o.endswith("cup")])
-        what = f"what is in the {named}" if named.endswith("bottle") else named
+        named = self.rng.choice([o for o in objects if kind_of(o) != "cup"])
+        what = f"what is in the {named}" if kind_of(named) == "bottle" else named
         return self._wrap(self._phrase("drink on request").format(x=what)), objects, Intent(named=(named,))
 
 
@@ -365,7 +365,7 @@ def another_drink(name: str, plan: Sequence[Behaviour]) -> bool:
     """Whether a drink on request could have named `name` instead of `plan`'s
     drink: something that pours, or a bottle (as `Generator` names them)."""
     drink = plan[4].subject if len(plan) > 4 else None
-    return name != drink and (any(is_a(name, c) for c in ("drink", "sauce", "milk")) or name.endswith("bottle"))
+    return name != drink and (any(is_a(name, c) for c in ("drink", "sauce", "milk")) or kind_of(name) == "bottle")
 
 
 def user_mode_pairs(n: int, seed: int) -> list[Pair]:

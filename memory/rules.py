@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from core.catalogue import categories_of
+from core.catalogue import categories_of, kind_of
 from core.language import Behaviour
 
 FAMILIES: tuple[str, ...] = ("toys", "watering", "toast", "cereal", "drinks", "tidy", "drink on request")
@@ -128,7 +128,7 @@ def _tidy(objects: list[str], intent: Intent) -> list[Behaviour]:
 
 
 def _drink_on_request(objects: list[str], intent: Intent) -> list[Behaviour]:
-    cups = [o for o in objects if is_a(o, "container") and o.endswith("cup")]
+    cups = [o for o in objects if is_a(o, "container") and kind_of(o) == "cup"]
     named = [n for n in intent.named if n in objects]
     if not cups or not named:
         return []
@@ -160,7 +160,7 @@ def intents(family: str, objects: Sequence[str]) -> list[Intent]:
         subsets = [(a,) for a in nameable] + [(a, b) for i, a in enumerate(nameable) for b in nameable[i + 1:]]
         return [Intent(named=n, place=p) for p in ("tray", "table") for n in [(), *subsets]]
     if family == "drink on request":
-        return [Intent(named=(o,)) for o in dict.fromkeys(objs) if not o.endswith("cup")]
+        return [Intent(named=(o,)) for o in dict.fromkeys(objs) if kind_of(o) != "cup"]
     return [Intent()]
 
 

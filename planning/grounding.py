@@ -9,11 +9,9 @@ means, and which PDDL action a verb becomes for the object kinds involved.
 from __future__ import annotations
 
 from core.actions import GroundAction
-from core.language import Behaviour, as_behaviour
+from core.language import VERB, Behaviour, as_behaviour
 from core.reasons import Reason, ReasonKind
 from core.world import HANDS, Hand, World
-
-_TARGET_ACTION = {"sprinkle": "sprinkle", "squeeze": "squeeze", "put": "put", "throw": "throw"}
 
 
 def choose_hand(world: World, name: str) -> Hand:
@@ -84,8 +82,10 @@ def ground(world: World, behaviour: Behaviour | tuple[str, str, str],
     if b.verb == "pour":
         waters = "sprinkler" in world.affordances(subject) and "plant" in world.affordances(target)
         return GroundAction(b, "water" if waters else "pour", (subject, target, hand, at), hand)
-    assert b.verb in _TARGET_ACTION, b.verb
-    return GroundAction(b, _TARGET_ACTION[b.verb], (subject, target, hand, at), hand)
+    # the rest (sprinkle, squeeze, put, throw, and any verb declared with one
+    # action of the subject, the object, the hand and the table) as declared
+    (action,) = VERB[b.verb].pddl_actions
+    return GroundAction(b, action, (subject, target, hand, at), hand)
 
 
 def unknown_names(world: World, behaviour: Behaviour) -> tuple[str, ...]:
