@@ -21,6 +21,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from bt_exec.cli import SWITCH_INTERVAL_S  # noqa: E402
 from bt_exec.runner import ScenarioRunner  # noqa: E402
 from bt_exec.scenario import load_scenario  # noqa: E402
 from memory.episodic import EpisodicMemory  # noqa: E402
@@ -46,6 +47,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "executive.json")
     args = ap.parse_args()
+    sys.setswitchinterval(SWITCH_INTERVAL_S)  # what bt-exec sets for its process (the library never does)
     memory = EpisodicMemory.load()
     rows = {name: run(name, memory) for name in EXPERIMENTS}
     print("| experiment | ok | wall s | sim s | ticks/s | p50 ms | p99 ms | p50 ms (job) | p99 ms (job) | "

@@ -32,6 +32,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from bt_exec.cli import SWITCH_INTERVAL_S  # noqa: E402
 from core.world import World  # noqa: E402
 from robot.execution import TURNS, turned  # noqa: E402
 from robot.geometry import grasp_for  # noqa: E402
@@ -137,6 +138,7 @@ def main() -> None:
     ap.add_argument("--planners", default="RRTConnect,BKPIECE1,RRT")
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "motion.json")
     args = ap.parse_args()
+    sys.setswitchinterval(SWITCH_INTERVAL_S)  # what bt-exec sets for its process (the library never does)
     names = args.planners.split(",")
     base_name, base_fn = baseline()
     rows: dict[str, list[dict[str, Any]]] = {n: [] for n in [*names, base_name]}

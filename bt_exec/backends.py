@@ -8,12 +8,15 @@ OMPL or torch, and another robot or memory is one entry here.
 from __future__ import annotations
 
 import importlib
+import logging
 from pathlib import Path
 from typing import Any
 
 from core.errors import BtExecError
 from core.ports import MemoryPort, SimulationPort
 from core.world import World
+
+_log = logging.getLogger(__name__)
 
 #: name -> "module:attribute" of a SimulationPort factory `(world, source, *, seed)`.
 ROBOTS: dict[str, str] = {"pybullet": "robot.controller:RobotController"}
@@ -29,6 +32,7 @@ def _resolve(table: dict[str, str], name: str, what: str) -> Any:
     if name not in table:
         raise BackendError(f"no {what} backend '{name}'; expected one of {', '.join(sorted(table))}")
     module, _, attribute = table[name].partition(":")
+    _log.debug("%s backend %s: %s", what, name, table[name])
     try:
         return getattr(importlib.import_module(module), attribute)
     except ImportError as exc:

@@ -5,6 +5,7 @@ happened and the robot has nothing left to do, or the time limit."""
 from __future__ import annotations
 
 import json
+import logging
 import statistics
 import time
 import uuid
@@ -31,6 +32,8 @@ from core.language import Behaviour, parse_behaviour
 from core.ports import MemoryPort, SimulationPort
 from planning.internal_sim import InternalSimulator
 from planning.repair import RepairPlanner
+
+_log = logging.getLogger(__name__)
 
 SETTLE_S = 0.5  # sim seconds of calm that end a run
 
@@ -95,6 +98,8 @@ class ScenarioRunner:
     def run(self, progress: bool = False) -> Report:
         wall0 = time.perf_counter()
         limit = self.scenario.time_limit
+        _log.info("running %s (seed %d, limit %.0f s sim, blackboard %s)", self.source, self.seed, limit,
+                  self.namespace)
         bar = None
         if progress:
             from tqdm import tqdm
@@ -120,6 +125,8 @@ class ScenarioRunner:
             if bar is not None:
                 bar.close()
         wall = time.perf_counter() - wall0
+        _log.info("%s: %d ticks, %.1f s sim in %.1f s wall%s", self.source, len(self._tick_s), self.robot.time, wall,
+                  " (time limit)" if timed_out else "")
         report = self._report(wall, timed_out)
         if self.snapshots and self.out is not None:
             self._snapshot(None, final=True)

@@ -16,6 +16,7 @@ from functools import cache
 from importlib.resources import files
 from pathlib import Path
 
+from core.catalogue import AFFORDANCES
 from core.errors import DomainError
 from core.language import VERB_DECLARATIONS
 
@@ -30,8 +31,7 @@ UP_LOCK = threading.RLock()
 REQUIRED_FLUENTS = (
     "robot-at", "hand-free", "holding", "in-hand", "set-down", "near", "at", "origin",
     "in", "contains", "watered", "toasted", "running", "reachable", "blocking", "blocker",
-    "graspable", "pourable", "sprinkler", "shaker", "squeezer", "receptacle", "plant",
-    "appliance", "box", "place", "support", "destination",
+    *AFFORDANCES,  # the categories' static predicates (core.catalogue)
 )
 REQUIRED_ACTIONS = tuple(a for verb in VERB_DECLARATIONS for a in verb.pddl_actions)
 

@@ -11,6 +11,7 @@ action is applicable at its end, before it is returned.
 
 from __future__ import annotations
 
+import logging
 import time
 from pathlib import Path
 from typing import Any
@@ -25,6 +26,8 @@ from planning.engines import EngineStatus, get_engine
 from planning.grounding import ground
 from planning.internal_sim import explain
 from planning.problem import BuiltProblem, build_problem, relevant_items
+
+_log = logging.getLogger(__name__)
 
 DEFAULT_TIMEOUT_S = 2.0
 
@@ -52,7 +55,10 @@ class RepairPlanner:
         b = as_behaviour(behaviour)
         start = time.perf_counter()
         with UP_LOCK:
-            return self._repair(learn(world, b, reason), b, reason, start)
+            result = self._repair(learn(world, b, reason), b, reason, start)
+        _log.debug("repair of %s by %s: %s in %.1f ms %s", b, self.engine_name, result.status, 1000 * result.time_s,
+                   result.reason)
+        return result
 
     def _repair(self, world: World, b: Behaviour, reason: Reason | None, start: float) -> RepairResult:
         def failed(why: str, status: RepairStatus = RepairStatus.FAILED, strategy: str = "") -> RepairResult:
