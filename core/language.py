@@ -66,6 +66,8 @@ VERB_DECLARATIONS: tuple[Verb, ...] = (
     # a verb added here takes `memory=False` until the memory is retrained with it
 )
 VERB: Mapping[str, Verb] = MappingProxyType({v.name: v for v in VERB_DECLARATIONS})
+#: The verb each PDDL action performs (a repair plan back to triples).
+VERB_OF_ACTION: Mapping[str, str] = MappingProxyType({a: v.name for v in VERB_DECLARATIONS for a in v.pddl_actions})
 
 #: The eleven verbs of the contract, in the contract's order.
 CONTRACT_VERBS: tuple[str, ...] = tuple(v.name for v in VERB_DECLARATIONS if v.contract)

@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from core.language import Behaviour, as_behaviour
+from core.language import VERB_OF_ACTION, Behaviour, as_behaviour
 from core.ports import RepairResult, RepairStatus
 from core.reasons import Reason, ReasonKind
 from core.world import HANDS, World
@@ -162,21 +162,13 @@ def validate(built: BuiltProblem, plan: Any) -> bool:
         return bool(validator.validate(built.problem, plan).status.name == "VALID")
 
 
-_VERB_OF = {
-    "grasp": "grasp", "move-to-item": "move", "move-to-table": "move", "pour": "pour", "water": "pour",
-    "sprinkle": "sprinkle", "squeeze": "squeeze", "put": "put", "locate-on": "locate",
-    "locate-at-place": "locate", "locate-table": "locate", "locate-back": "locate", "release": "release",
-    "push": "push", "wait": "wait", "throw": "throw", "go": "go",
-}
-
-
 def to_behaviours(built: BuiltProblem, plan: Any) -> list[Behaviour]:
     """A PDDL plan as triples of the behaviour language."""
     out = []
     for ai in plan.actions:
         name = ai.action.name
         args = [built.world_name(p.object().name) for p in ai.actual_parameters]
-        verb = _VERB_OF[name]
+        verb = VERB_OF_ACTION[name]
         if name in ("move-to-table", "locate-table"):
             out.append(Behaviour(args[0], verb, "table"))
         elif name == "go":
