@@ -74,3 +74,35 @@ def test_a_crash_inside_the_project_is_exit_3_with_the_traceback_in_the_run_fold
     assert code == EXIT_CRASH
     assert len(err) == 1 and "RuntimeError: a bug of ours" in err[0] and "crash.txt" in err[0]
     assert "Traceback" in (tmp_path / "run" / "crash.txt").read_text(encoding="utf-8")
+
+
+def test_the_planner_and_the_memory_implement_their_ports() -> None:
+    from core.ports import MemoryPort, RepairPort, SimulatorPort
+    from memory import EpisodicMemory
+    from planning.internal_sim import InternalSimulator
+    from planning.repair import RepairPlanner
+
+    assert isinstance(InternalSimulator(), SimulatorPort)
+    assert isinstance(RepairPlanner(), RepairPort)
+    assert isinstance(EpisodicMemory.load(), MemoryPort)
+
+
+@pytest.mark.slow
+def test_the_pybullet_robot_implements_the_simulation_port() -> None:
+    from core.actions import GroundAction
+    from core.language import Behaviour
+    from core.ports import Execution, RobotPort, SimulationPort
+    from robot.controller import RobotController
+    from tests.conftest import example
+
+    w, _ = example("obstruction")
+    robot = RobotController(w)
+    try:
+        assert isinstance(robot, SimulationPort) and isinstance(robot, RobotPort)
+        b = Behaviour("pepper", "grasp", "pepper")
+        execution = robot.start(GroundAction(b, "grasp", ("pepper", "left", "table"), "left"))
+        assert isinstance(execution, Execution)
+        execution.cancel()
+        assert robot.base_table() == "table" and robot.holding() == {} and robot.truth().names == w.names
+    finally:
+        robot.close()
