@@ -1,13 +1,17 @@
-"""The planning, memory, tree and API unit tests with PyBullet and OMPL
-made unimportable: they must pass and skip nothing (the issue's promise
-that those layers do not need the robot)."""
+"""Unit tests with the robot's libraries made unimportable: they must pass
+and skip nothing.
+
+    python .ci/without_pybullet.py            planning, memory, tree, API: no PyBullet, no OMPL
+    python .ci/without_pybullet.py --torch    the tree and the scheduler: no PyBullet, OMPL or torch
+"""
 
 import importlib.abc
 import sys
 
 import pytest
 
-BLOCKED = ("pybullet", "pybullet_data", "ompl")
+NO_TORCH = "--torch" in sys.argv[1:]
+BLOCKED = ("pybullet", "pybullet_data", "ompl", *(("torch",) if NO_TORCH else ()))
 
 
 class Block(importlib.abc.MetaPathFinder):
@@ -17,8 +21,9 @@ class Block(importlib.abc.MetaPathFinder):
 
 
 sys.meta_path.insert(0, Block())
-FILES = ["test_internal_sim", "test_repair", "test_properties", "test_world", "test_scheduler", "test_tree_ticks",
-         "test_extending", "test_language", "test_memory_data", "test_memory_model", "test_api", "test_cli"]
+TREE = ["test_tree_ticks", "test_scheduler"]
+FILES = TREE if NO_TORCH else [*TREE, "test_internal_sim", "test_repair", "test_properties", "test_world", "test_extending",
+                               "test_language", "test_memory_data", "test_memory_model", "test_api", "test_cli"]
 
 
 class NoSkips:
@@ -35,5 +40,5 @@ watch = NoSkips()
 code = pytest.main(["-q", "-p", "no:cacheprovider", "-p", "no:xdist", "-m", "not slow",
                     *(f"tests/{f}.py" for f in FILES)], plugins=[watch])
 if watch.skipped:
-    print(f"{watch.skipped} tests skipped without PyBullet; expected none", file=sys.stderr)
+    print(f"{watch.skipped} tests skipped without {', '.join(BLOCKED)}; expected none", file=sys.stderr)
 sys.exit(code or (1 if watch.skipped else 0))
