@@ -26,7 +26,8 @@ sys.path.insert(0, str(ROOT))
 
 from core.catalogue import catalogue  # noqa: E402
 from core.language import Behaviour, parse_behaviour  # noqa: E402
-from core.world import World, load_yaml  # noqa: E402
+from core.world import World  # noqa: E402
+from core.yamlio import load_yaml  # noqa: E402
 from planning.domain import load_domain  # noqa: E402
 from planning.repair import RepairPlanner  # noqa: E402
 

@@ -14,6 +14,7 @@ from pathlib import Path
 from bt_exec.runner import Report, ScenarioRunner
 from bt_exec.scenario import Scenario, load_scenario
 from core.errors import InputError
+from core.paths import writable_folder
 from core.ports import MemoryPort, SimulationPort
 from planning.engines import available_engines
 
@@ -37,12 +38,12 @@ def run_scenario(path_or_model: str | Path | Scenario, *, seed: int | None = Non
     else:
         raise InputError("run_scenario", "path_or_model",
                          f"expected a scenario file path or a bt_exec.Scenario, got {type(path_or_model).__name__}")
-    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
-        raise InputError("run_scenario", "seed", f"expected a non-negative integer, got {seed!r}")
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32):
+        raise InputError("run_scenario", "seed", f"expected an integer from 0 to {2**32 - 1}, got {seed!r}")
     if engine not in available_engines():
         raise InputError("run_scenario", "engine", f"expected one of {', '.join(available_engines())}, got {engine!r}")
-    runner = ScenarioRunner(scenario, source, memory=memory, robot=robot, seed=seed, engine=engine,
-                            out=Path(out) if out is not None else None)
+    folder = writable_folder(out, "out") if out is not None else None  # before the run, not after it
+    runner = ScenarioRunner(scenario, source, memory=memory, robot=robot, seed=seed, engine=engine, out=folder)
     try:
         return runner.run()
     finally:

@@ -23,11 +23,15 @@ import py_trees
 from bt_exec.runner import ScenarioRunner
 from bt_exec.scenario import load_scenario, schema
 from bt_exec.tree.build import build_tree, write_dot
+from core.cli_types import OneLineParser
 from core.errors import BehaviourError, BtExecError, InputError
 from core.language import parse_behaviour, parse_sequence
-from core.world import World, load_yaml
+from core.paths import writable_file, writable_folder
+from core.reasons import Reason, ReasonKind
+from core.world import World
+from core.yamlio import load_yaml
 from planning.engines import available_engines
-from planning.grounding import unknown_names
+from planning.grounding import ground, unknown_names
 from planning.internal_sim import InternalSimulator
 from planning.repair import RepairPlanner
 
@@ -117,7 +121,7 @@ def _write_crash(folder: Path | None) -> Path | None:
 
 def _parser() -> argparse.ArgumentParser:
 
-    parser = argparse.ArgumentParser(prog="bt-exec", description="Adaptive task executive for home-service robots.")
+    parser = OneLineParser(prog="bt-exec", description="Adaptive task executive for home-service robots.")
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more diagnostics on stderr (-vv: debug)")
     parser.add_argument("-q", "--quiet-logs", action="count", default=0, help="only errors on stderr")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -147,7 +151,7 @@ def _parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="run a scenario headless; exit 0 only when every expectation holds")
     run.add_argument("scenario", type=Path, help="scenario YAML file")
     run.add_argument("--out", type=Path, help="write events.jsonl, report.json and tree.dot here")
-    run.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
+    run.add_argument("--seed", type=_seed, default=None, help="override the scenario's seed (an integer >= 0)")
     run.add_argument("--snapshots", action="store_true", help="PNGs of the scene at each behaviour boundary (needs --out)")
     run.add_argument("--engine", default="pyperplan", choices=available_engines())
     run.add_argument("--quiet", action="store_true", help="no live log, only the summary")
@@ -163,12 +167,23 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _cmd_run(args: argparse.Namespace) -> int:
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0 or value >= 2**32:
+        raise argparse.ArgumentTypeError(f"expected an integer from 0 to {2**32 - 1}, got {text!r}")
+    return value
 
+
+def _cmd_run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
-    _one_torch_thread()
     if args.snapshots and args.out is None:
         raise InputError("--snapshots", "", "expected --out DIR to write the snapshots to")
+    if args.out is not None:
+        writable_folder(args.out, "--out")  # before the run, not after it
+    _one_torch_thread()
     echo = None if args.quiet else print
     runner = ScenarioRunner(scenario, str(args.scenario), out=args.out, snapshots=args.snapshots, echo=echo,
                             seed=args.seed, engine=args.engine)
@@ -185,23 +200,29 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
-
+    """Every file given is checked; exit 2 when any is bad."""
+    bad = 0
     for path in args.scenarios:
-        s = load_scenario(path)
+        try:
+            s = load_scenario(path)
+        except BtExecError as exc:
+            print(f"bt-exec: error: {exc}", file=sys.stderr)
+            bad += 1
+            continue
         print(f"{path}: ok ({s.name}: {len(s.world.objects)} objects, {len(s.timeline)} events, "
               f"{len(s.expect.end)} end expectations)")
-    return EXIT_OK
+    return EXIT_BAD_INPUT if bad else EXIT_OK
 
 
 def _cmd_schema(args: argparse.Namespace) -> int:
-
     print(json.dumps(schema(), indent=1))
     return EXIT_OK
 
 
 def _cmd_dot(args: argparse.Namespace) -> int:
-
     root = build_tree()
+    if args.out is not None:
+        writable_file(args.out, "--out")
     if args.out is None:
         print(py_trees.display.dot_tree(root).to_string())
         return EXIT_OK
@@ -230,19 +251,18 @@ def _cmd_ask(args: argparse.Namespace) -> int:
 
 
 def _cmd_repair(args: argparse.Namespace) -> int:
-
     source = str(args.world)
     data = load_yaml(args.world)
+    if not isinstance(data, dict):  # the world's fault, whatever --behaviour says
+        raise InputError(source, "", "expected a world: a mapping with tables, robot and objects, "
+                                     f"got {'an empty file' if data is None else type(data).__name__}")
+    data = dict(data)
+    field = data.pop("behaviour", None)
     text = args.behaviour
-    if isinstance(data, dict):
-        data = dict(data)
-        field = data.pop("behaviour", None)
-        if text is None:
-            if not isinstance(field, str):
-                raise InputError(source, "behaviour", "expected a behaviour as words (or pass --behaviour)")
-            text = field
     if text is None:
-        raise InputError("--behaviour", "", "expected a behaviour such as 'milk grasp milk'")
+        if not isinstance(field, str):
+            raise InputError(source, "behaviour", "expected a behaviour as words (or pass --behaviour)")
+        text = field
     world = World.from_dict(data, source)
     where = "--behaviour" if args.behaviour is not None else f"{source}: behaviour"
     try:
@@ -252,8 +272,14 @@ def _cmd_repair(args: argparse.Namespace) -> int:
     missing = unknown_names(world, behaviour)
     if missing:
         raise InputError(where, "", f"'{missing[0]}' is not in the world; expected one of {', '.join(world.names)}")
-    if not args.timeout > 0:
-        raise InputError("--timeout", "", f"expected a positive number of seconds, got {args.timeout}")
+    grounded = ground(world, behaviour)
+    if isinstance(grounded, Reason) and grounded.kind is ReasonKind.WRONG_KIND:
+        # a triple no world could run ('table grasp table'): bad input, not "no repair"
+        raise InputError(where, "", f"{grounded.message}; expected a behaviour of the language for these objects")
+    if not 0 < args.timeout <= 3600:
+        raise InputError("--timeout", "", f"expected a number of seconds above 0 and at most 3600, got {args.timeout}")
+    if args.dump_pddl is not None:
+        writable_folder(args.dump_pddl, "--dump-pddl")
     verdict = InternalSimulator().check(world, behaviour)
     repair = None
     if not verdict.executable:

@@ -8,6 +8,7 @@ and what was expected.
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 from typing import Any
@@ -18,7 +19,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from bt_exec import expectations
 from core.errors import BehaviourError, InputError
 from core.language import Behaviour, parse_behaviour
-from core.world import World, _Yaml12Loader, load_yaml
+from core.world import MAX_COORDINATE, World, dangling_reference
+from core.yamlio import Yaml12Loader, load_yaml, read_text
 
 
 class ScenarioError(InputError):
@@ -43,6 +45,8 @@ class Disturbance(_Strict):
             raise ValueError("expected exactly one of move (with to) or remove")
         if self.move is not None and self.to is None:
             raise ValueError("expected to: [x, y] with move")
+        if self.to is not None and not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in self.to):
+            raise ValueError(f"to: expected finite coordinates within {MAX_COORDINATE:g} m, got {list(self.to)}")
         return self
 
 
@@ -57,7 +61,7 @@ class TimelineEvent(_Strict):
         given = [k for k in ("command", "user", "disturbance") if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError(f"expected exactly one of command, user, disturbance; got {', '.join(given) or 'none'}")
-        if self.command is not None and not self.command.strip():
+        if self.command is not None and not re.search(r"[^\W_]", self.command):
             raise ValueError("expected a command with words")
         for text in self.user or []:
             try:
@@ -138,6 +142,9 @@ class Scenario(_Strict):
             for moved in (d.move, d.remove) if d else ():
                 if moved is not None and moved not in self.world.names:
                     raise ValueError(f"timeline[{i}].disturbance: '{moved}' is not an object of the world")
+        dangling = dangling_reference(self.world)
+        if dangling is not None:
+            raise ValueError(f"world.{dangling[0]}: {dangling[1]}")
         return self
 
     def expected_end(self) -> list[expectations.Expectation]:
@@ -188,8 +195,8 @@ def _first_error(exc: ValidationError) -> tuple[str, str]:
 def _line_of(path: Path, field: str) -> int | None:
     """The line of `field` (a.b[2].c) in the YAML file, as far as it exists."""
     try:
-        node = yaml.compose(path.read_text(encoding="utf-8"), Loader=_Yaml12Loader)
-    except (OSError, yaml.YAMLError):
+        node = yaml.compose(read_text(path), Loader=Yaml12Loader)
+    except (InputError, yaml.YAMLError):
         return None
     line = None
     for part in re.findall(r"[^.\[\]]+|\[\d+\]", field):

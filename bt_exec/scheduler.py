@@ -33,7 +33,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
 
-from core.language import Behaviour, as_behaviour, split_parts
+from core.language import Behaviour, as_behaviour, as_sequence, split_parts
 
 
 class EventKind(StrEnum):
@@ -55,10 +55,6 @@ class Event:
     def to_dict(self) -> dict[str, Any]:
         return {"time": self.time, "kind": str(self.kind), "before": [list(b) for b in self.before],
                 "after": [list(b) for b in self.after], "detail": self.detail}
-
-
-def _coerce(seq: Iterable[Behaviour | tuple[str, str, str]]) -> tuple[Behaviour, ...]:
-    return tuple(as_behaviour(b) for b in seq)
 
 
 class TaskScheduler:
@@ -88,7 +84,7 @@ class TaskScheduler:
 
     def receive(self, seq: Iterable[Behaviour | tuple[str, str, str]], source: str = "memory") -> None:
         """A new sequence from the memory goes in front; duplicates of its parts are dropped."""
-        new = _coerce(seq)
+        new = as_sequence(seq)
         if not new:
             self._record(EventKind.RECEIVED, self._seq, f"{source}: empty sequence")
             return
@@ -115,7 +111,7 @@ class TaskScheduler:
                       repair: Iterable[Behaviour | tuple[str, str, str]]) -> None:
         """Put `repair` before the failed behaviour (the head, normally)."""
         failed = as_behaviour(failed)
-        fix = _coerce(repair)
+        fix = as_sequence(repair)
         i = self._seq.index(failed) if failed in self._seq else 0
         self._record(EventKind.REPAIR_INSERTED, self._seq[:i] + fix + self._seq[i:], f"before {failed}")
 

@@ -13,10 +13,22 @@ class BtExecError(Exception):
     planning, robot and the executive alike)."""
 
 
+#: Characters of a message's "what was expected" part (a bad value quoted in
+#: full could be megabytes).
+MAX_MESSAGE = 300
+
+
+def clip(text: str, limit: int = MAX_MESSAGE) -> str:
+    """`text` on one line, at most `limit` characters."""
+    flat = " ".join(text.split())
+    return flat if len(flat) <= limit else flat[: limit - 1] + "…"
+
+
 class InputError(BtExecError, ValueError):
     """A user-facing input is malformed: names the file, the field and what was expected."""
 
     def __init__(self, source: str, field: str, expected: str) -> None:
+        source, field, expected = clip(source, 200), clip(field, 120), clip(expected)
         self.source, self.field, self.expected = source, field, expected
         where = ": ".join(p for p in (source, field) if p)
         super().__init__(f"{where}: {expected}" if where else expected)

@@ -120,8 +120,20 @@ def make_behaviour(subject: str, verb: str, obj: str) -> Behaviour:
 
 
 def as_behaviour(b: Behaviour | tuple[str, str, str]) -> Behaviour:
-    """A `Behaviour` from a behaviour or a plain 3-tuple (checked)."""
-    return b if isinstance(b, Behaviour) else make_behaviour(*b)
+    """A `Behaviour` from a behaviour or a plain 3-tuple of strings (checked)."""
+    if isinstance(b, Behaviour):
+        return b
+    if isinstance(b, str) or not isinstance(b, tuple | list) or len(b) != 3 or not all(isinstance(w, str) for w in b):
+        shown = repr(b) if len(repr(b)) <= 80 else repr(b)[:77] + "..."
+        raise BehaviourError(f"expected a behaviour (subject, verb, object) of three strings, got {shown}")
+    return make_behaviour(*b)
+
+
+def as_sequence(seq: Iterable[Behaviour | tuple[str, str, str]]) -> tuple[Behaviour, ...]:
+    """Behaviours from a list of triples (checked); one string is not a list."""
+    if isinstance(seq, str) or not isinstance(seq, Iterable):
+        raise BehaviourError(f"expected a list of behaviours (subject, verb, object), got {type(seq).__name__}")
+    return tuple(as_behaviour(b) for b in seq)
 
 
 def parse_behaviour(text: str) -> Behaviour:

@@ -11,7 +11,6 @@ that names the file, the field and what was expected.
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Iterator, Mapping
 from functools import cached_property
 from pathlib import Path
@@ -22,6 +21,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from core.catalogue import affordances_of, categories, categories_of
 from core.errors import WorldError
+from core.yamlio import load_yaml
 
 Hand = Literal["left", "right"]
 HANDS: tuple[Hand, Hand] = ("left", "right")
@@ -32,6 +32,15 @@ HAND_REST: Mapping[Hand, tuple[float, float, float]] = {
     "left": (0.35, 0.25, 0.9),
     "right": (0.35, -0.25, 0.9),
 }
+
+
+#: The largest coordinate a position may have (metres, in its table's frame).
+MAX_COORDINATE = 100.0
+
+
+def canonical_name(name: str) -> str:
+    """Names as the behaviour language writes them: lower case, single spaces."""
+    return " ".join(name.lower().split())
 
 
 class _Frozen(BaseModel):
@@ -193,9 +202,13 @@ class World(_Frozen):
         if not isinstance(data, Mapping):
             raise WorldError(source, "", f"expected a mapping with tables, robot and objects, got {type(data).__name__}")
         try:
-            return cls.model_validate(dict(data))
+            world = cls.model_validate(dict(data))
         except ValidationError as exc:
             raise _world_error(source, exc) from None
+        dangling = dangling_reference(world)
+        if dangling is not None:
+            raise WorldError(source, *dangling)
+        return world
 
     @classmethod
     def from_yaml(cls, path: str | Path, *, extra_keys: tuple[str, ...] = ()) -> World:
@@ -213,36 +226,25 @@ class World(_Frozen):
         return self._by_name
 
 
-class _Yaml12Loader(yaml.SafeLoader):
-    """SafeLoader with YAML 1.2 booleans: only true/false, so the key `on:`
-    stays the string "on" instead of becoming True."""
+def as_world(world: object, where: str) -> World:
+    """`world` if it is a `World`, else an `InputError` naming `where`."""
+    if not isinstance(world, World):
+        raise WorldError(where, "world", f"expected a core.world.World (World.from_dict or World.from_yaml), "
+                                         f"got {type(world).__name__}")
+    return world
 
 
-_Yaml12Loader.yaml_implicit_resolvers = {
-    first: [(tag, rx) for tag, rx in resolvers if tag != "tag:yaml.org,2002:bool"]
-    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
-}
-_Yaml12Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF")
-)
-
-
-def parse_yaml(text: str) -> Any:
-    return yaml.load(text, Loader=_Yaml12Loader)
-
-
-def load_yaml(path: str | Path) -> Any:
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise WorldError(str(path), "", f"cannot read the file ({exc.strerror})") from None
-    try:
-        return parse_yaml(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = f"line {mark.line + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or "not valid YAML"
-        raise WorldError(str(path), line, f"expected valid YAML ({problem})") from None
+def dangling_reference(world: World) -> tuple[str, str] | None:
+    """A `contains` or `near` name that is no object or table of `world`, as
+    (field, what was expected).  A world file must name only what it holds;
+    a perceived world may (the bowl holds milk from a carton out of view)."""
+    known = set(world.names) | set(world.tables)
+    for i, o in enumerate(world.objects):
+        for key, refs in (("contains", o.contains), ("near", o.near)):
+            for j, ref in enumerate(refs):
+                if ref not in known:
+                    return f"objects[{i}].{key}[{j}]", f"expected an object or a table of this world, got '{ref}'"
+    return None
 
 
 def _world_error(source: str, exc: ValidationError) -> WorldError:
@@ -278,10 +280,18 @@ def _problems(w: World) -> Iterator[tuple[str, str]]:
         yield "tables", "expected distinct table names"
     if w.robot.at not in tables:
         yield "robot.at", f"expected one of the tables ({', '.join(w.tables)}), got '{w.robot.at}'"
+    for i, t in enumerate(w.tables):
+        if t != canonical_name(t):
+            yield f"tables[{i}]", f"expected a lower-case name of single-spaced words ('{canonical_name(t)}'), got '{t}'"
     names: dict[str, int] = {}
     known_categories = categories()
     for i, o in enumerate(w.objects):
         f = f"objects[{i}]"
+        if o.name != canonical_name(o.name):
+            yield f"{f}.name", (f"expected a lower-case name of single-spaced words ('{canonical_name(o.name)}'), "
+                                f"got '{o.name}': commands, plans and expectations name objects in lower case")
+        if o.position is not None and not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in o.position):
+            yield f"{f}.position", f"expected finite coordinates within {MAX_COORDINATE:g} m, got {list(o.position)}"
         if o.name in names or o.name in tables:
             yield f"{f}.name", f"'{o.name}' is listed twice; expected each object once"
         names[o.name] = i

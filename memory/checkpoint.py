@@ -50,13 +50,16 @@ def load(path: Path) -> tuple[EpisodicNet, Vocab, dict[str, Any]]:
         raise CheckpointError(f"{path}: not a readable checkpoint ({first[:160]})") from None
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise CheckpointError(f"{path}: expected a checkpoint of format {FORMAT}")
+    for key, kind in (("state", dict), ("vocab", list), ("config", dict)):
+        if not isinstance(payload.get(key), kind):
+            raise CheckpointError(f"{path}: {key}: expected the checkpoint's {key} ({kind.__name__}); the file lacks it")
     state = payload["state"]
     if checksum(state) != payload.get("checksum"):
         raise CheckpointError(f"{path}: checksum mismatch; the weights are corrupt")
     try:
         net = EpisodicNet(MemoryConfig(**payload["config"]))
         net.load_state_dict(state)
-    except (TypeError, RuntimeError) as exc:
+    except (TypeError, ValueError, RuntimeError) as exc:
         raise CheckpointError(f"{path}: weights do not fit the model ({str(exc).splitlines()[0][:160]})") from None
     net.eval()
     return net, Vocab(tuple(payload["vocab"])), payload

@@ -21,14 +21,15 @@ bottle, the pepper, a bowl), kept only where the plan stays the same.
 
 from __future__ import annotations
 
-import argparse
 import random
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from core.catalogue import catalogue, kind_of
+from core.cli_types import OneLineParser, int_in
 from core.language import Behaviour, sequence_text, split_parts, user_first
+from core.paths import writable_folder
 from memory.rules import DRINK_ITEMS, FAMILIES, Intent, is_a, plan_for
 
 CAT = catalogue()
@@ -414,12 +415,13 @@ def read_pairs(path: Path) -> list[tuple[str, list[str], str, str]]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description="Generate the episodic memory's dataset.")
+    ap = OneLineParser(prog="bt-exec memory generate", description="Generate the episodic memory's dataset.")
     ap.add_argument("--out", type=Path, default=Path("data"))
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--size", type=int, default=50_000)
-    ap.add_argument("--held-out-size", type=int, default=2_000)
+    ap.add_argument("--seed", type=int_in(0, 2**32 - 1), default=0)
+    ap.add_argument("--size", type=int_in(10, 10_000_000), default=50_000)
+    ap.add_argument("--held-out-size", type=int_in(1, 1_000_000), default=2_000)
     args = ap.parse_args(argv)
+    writable_folder(args.out, "--out")
     counts = write_splits(args.out, args.seed, args.size, args.held_out_size)
     print(", ".join(f"{k}: {v}" for k, v in counts.items()), f"-> {args.out}")
     return 0

@@ -20,7 +20,7 @@ from typing import Any
 import torch
 
 from core.errors import BehaviourError
-from core.language import ALWAYS_KNOWN, Behaviour, as_behaviour
+from core.language import ALWAYS_KNOWN, Behaviour, as_sequence
 from memory import checkpoint
 from memory.errors import EpisodicMemoryError
 from memory.model import EpisodicNet
@@ -41,9 +41,14 @@ class PrefixError(EpisodicMemoryError, ValueError):
 
 
 def _objects(objects: Iterable[str]) -> tuple[str, ...]:
-    if isinstance(objects, str):
-        raise EpisodicMemoryError("objects must be a list of names, not one string")
-    names = tuple(" ".join(str(o).lower().split()) for o in objects)
+    if isinstance(objects, str) or not isinstance(objects, Iterable):
+        what = "one string" if isinstance(objects, str) else type(objects).__name__
+        raise EpisodicMemoryError(f"objects must be a list of names, not {what}")
+    objects = list(objects)
+    wrong = next((o for o in objects if not isinstance(o, str)), None)
+    if wrong is not None:
+        raise EpisodicMemoryError(f"objects must be names (strings), got {wrong!r}")
+    names = tuple(" ".join(o.lower().split()) for o in objects)
     names = tuple(n for n in names if n)
     if not names:
         raise EmptyObjectListError("the object list is empty; expected the names of the perceived objects")
@@ -79,6 +84,12 @@ class EpisodicMemory:
         return self.from_commands([(command, objects)])[0]
 
     def from_commands(self, pairs: Sequence[tuple[str, Sequence[str]]]) -> list[list[Behaviour]]:
+        if isinstance(pairs, str) or not isinstance(pairs, Iterable):
+            raise EpisodicMemoryError(f"expected a list of (command, objects) pairs, got {type(pairs).__name__}")
+        pairs = list(pairs)
+        wrong = next((p for p in pairs if not isinstance(p, tuple | list) or len(p) != 2), None)
+        if wrong is not None:
+            raise EpisodicMemoryError(f"expected (command, objects) pairs, got {str(wrong)[:80]!r}")
         examples = [Example(_command(c), _objects(o), ()) for c, o in pairs]
         with torch.inference_mode():
             return [plan for plan, _ in predict(self.net, self.vocab, examples, constrained=self.constrained,
@@ -89,7 +100,7 @@ class EpisodicMemory:
         """The robot's continuation of what the user did; never the user's part."""
         names = _objects(objects)
         try:
-            prefix = tuple(as_behaviour(b) for b in behaviours)
+            prefix = as_sequence(behaviours)
         except BehaviourError as exc:
             raise PrefixError(str(exc)) from None
         if not prefix:

@@ -13,21 +13,24 @@ and, from the checkpoint's history, the training curves as curves.png.
 
 from __future__ import annotations
 
-import argparse
 import json
 from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from core.cli_types import OneLineParser, int_in
+from core.paths import writable_folder
 from memory import checkpoint
-from memory.dataset import write_splits
+from memory.errors import EpisodicMemoryError
 from memory.model import EpisodicNet
 from memory.scoring import Example, evaluate, is_determined, user_examples
 from memory.train import load_examples
 from memory.vocab import Vocab
 
 RESULTS = Path(__file__).resolve().parent / "results"
+#: Where an evaluation writes unless told: never over the tracked results.
+DEFAULT_OUT = Path("runs") / "memory-eval"
 
 
 def ablation(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example]) -> list[dict[str, Any]]:
@@ -49,8 +52,10 @@ def ablation(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example]) -> lis
 
 def run(path: Path, data: Path, splits: Sequence[str], limit: int | None = None) -> dict[str, Any]:
     net, vocab, payload = checkpoint.load(path)
-    if not (data / "test.tsv").exists():
-        write_splits(data)
+    missing = [s for s in splits if not (data / f"{s}.tsv").exists()]
+    if missing:
+        raise EpisodicMemoryError(f"{data}: no {missing[0]}.tsv; write the dataset with `bt-exec memory generate "
+                                  f"--out {data}`")
     out: dict[str, Any] = {"checkpoint": str(path), "splits": {}}
     for split in splits:
         ex = load_examples(data / f"{split}.tsv", limit)
@@ -121,13 +126,15 @@ def plot(history: list[dict[str, Any]], path: Path) -> bool:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description="Evaluate an episodic memory checkpoint.")
+    ap = OneLineParser(prog="bt-exec memory eval", description="Evaluate an episodic memory checkpoint.")
     ap.add_argument("--checkpoint", type=Path, default=checkpoint.DEFAULT_CHECKPOINT)
     ap.add_argument("--data", type=Path, default=Path("data"))
     ap.add_argument("--splits", default="test,phrasing,combination")
-    ap.add_argument("--out", type=Path, default=RESULTS)
-    ap.add_argument("--limit", type=int, default=None)
+    ap.add_argument("--out", type=Path, default=DEFAULT_OUT,
+                    help=f"folder for eval.json and curves.png (default {DEFAULT_OUT}; {RESULTS} only when named)")
+    ap.add_argument("--limit", type=int_in(1), default=None)
     args = ap.parse_args(argv)
+    writable_folder(args.out, "--out")
     result = run(args.checkpoint, args.data, args.splits.split(","), args.limit)
     print(table(result))
     args.out.mkdir(parents=True, exist_ok=True)

@@ -35,6 +35,7 @@ import torch.distributed as dist
 from torch.nn.parallel import DistributedDataParallel
 from tqdm import tqdm
 
+from core.cli_types import OneLineParser, int_in, positive_float
 from core.language import Behaviour, parse_sequence
 from memory import checkpoint
 from memory.dataset import another_drink, read_pairs, user_mode_pairs, write_splits
@@ -43,11 +44,15 @@ from memory.rules import Intent, plan_for
 from memory.scoring import Example, evaluate, user_examples
 from memory.vocab import Vocab, collate
 
+#: Where training writes unless told: never over the shipped checkpoint
+#: (`--out memory/checkpoints/episodic.pt` replaces it on purpose).
+DEFAULT_OUT = Path("runs") / "memory" / "episodic.pt"
+
 
 @dataclass
 class TrainConfig:
     data: Path = Path("data")
-    out: Path = checkpoint.DEFAULT_CHECKPOINT
+    out: Path = field(default_factory=lambda: DEFAULT_OUT)
     epochs: int = 5
     hall_epochs: int = 1
     user_epochs: int = 4
@@ -385,12 +390,13 @@ def keep_freed_memory() -> bool:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description="Train the episodic memory.")
+    ap = OneLineParser(prog="bt-exec memory train", description="Train the episodic memory.")
     ap.add_argument("--data", type=Path, default=Path("data"))
-    ap.add_argument("--out", type=Path, default=checkpoint.DEFAULT_CHECKPOINT)
-    ap.add_argument("--epochs", type=int, default=TrainConfig.epochs)
-    ap.add_argument("--hall-epochs", type=int, default=TrainConfig.hall_epochs)
-    ap.add_argument("--user-epochs", type=int, default=TrainConfig.user_epochs)
+    ap.add_argument("--out", type=Path, default=DEFAULT_OUT,
+                    help=f"checkpoint to write (default {DEFAULT_OUT}; the shipped one only when named)")
+    ap.add_argument("--epochs", type=int_in(1, 1000), default=TrainConfig.epochs)
+    ap.add_argument("--hall-epochs", type=int_in(0, 1000), default=TrainConfig.hall_epochs)
+    ap.add_argument("--user-epochs", type=int_in(0, 1000), default=TrainConfig.user_epochs)
     ap.add_argument("--cell", choices=("gru", "lstm", "sru"), default="gru")
     ap.add_argument("--pretrained", action="store_true", help="start the word embedding from MiniLM's vectors")
     ap.add_argument("--coverage-attention", action="store_true", help="attend over the objects with their coverage")
@@ -413,12 +419,12 @@ def main(argv: Sequence[str] | None = None) -> int:
                     help="tell every step how well the command names the table (default: on)")
     ap.add_argument("--order-rank", action=argparse.BooleanOptionalAction, default=TrainConfig.order_rank,
                     help="key each object by the list-order rank of its next unserved occurrence (default: on)")
-    ap.add_argument("--limit", type=int, default=None)
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--batch", type=int, default=TrainConfig.batch)
+    ap.add_argument("--limit", type=int_in(1), default=None)
+    ap.add_argument("--seed", type=int_in(0, 2**32 - 1), default=0)
+    ap.add_argument("--batch", type=int_in(1, 65536), default=TrainConfig.batch)
     ap.add_argument("--resume", action="store_true", help="go on from the last finished epoch (its .resume.pt file)")
-    ap.add_argument("--lr", type=float, default=TrainConfig.lr)
-    ap.add_argument("--user-lr", type=float, default=TrainConfig.user_lr, help="peak learning rate of the user phase")
+    ap.add_argument("--lr", type=positive_float, default=TrainConfig.lr)
+    ap.add_argument("--user-lr", type=positive_float, default=TrainConfig.user_lr, help="peak learning rate of the user phase")
     ap.add_argument("--user-tunes", choices=("hall", "generator"), default=TrainConfig.user_tunes,
                     help="what the user phase trains: E_hall alone (command mode stays as it is) or the generator")
     ap.add_argument("--init", type=Path, default=None, help="fine-tune this checkpoint (keeps its vocabulary)")

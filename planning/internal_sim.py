@@ -12,10 +12,11 @@ from collections.abc import Iterable
 
 from core.actions import GroundAction
 from core.catalogue import AFFORDANCES
+from core.errors import InputError
 from core.language import Behaviour, as_behaviour
 from core.ports import GeometricCheck, SymbolicOnly, Verdict
 from core.reasons import Reason, ReasonKind
-from core.world import Hand, World
+from core.world import HANDS, Hand, World, as_world
 from planning.conditions import Literal, action_instance, holds, precondition_literals
 from planning.domain import UP_LOCK, HomeDomain, load_domain
 from planning.grounding import ground
@@ -31,6 +32,9 @@ class InternalSimulator:
         """The verdict on `behaviour` as the next thing the robot does in
         `world` (`prefer`: the hand a grasp should take if it can)."""
         b = as_behaviour(behaviour)
+        world = as_world(world, "InternalSimulator.check")
+        if prefer is not None and prefer not in HANDS:
+            raise InputError("InternalSimulator.check", "prefer", f"expected one of {', '.join(HANDS)}, got {prefer!r}")
         ga = ground(world, b, prefer)
         if isinstance(ga, Reason):
             return Verdict(b, False, reason=ga)

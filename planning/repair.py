@@ -16,10 +16,11 @@ import time
 from pathlib import Path
 from typing import Any
 
+from core.errors import InputError
 from core.language import VERB_OF_ACTION, Behaviour, as_behaviour
 from core.ports import RepairResult, RepairStatus
 from core.reasons import Reason, ReasonKind
-from core.world import HANDS, World
+from core.world import HANDS, World, as_world
 from planning.conditions import Literal, holds, precondition_literals
 from planning.domain import UP_LOCK, HomeDomain, load_domain
 from planning.engines import EngineStatus, get_engine
@@ -37,8 +38,8 @@ class RepairPlanner:
 
     def __init__(self, engine: str = "pyperplan", *, timeout: float = DEFAULT_TIMEOUT_S,
                  domain: HomeDomain | None = None, dump_pddl: Path | None = None) -> None:
-        if not timeout > 0:
-            raise ValueError(f"repair timeout must be positive, got {timeout}")
+        if isinstance(timeout, bool) or not isinstance(timeout, int | float) or not 0 < timeout <= 3600:
+            raise InputError("RepairPlanner", "timeout", f"expected seconds above 0 and at most 3600, got {timeout!r}")
         self.engine_name = engine
         self.engine = get_engine(engine)
         self.timeout = timeout
@@ -53,6 +54,7 @@ class RepairPlanner:
         an object, a hand that cannot reach) is added to the world first.
         """
         b = as_behaviour(behaviour)
+        world = as_world(world, "RepairPlanner.repair")
         start = time.perf_counter()
         with UP_LOCK:
             result = self._repair(learn(world, b, reason), b, reason, start)

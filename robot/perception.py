@@ -99,7 +99,9 @@ def read_world(scene: Scene, names: list[str]) -> World:
         local = table.to_local(x, y) if table is not None else (x, y)
         objects.append(WorldObject(
             name=name, category=a.category, position=(round(local[0], 3), round(local[1], 3), round(z, 3)),
-            origin=a.origin_table, contains=tuple(c for c in a.contains), watered=a.watered, toasted=a.toasted,
+            origin=a.origin_table, watered=a.watered, toasted=a.toasted,
+            # what was poured from an object since taken away is no longer named
+            contains=tuple(c for c in a.contains if c in scene.bodies or c in scene.tables),
             running=a.running_until is not None,
             reachable_by=HANDS if hand is not None or _on_table_top(scene, name) else (),
             **place,

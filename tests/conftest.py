@@ -15,7 +15,8 @@ import pytest
 
 from bt_exec.cli import SWITCH_INTERVAL_S
 from core.language import Behaviour, parse_behaviour
-from core.world import World, load_yaml
+from core.world import World
+from core.yamlio import load_yaml
 
 sys.setswitchinterval(SWITCH_INTERVAL_S)
 

@@ -1,0 +1,109 @@
+"""Reading the project's YAML files (worlds, scenarios) safely.
+
+YAML 1.2 booleans (only true/false: the key `on:` stays the string "on"),
+a key given twice is an error (PyYAML lets the last one win), and aliases
+may not expand a document past `MAX_NODES` nodes (a few nested aliases
+make a small file into gigabytes).  Files are read as UTF-8; anything else
+is an error that says so.  Every failure is a `WorldError` naming the
+file, the line and what was expected.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from core.errors import WorldError
+
+#: Nodes a document may hold once its aliases are expanded.
+MAX_NODES = 100_000
+
+
+class Yaml12Loader(yaml.SafeLoader):
+    """SafeLoader with YAML 1.2 booleans, duplicate keys rejected and alias
+    expansion bounded."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        seen: set[str] = set()
+        for key_node, _ in node.value:
+            if not isinstance(key_node, yaml.ScalarNode):
+                continue
+            if key_node.value in seen:
+                raise yaml.constructor.ConstructorError(
+                    "while reading a mapping", node.start_mark,
+                    f"the key '{key_node.value}' is given twice; expected each key once", key_node.start_mark)
+            seen.add(key_node.value)
+        return super().construct_mapping(node, deep=deep)
+
+    def construct_document(self, node: yaml.Node) -> Any:
+        size = expanded_size(node)
+        if size > MAX_NODES:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"its aliases expand it to more than {MAX_NODES:,} nodes; expected a plain document",
+                node.start_mark)
+        return super().construct_document(node)
+
+
+Yaml12Loader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in resolvers if tag != "tag:yaml.org,2002:bool"]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+Yaml12Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF")
+)
+
+
+def expanded_size(node: yaml.Node, limit: int = MAX_NODES) -> int:
+    """Nodes under `node` counting every alias use (stops counting past `limit`)."""
+    memo: dict[int, int] = {}
+
+    def size(n: yaml.Node, depth: int) -> int:
+        if id(n) in memo:
+            return memo[id(n)]
+        if depth > 200:
+            return limit + 1  # nested deeper than any real file
+        total = 1
+        if isinstance(n, yaml.SequenceNode):
+            children: list[yaml.Node] = list(n.value)
+        elif isinstance(n, yaml.MappingNode):
+            children = [x for pair in n.value for x in pair]
+        else:
+            children = []
+        for child in children:
+            total += size(child, depth + 1)
+            if total > limit:
+                break
+        memo[id(n)] = total
+        return total
+
+    return size(node, 0)
+
+
+def parse_yaml(text: str) -> Any:
+    return yaml.load(text, Loader=Yaml12Loader)
+
+
+def read_text(path: str | Path) -> str:
+    """The file as UTF-8 text, or a `WorldError` saying why not."""
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise WorldError(str(path), "", f"expected UTF-8 text (byte {exc.start} is not UTF-8)") from None
+    except OSError as exc:
+        raise WorldError(str(path), "", f"cannot read the file ({exc.strerror or type(exc).__name__})") from None
+
+
+def load_yaml(path: str | Path) -> Any:
+    text = read_text(path)
+    try:
+        return parse_yaml(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = f"line {mark.line + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or "not valid YAML"
+        raise WorldError(str(path), line, f"expected valid YAML ({problem})") from None
+    except RecursionError:
+        raise WorldError(str(path), "", "expected a YAML document nested less deeply") from None

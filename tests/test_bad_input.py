@@ -1,0 +1,310 @@
+"""Bad input of every kind gets one line naming the file, the field and
+what was expected, and exit code 2 (the CLI) or a project exception (the
+Python API): never a traceback, a hang or a silent wrong result."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+from bt_exec.cli import EXIT_BAD_INPUT, main
+from core.errors import BtExecError
+from core.yamlio import parse_yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+OBSTRUCTION = ROOT / "scenarios" / "worlds" / "obstruction.yaml"
+TOYS = ROOT / "scenarios" / "toys.yaml"
+
+
+def cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, list[str]]:
+    """The exit code and stderr's lines of `bt-exec argv`, in this process."""
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse's usage errors
+        code = int(exc.code or 0)
+    return code, capsys.readouterr().err.strip().splitlines()
+
+
+def one_line(code: int, err: list[str], *words: str) -> None:
+    assert code == EXIT_BAD_INPUT, (code, err)
+    assert len(err) == 1 and "Traceback" not in err[0], err
+    assert len(err[0]) < 700, len(err[0])
+    for w in words:
+        assert w in err[0], (w, err[0])
+
+
+def scenario_with(tmp_path: Path, edit: Callable[[dict[str, Any]], object], name: str = "bad.yaml") -> Path:
+    data = parse_yaml(TOYS.read_text(encoding="utf-8"))  # YAML 1.2: the key `on` stays "on"
+    edit(data)
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    return path
+
+
+def obj(data: dict[str, Any], i: int = 0) -> dict[str, Any]:
+    return data["world"]["objects"][i]  # type: ignore[no-any-return]
+
+
+# -- files that are not what they should be ---------------------------------------
+RAW_FILES: dict[str, tuple[bytes, tuple[str, ...]]] = {
+    "utf-16": ("name: x\n".encode("utf-16"), ("UTF-8",)),
+    "binary": (bytes(range(256)), ("UTF-8",)),
+    "latin-1": ("name: caf\xe9\n".encode("latin-1"), ("UTF-8",)),
+    "empty": (b"", ("a mapping",)),
+    "a list": (b"- a\n- b\n", ("a mapping",)),
+    "a scalar": (b"42\n", ("a mapping",)),
+    "bad yaml": (b"name: [unclosed\n", ("valid YAML",)),
+    "tabs": (b"name:\n\t- x\n", ("valid YAML",)),
+    "duplicate key": (b"name: a\nname: b\n", ("given twice", "line 2")),
+    "alias bomb": (b"a: &a [1,1,1,1,1,1,1,1,1,1]\nb: &b [*a,*a,*a,*a,*a,*a,*a,*a,*a,*a]\n"
+                   b"c: &c [*b,*b,*b,*b,*b,*b,*b,*b,*b,*b]\nd: &d [*c,*c,*c,*c,*c,*c,*c,*c,*c,*c]\n"
+                   b"e: &e [*d,*d,*d,*d,*d,*d,*d,*d,*d,*d]\nf: [*e,*e,*e,*e,*e,*e,*e,*e,*e,*e]\n", ("aliases",)),
+    "deep nesting": (b"a: " + b"[" * 3000 + b"]" * 3000 + b"\n", ("",)),
+}
+
+
+@pytest.mark.parametrize("kind", sorted(RAW_FILES))
+@pytest.mark.parametrize("command", ["validate", "run", "repair"])
+def test_files_that_are_not_yaml_mappings(kind: str, command: str, tmp_path: Path,
+                                          capsys: pytest.CaptureFixture[str]) -> None:
+    raw, words = RAW_FILES[kind]
+    path = tmp_path / "f.yaml"
+    path.write_bytes(raw)
+    argv = {"validate": ["validate", str(path)], "run": ["run", str(path)],
+            "repair": ["repair", "--world", str(path), "--behaviour", "milk grasp milk"]}[command]
+    code, err = cli(argv, capsys)
+    one_line(code, err, str(path), *words)
+    assert "--behaviour" not in err[0]  # the file's fault, not the behaviour's
+
+
+# -- scenario fields ------------------------------------------------------------------
+SCENARIO_EDITS: dict[str, tuple[Callable[[dict[str, Any]], object], str]] = {
+    "command of punctuation": (lambda d: d["timeline"][0].update(command="?!..."), "words"),
+    "command empty": (lambda d: d["timeline"][0].update(command="   "), "words"),
+    "command not text": (lambda d: d["timeline"][0].update(command=["a"]), "timeline[0].command"),
+    "event at negative time": (lambda d: d["timeline"][0].update(at=-1), "timeline[0]"),
+    "event at NaN": (lambda d: d["timeline"][0].update(at=math.nan), "timeline[0]"),
+    "disturbance to NaN": (lambda d: d["timeline"].append({"at": 1, "disturbance": {"move": obj(d)["name"],
+                                                                                     "to": [math.nan, 0]}}), "finite"),
+    "disturbance far away": (lambda d: d["timeline"].append({"at": 1, "disturbance": {"move": obj(d)["name"],
+                                                                                       "to": [1e12, 0]}}), "finite"),
+    "disturbance of nothing": (lambda d: d["timeline"].append({"at": 1, "disturbance": {"remove": "ghost"}}), "ghost"),
+    "position NaN": (lambda d: obj(d).update(position=[math.nan, 0, 0.8]), "position"),
+    "position infinite": (lambda d: obj(d).update(position=[math.inf, 0, 0.8]), "position"),
+    "position 1e12": (lambda d: obj(d).update(position=[1e12, 0, 0.8]), "position"),
+    "position of two numbers": (lambda d: obj(d).update(position=[0.5, 0]), "position"),
+    "contains a ghost": (lambda d: obj(d).update(contains=["ghost"]), "contains"),
+    "upper-case name": (lambda d: obj(d).update(name="Red Arc Toy"), "lower-case"),
+    "double spaces in a name": (lambda d: obj(d).update(name="red  arc toy"), "lower-case"),
+    "upper-case table": (lambda d: d["world"].update(tables=["Table"], robot={"at": "Table"}), "lower-case"),
+    "unknown category": (lambda d: obj(d).update(category="spaceship"), "category"),
+    "wrong category for a name": (lambda d: obj(d).update(category="bowl"), "category"),
+    "object nowhere": (lambda d: obj(d).pop("on"), "nowhere"),
+    "object in two places": (lambda d: obj(d).update(hand="left"), "two places"),
+    "on a ghost": (lambda d: obj(d).update(on="ghost"), "ghost"),
+    "robot at a ghost table": (lambda d: d["world"].update(robot={"at": "attic"}), "robot.at"),
+    "no tables": (lambda d: d["world"].update(tables=[]), "tables"),
+    "unknown top-level key": (lambda d: d.update(colour="red"), "colour"),
+    "unknown object key": (lambda d: obj(d).update(weight=3), "weight"),
+    "time limit zero": (lambda d: d.update(time_limit=0), "time_limit"),
+    "time limit text": (lambda d: d.update(time_limit="long"), "time_limit"),
+    "expectation unknown": (lambda d: d["expect"].update(end=["levitating(red arc toy)"]), "expect"),
+    "expectation of a ghost": (lambda d: d["expect"].update(end=["in(ghost, toy box a)"]), "ghost"),
+    "hand holds two": (lambda d: [obj(d, i).update(hand="left", on=None) for i in (0, 1)], "hand"),
+    "name listed twice": (lambda d: obj(d, 1).update(name=obj(d)["name"]), "twice"),
+}
+
+
+@pytest.mark.parametrize("kind", sorted(SCENARIO_EDITS))
+def test_bad_scenario_fields(kind: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    edit, word = SCENARIO_EDITS[kind]
+    path = scenario_with(tmp_path, edit)
+    for argv in (["validate", str(path)], ["run", str(path), "--quiet"]):
+        code, err = cli(argv, capsys)
+        one_line(code, err, str(path), word)
+
+
+def test_validate_checks_every_file_given(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = scenario_with(tmp_path, lambda d: obj(d).update(category="spaceship"))
+    code = main(["validate", str(TOYS), str(bad), str(ROOT / "scenarios" / "watering.yaml")])
+    out = capsys.readouterr()
+    assert code == EXIT_BAD_INPUT
+    assert out.out.count(": ok (") == 2 and "watering.yaml: ok" in out.out
+    assert len(out.err.strip().splitlines()) == 1 and str(bad) in out.err
+
+
+# -- command-line arguments ---------------------------------------------------------------
+@pytest.mark.parametrize("argv, word", [
+    (["run", str(TOYS), "--seed", "-1"], "--seed"),
+    (["run", str(TOYS), "--seed", "x"], "--seed"),
+    (["run", str(TOYS), "--seed", str(2**32)], "--seed"),
+    (["run", str(TOYS), "--engine", "magic"], "--engine"),
+    (["run", str(TOYS), "--snapshots"], "--out"),
+    (["run", str(ROOT / "no-such.yaml")], "cannot read"),
+    (["repair", "--world", str(OBSTRUCTION), "--behaviour", "table grasp table"], "'table' is not an object"),
+    (["repair", "--world", str(OBSTRUCTION), "--behaviour", "milk carton pour table"], "not a table"),
+    (["repair", "--world", str(OBSTRUCTION), "--behaviour", "bowl go bowl"], "table to drive to"),
+    (["repair", "--world", str(OBSTRUCTION), "--behaviour", "bowl push bowl"], "appliance"),
+    (["repair", "--world", str(OBSTRUCTION), "--behaviour", "ghost grasp ghost"], "ghost"),
+    (["repair", "--world", str(OBSTRUCTION), "--behaviour", "milk carton"], "no verb"),
+    (["repair", "--world", str(OBSTRUCTION), "--behaviour", "milk carton grasp bowl"], "one object"),
+    (["repair", "--world", str(OBSTRUCTION), "--timeout", "0"], "--timeout"),
+    (["repair", "--world", str(OBSTRUCTION), "--timeout", "-1"], "--timeout"),
+    (["repair", "--world", str(OBSTRUCTION), "--timeout", "nan"], "--timeout"),
+    (["repair", "--world", str(OBSTRUCTION), "--timeout", "1e9"], "--timeout"),
+    (["repair", "--world", str(OBSTRUCTION), "--engine", "magic"], "--engine"),
+    (["memory", "train", "--epochs", "-1"], "--epochs"),
+    (["memory", "train", "--epochs", "0"], "--epochs"),
+    (["memory", "train", "--hall-epochs", "-2"], "--hall-epochs"),
+    (["memory", "train", "--batch", "0"], "--batch"),
+    (["memory", "train", "--lr", "0"], "--lr"),
+    (["memory", "train", "--lr", "nan"], "--lr"),
+    (["memory", "train", "--seed", "-3"], "--seed"),
+    (["memory", "train", "--limit", "0"], "--limit"),
+    (["memory", "generate", "--size", "-5"], "--size"),
+    (["memory", "generate", "--held-out-size", "0"], "--held-out-size"),
+    (["memory", "eval", "--limit", "0"], "--limit"),
+    (["memory", "ask", "water", "--objects", "pot", "--checkpoint", str(ROOT / "missing.pt")], "no such checkpoint"),
+    (["memory", "ask", "--objects", "pot"], "expected a command"),
+    (["no-such-command"], "invalid choice"),
+])
+def test_bad_arguments(argv: list[str], word: str, capsys: pytest.CaptureFixture[str]) -> None:
+    code, err = cli(argv, capsys)
+    one_line(code, err, word)
+
+
+def test_outputs_are_checked_before_the_work(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    a_file = tmp_path / "a-file"
+    a_file.write_text("x", encoding="utf-8")
+    under_a_file = a_file / "sub"
+    for argv, word in [
+        (["run", str(TOYS), "--out", str(a_file)], "existing file"),
+        (["run", str(TOYS), "--out", str(under_a_file)], "--out"),
+        (["repair", "--world", str(OBSTRUCTION), "--dump-pddl", str(a_file)], "existing file"),
+        (["dot", "--out", str(tmp_path)], "existing folder"),
+        (["dot", "--out", str(under_a_file / "tree.dot")], "--out"),
+        (["memory", "generate", "--out", str(a_file), "--size", "100"], "existing file"),
+        (["memory", "eval", "--data", str(tmp_path / "no-data"), "--out", str(tmp_path / "e")], "memory generate"),
+        (["memory", "eval", "--out", str(a_file)], "existing file"),
+    ]:
+        code, err = cli(argv, capsys)
+        one_line(code, err, word)
+    assert a_file.read_text(encoding="utf-8") == "x"
+    assert not (tmp_path / "e" / "eval.json").exists()
+
+
+def test_training_and_evaluation_never_write_inside_the_package_unless_asked() -> None:
+    from memory.evaluate import DEFAULT_OUT, RESULTS
+    from memory.train import DEFAULT_OUT as TRAIN_OUT
+    from memory.train import TrainConfig
+
+    package = ROOT / "memory"
+    assert package not in Path(DEFAULT_OUT).resolve().parents and Path(DEFAULT_OUT).resolve() != RESULTS
+    assert package not in Path(TRAIN_OUT).resolve().parents
+    assert TrainConfig(data=Path("data")).out == TRAIN_OUT
+
+
+def test_a_checkpoint_without_its_weights_or_vocabulary(tmp_path: Path) -> None:
+    import torch
+
+    from memory import EpisodicMemory
+    from memory.checkpoint import FORMAT
+
+    good = torch.load(ROOT / "memory" / "checkpoints" / "episodic.pt", map_location="cpu", weights_only=True)
+    for key in ("state", "vocab", "config"):
+        path = tmp_path / f"no-{key}.pt"
+        torch.save({k: v for k, v in good.items() if k != key}, path)
+        with pytest.raises(BtExecError, match=key):
+            EpisodicMemory.load(path)
+    path = tmp_path / "wrong-vocab.pt"
+    torch.save({**good, "vocab": "not a list", "format": FORMAT}, path)
+    with pytest.raises(BtExecError, match="vocab"):
+        EpisodicMemory.load(path)
+
+
+# -- the Python API -----------------------------------------------------------------------------
+def _api_cases() -> dict[str, Callable[[], object]]:
+    import bt_exec
+    from bt_exec.scheduler import TaskScheduler
+    from core.world import World
+    from planning.internal_sim import InternalSimulator
+    from planning.repair import RepairPlanner
+
+    world = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+        {"name": "milk", "category": "milk", "on": "table"}]})
+    sim, planner = InternalSimulator(), RepairPlanner()
+    return {
+        "run_scenario of a number": lambda: bt_exec.run_scenario(42),  # type: ignore[arg-type]
+        "run_scenario seed -1": lambda: bt_exec.run_scenario(TOYS, seed=-1),
+        "run_scenario seed float": lambda: bt_exec.run_scenario(TOYS, seed=1.5),  # type: ignore[arg-type]
+        "run_scenario engine": lambda: bt_exec.run_scenario(TOYS, engine="magic"),
+        "run_scenario out a file": lambda: bt_exec.run_scenario(TOYS, out=TOYS),
+        "load_scenario missing": lambda: bt_exec.load_scenario(ROOT / "missing.yaml"),
+        "World.from_dict list": lambda: World.from_dict([1, 2]),
+        "World.from_dict NaN": lambda: World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+            {"name": "milk", "category": "milk", "on": "table", "position": [math.nan, 0, 0]}]}),
+        "check a dict world": lambda: sim.check({"tables": []}, ("milk", "grasp", "milk")),  # type: ignore[arg-type]
+        "check a string behaviour": lambda: sim.check(world, "milk grasp milk"),  # type: ignore[arg-type]
+        "check a 2-tuple": lambda: sim.check(world, ("milk", "grasp")),  # type: ignore[arg-type]
+        "check a float in a triple": lambda: sim.check(world, ("milk", "grasp", 1.0)),  # type: ignore[arg-type]
+        "check prefer a foot": lambda: sim.check(world, ("milk", "grasp", "milk"), "foot"),  # type: ignore[arg-type]
+        "check an unknown verb": lambda: sim.check(world, ("milk", "fly", "milk")),
+        "repair a dict world": lambda: planner.repair({}, ("milk", "grasp", "milk")),  # type: ignore[arg-type]
+        "repair timeout text": lambda: RepairPlanner(timeout="2"),  # type: ignore[arg-type]
+        "repair timeout zero": lambda: RepairPlanner(timeout=0),
+        "repair engine": lambda: RepairPlanner("magic"),
+        "scheduler receives a string": lambda: TaskScheduler().receive("milk grasp milk"),  # type: ignore[arg-type]
+        "scheduler receives a float": lambda: TaskScheduler().receive([("milk", "grasp", 1.0)]),  # type: ignore[list-item]
+        "scheduler receives a number": lambda: TaskScheduler().receive(3),  # type: ignore[arg-type]
+    }
+
+
+def _memory_cases() -> dict[str, Callable[[Any], object]]:
+    return {
+        "objects as one string": lambda m: m.from_command("water the pot", "yellow pot"),
+        "objects of numbers": lambda m: m.from_command("water the pot", [1, 2]),
+        "objects None": lambda m: m.from_command("water the pot", None),
+        "command a number": lambda m: m.from_command(5, ["yellow pot"]),
+        "command empty": lambda m: m.from_command("   ", ["yellow pot"]),
+        "objects empty": lambda m: m.from_command("water", []),
+        "pairs a string": lambda m: m.from_commands("water"),
+        "pairs of one": lambda m: m.from_commands([("water",)]),
+        "pairs a number": lambda m: m.from_commands(5),
+        "user behaviours a string": lambda m: m.from_user_behaviors("cereal box grasp cereal box", ["cereal box"]),
+        "user triple with a float": lambda m: m.from_user_behaviors([("cereal box", "grasp", 1.0)], ["cereal box"]),
+        "user 2-tuple": lambda m: m.from_user_behaviors([("cereal box", "grasp")], ["cereal box"]),
+        "user none": lambda m: m.from_user_behaviors([], ["cereal box"]),
+        "user names a ghost": lambda m: m.from_user_behaviors([("ghost", "grasp", "ghost")], ["cereal box"]),
+    }
+
+
+@pytest.mark.parametrize("kind", sorted(_api_cases()))
+def test_the_python_api_raises_project_errors(kind: str) -> None:
+    with pytest.raises(BtExecError) as err:
+        _api_cases()[kind]()
+    assert "\n" not in str(err.value) and str(err.value)
+
+
+@pytest.fixture(scope="module")
+def mem() -> Any:
+    from memory import EpisodicMemory
+
+    return EpisodicMemory.load()
+
+
+@pytest.mark.parametrize("kind", sorted(_memory_cases()))
+def test_the_memory_api_raises_project_errors(kind: str, mem: Any) -> None:
+    with pytest.raises(BtExecError) as err:
+        _memory_cases()[kind](mem)
+    assert "\n" not in str(err.value) and str(err.value)
+
+
+def test_long_bad_values_give_short_messages(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = scenario_with(tmp_path, lambda d: obj(d).update(category="x" * 100_000))
+    code, err = cli(["validate", str(path)], capsys)
+    one_line(code, err, "category")
