@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import atexit
+import importlib
 import json
 import logging
 import os
@@ -52,8 +53,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if len(words) >= 2 and words[0] == "memory" and words[1] in DELEGATED:
             # before argparse, which cannot hand a subcommand's leading options on (REMAINDER)
-            import importlib
-
             code: int = importlib.import_module(DELEGATED[words[1]]).main(words[2:])
             return code
         args = _parser().parse_args(words)
@@ -105,6 +104,22 @@ def _one_torch_thread() -> None:
     except ImportError:
         return
     torch.set_num_threads(1)
+
+
+def _import_pybullet_quietly() -> None:
+    """PyBullet prints its build time on stderr the moment it is imported:
+    the CLI imports it with fd 2 pointed at /dev/null for that moment."""
+    sys.stderr.flush()
+    saved, devnull = os.dup(2), os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 2)
+        importlib.import_module("pybullet")
+    except ImportError:
+        pass  # the run reports a missing robot backend itself
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(devnull)
 
 
 def _write_crash(folder: Path | None) -> Path | None:
@@ -184,6 +199,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.out is not None:
         writable_folder(args.out, "--out")  # before the run, not after it
     _one_torch_thread()
+    _import_pybullet_quietly()
     echo = None if args.quiet else print
     runner = ScenarioRunner(scenario, str(args.scenario), out=args.out, snapshots=args.snapshots, echo=echo,
                             seed=args.seed, engine=args.engine)

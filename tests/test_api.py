@@ -57,6 +57,7 @@ def test_two_runs_in_one_process_log_what_two_processes_log(tmp_path: Path) -> N
     cli = subprocess.run([sys.executable, "-m", "bt_exec.cli", "run", str(SCENARIO), "--quiet", "--out",
                           str(tmp_path / "c")], capture_output=True, text=True, cwd=tmp_path, timeout=300)
     assert cli.returncode == 0, cli.stderr
+    assert "pybullet build time" not in cli.stderr + cli.stdout
     a, b, c = (domain_events(tmp_path / x) for x in "abc")
     assert any(kind == "repair" for _, kind, _ in a)
     assert a == b == c
