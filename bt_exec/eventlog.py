@@ -1,14 +1,13 @@
 """What happened in a run, with sim time: every scheduler change, verdict,
 repair, execution, user behaviour, pause and gaze change.  Printed live as
-readable lines and written as `events.jsonl`."""
+readable lines and streamed to `events.jsonl` as they happen."""
 
 from __future__ import annotations
 
 import json
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 _LIVE = {"command", "sequence", "verdict", "repair", "started", "finished", "interrupted", "failed",
          "user", "pause", "resume", "home", "disturbance", "stopped"}
@@ -19,17 +18,19 @@ class EventLog:
     clock: Callable[[], float]
     echo: Callable[[str], None] | None = None
     events: list[dict[str, Any]] = field(default_factory=list)
+    #: Where each event goes as it happens (one JSON line, flushed), so a
+    #: crash or Ctrl-C keeps everything logged until then.
+    sink: TextIO | None = None
 
     def add(self, kind: str, text: str = "", **data: Any) -> None:
         t = round(self.clock(), 3)
-        self.events.append({"t": t, "kind": kind, "text": text, **data})
+        event = {"t": t, "kind": kind, "text": text, **data}
+        self.events.append(event)
+        if self.sink is not None:
+            self.sink.write(json.dumps(event, default=str) + "\n")
+            self.sink.flush()
         if self.echo is not None and kind in _LIVE:
             self.echo(f"[{t:7.2f}s] {kind:<11} {text}")
 
     def of(self, kind: str) -> list[dict[str, Any]]:
         return [e for e in self.events if e["kind"] == kind]
-
-    def write(self, path: Path) -> None:
-        with path.open("w", encoding="utf-8") as f:
-            for e in self.events:
-                f.write(json.dumps(e, default=str) + "\n")

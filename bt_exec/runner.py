@@ -4,6 +4,7 @@ happened and the robot has nothing left to do, or the time limit."""
 
 from __future__ import annotations
 
+import importlib.metadata
 import json
 import logging
 import statistics
@@ -53,6 +54,10 @@ class Report:
     tick_ms: dict[str, float] = field(default_factory=dict)
     time_share: dict[str, float] = field(default_factory=dict)
     user_behaviours: list[str] = field(default_factory=list)
+    #: Stopped by Ctrl-C (KeyboardInterrupt) before the end.
+    interrupted: bool = False
+    #: What made the run: seed, engine, package version, memory checksum, git commit (when known).
+    provenance: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -72,7 +77,13 @@ class ScenarioRunner:
         repairer = RepairPlanner(engine)  # checks the engine name before the robot is built
         memory = memory if memory is not None else load_memory()
         self.robot = robot if robot is not None else make_robot(scenario.world, source, seed=self.seed)
-        self.log = EventLog(clock=lambda: self.robot.time, echo=echo)
+        self._sink = None
+        if out is not None:
+            out.mkdir(parents=True, exist_ok=True)
+            self._sink = (out / "events.jsonl").open("w", encoding="utf-8")
+        self.log = EventLog(clock=lambda: self.robot.time, echo=echo, sink=self._sink)
+        self.provenance = {"seed": self.seed, "engine": engine, "version": _version(),
+                           "memory_checksum": getattr(memory, "checksum", None), "commit": _git_commit()}
         self.namespace = f"{keys.NAMESPACE}run-{uuid.uuid4().hex[:12]}/"
         settings = Settings(quiet_period=scenario.quiet_period)
         self.ctx = ExecutiveContext(
@@ -108,7 +119,7 @@ class ScenarioRunner:
         if self.snapshots and self.out is not None:
             self._snapshot(None)
         calm_since: float | None = None
-        timed_out = True
+        timed_out, interrupted = True, False
         try:
             while self.robot.time < limit:
                 self.step()
@@ -121,17 +132,21 @@ class ScenarioRunner:
                         break
                 else:
                     calm_since = None
+        except KeyboardInterrupt:
+            interrupted = True  # the report is written below, then the interrupt goes on
         finally:
             if bar is not None:
                 bar.close()
         wall = time.perf_counter() - wall0
         _log.info("%s: %d ticks, %.1f s sim in %.1f s wall%s", self.source, len(self._tick_s), self.robot.time, wall,
                   " (time limit)" if timed_out else "")
-        report = self._report(wall, timed_out)
-        if self.snapshots and self.out is not None:
+        report = self._report(wall, timed_out and not interrupted, interrupted)
+        if self.snapshots and self.out is not None and not interrupted:
             self._snapshot(None, final=True)
         if self.out is not None:
             self._write(report)
+        if interrupted:
+            raise KeyboardInterrupt
         return report
 
     def step(self) -> None:
@@ -154,6 +169,8 @@ class ScenarioRunner:
         self.ctx.worker.close()
         self.robot.close()
         forget(self.namespace)
+        if self._sink is not None:
+            self._sink.close()
 
     def _planning(self) -> bool:
         ex = self.execute.execution
@@ -191,7 +208,7 @@ class ScenarioRunner:
                 self.log.add("disturbance", f"{d.remove} taken away", remove=d.remove)
 
     # -- results -------------------------------------------------------------------
-    def _report(self, wall: float, timed_out: bool) -> Report:
+    def _report(self, wall: float, timed_out: bool, interrupted: bool = False) -> Report:
         truth = self.robot.truth()
         floor = self.robot.things_on_floor()
         results = []
@@ -199,6 +216,9 @@ class ScenarioRunner:
             ok, detail = expectations.check(e, truth, floor)
             results.append({"expectation": e.text, "ok": ok, "detail": detail})
         results += self._run_expectations()
+        if interrupted:
+            results.append({"expectation": "runs to its end", "ok": False,
+                            "detail": f"interrupted at {self.robot.time:.1f} s"})
         if timed_out:
             results.append({"expectation": f"finishes within {self.scenario.time_limit} s", "ok": False,
                             "detail": f"still busy at {self.robot.time:.1f} s"})
@@ -214,7 +234,8 @@ class ScenarioRunner:
             tick_ms={"p50": _pct(ticks, 50), "p99": _pct(ticks, 99), "p50_job_in_flight": _pct(busy, 50),
                      "p99_job_in_flight": _pct(busy, 99), "p50_idle": _pct(idle, 50), "p99_idle": _pct(idle, 99)},
             time_share={k: round(v / wall, 4) for k, v in shares.items()},
-            user_behaviours=[str(b) for b in self.robot.recognised()],
+            user_behaviours=[str(b) for b in self.robot.recognised()], interrupted=interrupted,
+            provenance=dict(self.provenance),
         )
 
     def _run_expectations(self) -> list[dict[str, Any]]:
@@ -253,6 +274,9 @@ class ScenarioRunner:
             events.append({"t": round(ev.time, 3), "kind": "scheduler", "text": f"{ev.kind}: {ev.detail}",
                            **ev.to_dict()})
         events.sort(key=lambda e: e["t"])
+        if self._sink is not None:  # the live stream is complete: the merged log replaces it
+            self._sink.close()
+            self._sink = None
         with (self.out / "events.jsonl").open("w", encoding="utf-8") as f:
             for e in events:
                 f.write(json.dumps(e, default=str) + "\n")
@@ -264,6 +288,30 @@ class ScenarioRunner:
         label = "end" if final else ("start" if b is None else str(b).replace(" ", "_"))
         self.robot.save_png(self.out / "snapshots" / f"{self._snap:03d}_{label}.png", (480, 360))
         self._snap += 1
+
+
+def _version() -> str | None:
+    try:
+        return importlib.metadata.version("bt-exec")
+    except importlib.metadata.PackageNotFoundError:
+        return None
+
+
+def _git_commit() -> str | None:
+    """The commit of the source tree the package runs from, when it is a git checkout."""
+    git = Path(__file__).resolve().parents[1] / ".git"
+    try:
+        head = (git / "HEAD").read_text(encoding="utf-8").strip()
+        if head.startswith("ref: "):
+            ref = head.removeprefix("ref: ")
+            loose = git / ref
+            if loose.exists():
+                return loose.read_text(encoding="utf-8").strip()
+            packed = (git / "packed-refs").read_text(encoding="utf-8").splitlines()
+            return next((line.split()[0] for line in packed if line.endswith(" " + ref)), None)
+        return head
+    except OSError:
+        return None
 
 
 def _pct(values: list[float], q: int) -> float:

@@ -80,6 +80,12 @@ class EpisodicMemory:
         net, vocab, payload = checkpoint.load(p)
         return cls(net, vocab, p, beam, payload)
 
+    @property
+    def checksum(self) -> str | None:
+        """The shipped weights' checksum, for a run's provenance."""
+        value = self.payload.get("checksum")
+        return str(value) if value is not None else None
+
     def from_command(self, command: str, objects: Sequence[str]) -> list[Behaviour]:
         return self.from_commands([(command, objects)])[0]
 

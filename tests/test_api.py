@@ -107,3 +107,40 @@ def test_the_pybullet_robot_implements_the_simulation_port() -> None:
         assert robot.base_table() == "table" and robot.holding() == {} and robot.truth().names == w.names
     finally:
         robot.close()
+
+
+def _fail_after(monkeypatch: pytest.MonkeyPatch, steps: int, error: BaseException) -> None:
+    real = bt_exec.runner.ScenarioRunner.step
+    count = {"n": 0}
+
+    def step(self: bt_exec.runner.ScenarioRunner) -> None:
+        count["n"] += 1
+        if count["n"] > steps:
+            raise error
+        real(self)
+
+    monkeypatch.setattr(bt_exec.runner.ScenarioRunner, "step", step)
+
+
+@pytest.mark.slow
+def test_ctrl_c_writes_the_report_and_exits_130(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    _fail_after(monkeypatch, 120, KeyboardInterrupt())
+    code = main(["run", str(SCENARIO), "--quiet", "--out", str(tmp_path / "run")])
+    assert code == 130 and capsys.readouterr().err.strip() == "bt-exec: interrupted"
+    report = json.loads((tmp_path / "run" / "report.json").read_text(encoding="utf-8"))
+    assert report["interrupted"] and not report["success"]
+    assert report["provenance"]["seed"] == 0 and report["provenance"]["engine"] == "pyperplan"
+    assert report["provenance"]["memory_checksum"]
+    assert any(e["kind"] == "command" for e in map(json.loads, (tmp_path / "run" / "events.jsonl").open()))
+
+
+@pytest.mark.slow
+def test_a_crash_mid_run_keeps_the_events_logged_until_then(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                            capsys: pytest.CaptureFixture[str]) -> None:
+    _fail_after(monkeypatch, 120, RuntimeError("a bug of ours"))
+    code = main(["run", str(SCENARIO), "--quiet", "--out", str(tmp_path / "run")])
+    assert code == EXIT_CRASH and len(capsys.readouterr().err.strip().splitlines()) == 1
+    events = [json.loads(line) for line in (tmp_path / "run" / "events.jsonl").read_text(encoding="utf-8").splitlines()]
+    assert any(e["kind"] == "command" for e in events) and events[-1]["t"] > 1.0, events[-3:]
+    assert (tmp_path / "run" / "crash.txt").exists()
