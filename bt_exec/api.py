@@ -13,6 +13,7 @@ from pathlib import Path
 
 from bt_exec.runner import Report, ScenarioRunner
 from bt_exec.scenario import Scenario, load_scenario
+from core.cli_types import MAX_SEED
 from core.errors import InputError
 from core.paths import writable_folder
 from core.ports import MemoryPort, SimulationPort
@@ -38,8 +39,8 @@ def run_scenario(path_or_model: str | Path | Scenario, *, seed: int | None = Non
     else:
         raise InputError("run_scenario", "path_or_model",
                          f"expected a scenario file path or a bt_exec.Scenario, got {type(path_or_model).__name__}")
-    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32):
-        raise InputError("run_scenario", "seed", f"expected an integer from 0 to {2**32 - 1}, got {seed!r}")
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED):
+        raise InputError("run_scenario", "seed", f"expected an integer from 0 to {MAX_SEED}, got {seed!r}")
     if engine not in available_engines():
         raise InputError("run_scenario", "engine", f"expected one of {', '.join(available_engines())}, got {engine!r}")
     folder = writable_folder(out, "out") if out is not None else None  # before the run, not after it

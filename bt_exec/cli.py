@@ -24,15 +24,15 @@ import py_trees
 from bt_exec.runner import ScenarioRunner
 from bt_exec.scenario import load_scenario, schema
 from bt_exec.tree.build import build_tree, write_dot
-from core.cli_types import OneLineParser
+from core.cli_types import OneLineParser, seed_arg
 from core.errors import BehaviourError, BtExecError, InputError
 from core.language import parse_behaviour, parse_sequence
 from core.paths import writable_file, writable_folder
-from core.reasons import Reason, ReasonKind
+from core.reasons import ReasonKind
 from core.world import World
 from core.yamlio import load_yaml
 from planning.engines import available_engines
-from planning.grounding import ground, unknown_names
+from planning.grounding import unknown_names
 from planning.internal_sim import InternalSimulator
 from planning.repair import RepairPlanner
 
@@ -49,7 +49,7 @@ DELEGATED = {"generate": "memory.dataset", "train": "memory.train", "eval": "mem
 
 def main(argv: Sequence[str] | None = None) -> int:
     words = list(sys.argv[1:] if argv is None else argv)
-    crash_dir: list[Path] = []
+    crash_dir: Path | None = None
     try:
         if len(words) >= 2 and words[0] == "memory" and words[1] in DELEGATED:
             # before argparse, which cannot hand a subcommand's leading options on (REMAINDER)
@@ -57,8 +57,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return code
         args = _parser().parse_args(words)
         _configure_process(args.verbose - args.quiet_logs)
-        if getattr(args, "out", None) is not None and args.command == "run":
-            crash_dir.append(args.out)
+        if args.command == "run":
+            crash_dir = args.out
         code = args.run(args)
         return code
     except BtExecError as exc:
@@ -68,7 +68,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("bt-exec: interrupted", file=sys.stderr)
         return 130
     except Exception as exc:  # a bug of ours: one line here, the traceback in the run folder
-        where = _write_crash(crash_dir[0] if crash_dir else None)
+        where = _write_crash(crash_dir)
         print(f"bt-exec: crash: {type(exc).__name__}: {exc}" + (f" (traceback in {where})" if where else ""),
               file=sys.stderr)
         return EXIT_CRASH
@@ -166,7 +166,7 @@ def _parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="run a scenario headless; exit 0 only when every expectation holds")
     run.add_argument("scenario", type=Path, help="scenario YAML file")
     run.add_argument("--out", type=Path, help="write events.jsonl, report.json and tree.dot here")
-    run.add_argument("--seed", type=_seed, default=None, help="override the scenario's seed (an integer >= 0)")
+    run.add_argument("--seed", type=seed_arg, default=None, help="override the scenario's seed (an integer >= 0)")
     run.add_argument("--snapshots", action="store_true", help="PNGs of the scene at each behaviour boundary (needs --out)")
     run.add_argument("--engine", default="pyperplan", choices=available_engines())
     run.add_argument("--quiet", action="store_true", help="no live log, only the summary")
@@ -180,16 +180,6 @@ def _parser() -> argparse.ArgumentParser:
     dot.add_argument("--out", type=Path, default=None, help="file to write (default: print the dot text)")
     dot.set_defaults(run=_cmd_dot)
     return parser
-
-
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = -1
-    if value < 0 or value >= 2**32:
-        raise argparse.ArgumentTypeError(f"expected an integer from 0 to {2**32 - 1}, got {text!r}")
-    return value
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -288,15 +278,14 @@ def _cmd_repair(args: argparse.Namespace) -> int:
     missing = unknown_names(world, behaviour)
     if missing:
         raise InputError(where, "", f"'{missing[0]}' is not in the world; expected one of {', '.join(world.names)}")
-    grounded = ground(world, behaviour)
-    if isinstance(grounded, Reason) and grounded.kind is ReasonKind.WRONG_KIND:
-        # a triple no world could run ('table grasp table'): bad input, not "no repair"
-        raise InputError(where, "", f"{grounded.message}; expected a behaviour of the language for these objects")
     if not 0 < args.timeout <= 3600:
         raise InputError("--timeout", "", f"expected a number of seconds above 0 and at most 3600, got {args.timeout}")
     if args.dump_pddl is not None:
         writable_folder(args.dump_pddl, "--dump-pddl")
     verdict = InternalSimulator().check(world, behaviour)
+    if verdict.action is None and verdict.reason is not None and verdict.reason.kind is ReasonKind.WRONG_KIND:
+        # no action grounds the triple ('table grasp table'): bad input, not "no repair"
+        raise InputError(where, "", f"{verdict.reason.message}; expected a behaviour of the language for these objects")
     repair = None
     if not verdict.executable:
         planner = RepairPlanner(args.engine, timeout=args.timeout, dump_pddl=args.dump_pddl)

@@ -15,7 +15,7 @@ bowl and a container), as the contract lists them.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cache
 from itertools import product
@@ -201,10 +201,6 @@ def category(name: str) -> Category:
     return _REGISTRY.by_name[name]
 
 
-def declared() -> tuple[Category, ...]:
-    return tuple(_REGISTRY.by_name.values())
-
-
 def catalogue() -> dict[str, list[str]]:
     """`{category: [object names]}`, a fresh copy the caller may change."""
     return {c.name: list(c.names) for c in _REGISTRY.by_name.values()}
@@ -245,8 +241,3 @@ def affordances_of(name: str, category_name: str) -> frozenset[str]:
 def _affordances(name: str, category_name: str) -> frozenset[str]:
     cat = _REGISTRY.by_name.get(category_name)
     return cat.affordances_of(name) if cat is not None else frozenset()
-
-
-def with_affordance(names: Iterable[tuple[str, str]], affordance: str) -> list[str]:
-    """The names among `(name, category)` pairs that have `affordance`."""
-    return [n for n, c in names if affordance in affordances_of(n, c)]

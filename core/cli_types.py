@@ -23,6 +23,10 @@ def int_in(low: int, high: int | None = None) -> Callable[[str], int]:
     return parse
 
 
+#: The largest seed a run or a dataset takes (numpy's and torch's seeds are 32-bit).
+MAX_SEED = 2**32 - 1
+
+
 def positive_float(text: str) -> float:
     """An argparse type: a finite number above 0."""
     try:
@@ -40,3 +44,7 @@ class OneLineParser(argparse.ArgumentParser):
 
     def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+#: An argparse type for a seed.
+seed_arg = int_in(0, MAX_SEED)

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from core.catalogue import catalogue, kind_of
-from core.cli_types import OneLineParser, int_in
+from core.cli_types import OneLineParser, int_in, seed_arg
 from core.language import Behaviour, sequence_text, split_parts, user_first
 from core.paths import writable_folder
 from memory.rules import DRINK_ITEMS, FAMILIES, Intent, is_a, plan_for
@@ -417,7 +417,7 @@ def read_pairs(path: Path) -> list[tuple[str, list[str], str, str]]:
 def main(argv: Sequence[str] | None = None) -> int:
     ap = OneLineParser(prog="bt-exec memory generate", description="Generate the episodic memory's dataset.")
     ap.add_argument("--out", type=Path, default=Path("data"))
-    ap.add_argument("--seed", type=int_in(0, 2**32 - 1), default=0)
+    ap.add_argument("--seed", type=seed_arg, default=0)
     ap.add_argument("--size", type=int_in(10, 10_000_000), default=50_000)
     ap.add_argument("--held-out-size", type=int_in(1, 1_000_000), default=2_000)
     args = ap.parse_args(argv)

@@ -35,7 +35,7 @@ import torch.distributed as dist
 from torch.nn.parallel import DistributedDataParallel
 from tqdm import tqdm
 
-from core.cli_types import OneLineParser, int_in, positive_float
+from core.cli_types import OneLineParser, int_in, positive_float, seed_arg
 from core.language import Behaviour, parse_sequence
 from memory import checkpoint
 from memory.dataset import another_drink, read_pairs, user_mode_pairs, write_splits
@@ -420,7 +420,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--order-rank", action=argparse.BooleanOptionalAction, default=TrainConfig.order_rank,
                     help="key each object by the list-order rank of its next unserved occurrence (default: on)")
     ap.add_argument("--limit", type=int_in(1), default=None)
-    ap.add_argument("--seed", type=int_in(0, 2**32 - 1), default=0)
+    ap.add_argument("--seed", type=seed_arg, default=0)
     ap.add_argument("--batch", type=int_in(1, 65536), default=TrainConfig.batch)
     ap.add_argument("--resume", action="store_true", help="go on from the last finished epoch (its .resume.pt file)")
     ap.add_argument("--lr", type=positive_float, default=TrainConfig.lr)
