@@ -11,13 +11,38 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from bt_exec.runner import Report, ScenarioRunner
+from bt_exec.backends import make_robot
+from bt_exec.runner import Report, ScenarioRunner, check_faults
 from bt_exec.scenario import Scenario, load_scenario
 from core.cli_types import MAX_SEED
 from core.errors import InputError
 from core.paths import writable_folder
 from core.ports import MemoryPort, SimulationPort
 from planning.engines import available_engines
+
+
+def check_scenario(path_or_model: str | Path | Scenario) -> Scenario:
+    """What `bt-exec validate` checks: the file against the format, then the
+    layout in the robot's own scene (objects overlapping, off their table,
+    inside a table) and the timeline's faults against it (spots off the
+    table or taken).  Raises an `InputError`; `backends.BackendError` when
+    no robot backend can be imported (the layout is then unchecked)."""
+    scenario, source = _scenario(path_or_model)
+    robot = make_robot(scenario.world, source, seed=scenario.seed)
+    try:
+        check_faults(scenario, robot, source)
+    finally:
+        robot.close()
+    return scenario
+
+
+def _scenario(path_or_model: object) -> tuple[Scenario, str]:
+    if isinstance(path_or_model, Scenario):
+        return path_or_model, f"<scenario {path_or_model.name}>"
+    if isinstance(path_or_model, str | Path):
+        return load_scenario(path_or_model), str(path_or_model)
+    raise InputError("run_scenario", "path_or_model",
+                     f"expected a scenario file path or a bt_exec.Scenario, got {type(path_or_model).__name__}")
 
 
 def run_scenario(path_or_model: str | Path | Scenario, *, seed: int | None = None, engine: str = "pyperplan",
@@ -32,13 +57,7 @@ def run_scenario(path_or_model: str | Path | Scenario, *, seed: int | None = Non
     `core.ports.MemoryPort` / `SimulationPort`).  Bad input raises an
     `InputError` naming what was expected.
     """
-    if isinstance(path_or_model, Scenario):
-        scenario, source = path_or_model, f"<scenario {path_or_model.name}>"
-    elif isinstance(path_or_model, str | Path):
-        scenario, source = load_scenario(path_or_model), str(path_or_model)
-    else:
-        raise InputError("run_scenario", "path_or_model",
-                         f"expected a scenario file path or a bt_exec.Scenario, got {type(path_or_model).__name__}")
+    scenario, source = _scenario(path_or_model)
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED):
         raise InputError("run_scenario", "seed", f"expected an integer from 0 to {MAX_SEED}, got {seed!r}")
     if engine not in available_engines():

@@ -21,6 +21,8 @@ from typing import Any
 
 import py_trees
 
+from bt_exec.api import check_scenario
+from bt_exec.backends import BackendError
 from bt_exec.runner import ScenarioRunner
 from bt_exec.scenario import load_scenario, schema
 from bt_exec.tree.build import build_tree, write_dot
@@ -207,16 +209,21 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 def _cmd_validate(args: argparse.Namespace) -> int:
     """Every file given is checked; exit 2 when any is bad."""
+    _import_pybullet_quietly()
     bad = 0
     for path in args.scenarios:
+        unchecked = ""
         try:
-            s = load_scenario(path)
+            try:
+                s = check_scenario(path)
+            except BackendError as exc:  # no robot to build the scene with: the format alone
+                s, unchecked = load_scenario(path), f"; layout not checked: {exc}"
         except BtExecError as exc:
             print(f"bt-exec: error: {exc}", file=sys.stderr)
             bad += 1
             continue
         print(f"{path}: ok ({s.name}: {len(s.world.objects)} objects, {len(s.timeline)} events, "
-              f"{len(s.expect.end)} end expectations)")
+              f"{len(s.expect.end)} end expectations{unchecked})")
     return EXIT_BAD_INPUT if bad else EXIT_OK
 
 

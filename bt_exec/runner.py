@@ -20,7 +20,7 @@ import py_trees
 from bt_exec import expectations, keys
 from bt_exec.backends import load_memory, make_robot
 from bt_exec.eventlog import EventLog
-from bt_exec.scenario import Scenario, TimelineEvent
+from bt_exec.scenario import Scenario, ScenarioError, TimelineEvent
 from bt_exec.scheduler import TaskScheduler
 from bt_exec.tree.base import blackboard, forget
 from bt_exec.tree.build import build_tree, find, write_dot
@@ -28,6 +28,7 @@ from bt_exec.tree.command import CommandIntake
 from bt_exec.tree.context import ExecutiveContext, Settings
 from bt_exec.tree.perceive import Perceive
 from bt_exec.tree.robot_turn import Execute
+from core.faults import FaultKind
 from core.jobs import SimTimeExecutor
 from core.language import Behaviour, parse_behaviour
 from core.ports import MemoryPort, SimulationPort
@@ -98,12 +99,16 @@ class ScenarioRunner:
         self.perceive = find(self.root, Perceive)
         self.commands = find(self.root, CommandIntake)
         self.execute = find(self.root, Execute)
-        self._pending = sorted(scenario.timeline, key=lambda e: e.at)
+        #: (due sim time, index, event): absolute events now, progress events once their moment comes.
+        self._pending = sorted((e.at, i, e) for i, e in enumerate(scenario.timeline) if e.at is not None)
+        self._waiting = [(i, e) for i, e in enumerate(scenario.timeline) if e.after is not None]
+        self._watched = 0  # log events looked at for progress moments
         self._tick_s: list[tuple[float, bool]] = []
         self._snap = 0
         self._closed = False
         if snapshots and out is not None:
             self.ctx.on_boundary.append(self._snapshot)
+        self._check_faults()
 
     # -- the loop ----------------------------------------------------------------
     def run(self, progress: bool = False) -> Report:
@@ -188,9 +193,28 @@ class ScenarioRunner:
             return bool(bb.get(keys.WENT_HOME))
         return len(ctx.scheduler) == 0
 
+    def _check_faults(self) -> None:
+        try:
+            check_faults(self.scenario, self.robot, self.source)
+        except ScenarioError:
+            self.close()
+            raise
+
     def _apply_events(self) -> None:
-        while self._pending and self._pending[0].at <= self.robot.time:
-            self._apply(self._pending.pop(0))
+        events = self.log.events
+        while self._waiting and self._watched < len(events):
+            event = events[self._watched]
+            self._watched += 1
+            if event["kind"] not in ("started", "finished") or "behaviour" not in event:
+                continue
+            for i, e in list(self._waiting):
+                assert e.after is not None
+                if e.after.kind == event["kind"] and list(e.after.behaviour) == list(event["behaviour"]):
+                    self._waiting.remove((i, e))
+                    self._pending.append((self.robot.time + e.delay, i, e))
+            self._pending.sort(key=lambda d: (d[0], d[1]))
+        while self._pending and self._pending[0][0] <= self.robot.time:
+            self._apply(self._pending.pop(0)[2])
 
     def _apply(self, e: TimelineEvent) -> None:
         if e.command is not None:
@@ -200,12 +224,8 @@ class ScenarioRunner:
             self.robot.user_perform(e.behaviours)
         elif e.disturbance is not None:
             d = e.disturbance
-            if d.move is not None and d.to is not None:
-                self.robot.move_object(d.move, d.to)
-                self.log.add("disturbance", f"{d.move} moved to {list(d.to)}", move=d.move, to=list(d.to))
-            elif d.remove is not None:
-                self.robot.remove_object(d.remove)
-                self.log.add("disturbance", f"{d.remove} taken away", remove=d.remove)
+            happened = self.robot.disturb(d.fault())
+            self.log.add("disturbance", happened, fault=d.model_dump(exclude_defaults=True))
 
     # -- results -------------------------------------------------------------------
     def _report(self, wall: float, timed_out: bool, interrupted: bool = False) -> Report:
@@ -216,6 +236,11 @@ class ScenarioRunner:
             ok, detail = expectations.check(e, truth, floor)
             results.append({"expectation": e.text, "ok": ok, "detail": detail})
         results += self._run_expectations()
+        results += self._nothing_lost()
+        for i, event in self._waiting:
+            assert event.after is not None
+            results.append({"expectation": f"timeline[{i}] happens", "ok": False,
+                            "detail": f"the robot never {event.after.kind} {event.after.behaviour}"})
         if interrupted:
             results.append({"expectation": "runs to its end", "ok": False,
                             "detail": f"interrupted at {self.robot.time:.1f} s"})
@@ -237,6 +262,22 @@ class ScenarioRunner:
             user_behaviours=[str(b) for b in self.robot.recognised()], interrupted=interrupted,
             provenance=dict(self.provenance),
         )
+
+    def _nothing_lost(self) -> list[dict[str, Any]]:
+        """Checked in every run, stopped or not: the hands end empty, nothing
+        the scenario did not drop lies on the floor, and everything the robot
+        handled stands on a surface."""
+        lost = self.robot.lost()
+        checks = [("held", "the hands end empty", "still held"),
+                  ("on floor", "nothing lost on the floor", "on the floor"),
+                  ("off a surface", "everything the robot moved stands on a surface", "on no surface")]
+        out = [{"expectation": text, "ok": not lost.get(key), "detail": f"{what}: {', '.join(lost[key])}"
+                if lost.get(key) else "", "check": "nothing lost"} for key, text, what in checks]
+        scenario_floor = lost.get("put on the floor by the scenario")
+        if scenario_floor:
+            out.append({"expectation": "the scenario's drops to the floor", "ok": True, "check": "nothing lost",
+                        "detail": "on the floor (dropped by the scenario): " + ", ".join(scenario_floor)})
+        return out
 
     def _run_expectations(self) -> list[dict[str, Any]]:
         run = self.scenario.expect.run
@@ -288,6 +329,20 @@ class ScenarioRunner:
         label = "end" if final else ("start" if b is None else str(b).replace(" ", "_"))
         self.robot.save_png(self.out / "snapshots" / f"{self._snap:03d}_{label}.png", (480, 360))
         self._snap += 1
+
+
+def check_faults(scenario: Scenario, robot: SimulationPort, source: str) -> None:
+    """The timeline's faults against the world as `robot` built it: a spot
+    off its table or taken, a target that cannot hold what is put on it.
+    Bad input, found before a run starts (`ScenarioError`)."""
+    added = set(scenario.added())
+    for i, e in enumerate(scenario.timeline):
+        d = e.disturbance
+        if d is None or d.kind in (FaultKind.REMOVE, FaultKind.DROP) or (d.add is None and d.name in added):
+            continue
+        problem = robot.check_fault(d.fault())
+        if problem is not None:
+            raise ScenarioError(source, f"timeline[{i}].disturbance", problem)
 
 
 def _version() -> str | None:

@@ -17,10 +17,14 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from bt_exec import expectations
+from core.catalogue import categories
 from core.errors import BehaviourError, InputError
+from core.faults import Fault, FaultKind
 from core.language import Behaviour, parse_behaviour
-from core.world import MAX_COORDINATE, World, dangling_reference
+from core.world import MAX_COORDINATE, World, canonical_name, dangling_reference
 from core.yamlio import Yaml12Loader, load_yaml, read_text
+
+MAX_DELAY = 3600.0  # sim seconds
 
 
 class ScenarioError(InputError):
@@ -32,32 +36,112 @@ class _Strict(BaseModel):
 
 
 class Disturbance(_Strict):
-    """Someone else changes the world: `move` an object to `to` (x, y on its
-    table), or `remove` it."""
+    """Someone else changes the world (`core.faults`): `move` an object to
+    `to` (x, y on its table, or on `table`) or `onto` a table or an object;
+    `remove` it; `drop` what the robot holds (onto the table below the hand,
+    or the `floor`); `add` a new object of `category` (at `to`, or a free spot)."""
 
     move: str | None = None
-    to: tuple[float, float] | None = None
     remove: str | None = None
+    drop: str | None = None
+    add: str | None = None
+    to: tuple[float, float] | None = None
+    table: str | None = None
+    onto: str | None = None
+    floor: bool = False
+    category: str | None = None
 
     @model_validator(mode="after")
     def _one(self) -> Disturbance:
-        if (self.move is None) == (self.remove is None):
-            raise ValueError("expected exactly one of move (with to) or remove")
-        if self.move is not None and self.to is None:
-            raise ValueError("expected to: [x, y] with move")
+        kinds = [k for k in FaultKind if getattr(self, k.value) is not None]
+        if len(kinds) != 1:
+            raise ValueError("expected exactly one of move, remove, drop, add; got "
+                             + (", ".join(kinds) or "none"))
+        kind = kinds[0]
+        allowed = {FaultKind.MOVE: {"to", "table", "onto"}, FaultKind.REMOVE: set(), FaultKind.DROP: {"floor"},
+                   FaultKind.ADD: {"to", "table", "category"}}[kind]
+        extra = [k for k in ("to", "table", "onto", "floor", "category") if k in self.model_fields_set
+                 and k not in allowed]
+        if extra:
+            raise ValueError(f"{extra[0]}: not with {kind}; expected only "
+                             + (", ".join(sorted(allowed)) or "the object's name"))
+        if kind is FaultKind.MOVE and (self.to is None) == (self.onto is None):
+            raise ValueError("expected exactly one of to: [x, y] or onto: a table or an object, with move")
+        if self.onto is not None and self.table is not None:
+            raise ValueError("table: not with onto; onto names the table itself")
+        if kind is FaultKind.ADD:
+            if self.category is None:
+                raise ValueError("category: missing; add needs the new object's category")
+            if self.category not in categories():
+                raise ValueError(f"category: '{self.category}' is not a category of the catalogue")
+            if self.add != canonical_name(self.add or ""):
+                raise ValueError(f"add: '{self.add}' must be written lower case with single spaces, "
+                                 f"as '{canonical_name(self.add or '')}'")
         if self.to is not None and not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in self.to):
             raise ValueError(f"to: expected finite coordinates within {MAX_COORDINATE:g} m, got {list(self.to)}")
         return self
 
+    @property
+    def kind(self) -> FaultKind:
+        return next(k for k in FaultKind if getattr(self, k.value) is not None)
+
+    @property
+    def name(self) -> str:
+        name: str = getattr(self, self.kind.value)
+        return name
+
+    def fault(self) -> Fault:
+        return Fault(self.kind, self.name, to=self.to, table=self.table, onto=self.onto, floor=self.floor,
+                     category=self.category)
+
+
+class Progress(_Strict):
+    """A moment of the robot's own progress: when it starts or finishes a behaviour."""
+
+    started: str | None = None
+    finished: str | None = None
+
+    @model_validator(mode="after")
+    def _one(self) -> Progress:
+        given = [k for k in ("started", "finished") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError("expected exactly one of started, finished (a behaviour)")
+        try:
+            parse_behaviour(self.text)
+        except BehaviourError as exc:
+            raise ValueError(f"{given[0]}: {exc}") from None
+        return self
+
+    @property
+    def kind(self) -> str:
+        return "started" if self.started is not None else "finished"
+
+    @property
+    def text(self) -> str:
+        return self.started if self.started is not None else self.finished or ""
+
+    @property
+    def behaviour(self) -> Behaviour:
+        return parse_behaviour(self.text)
+
 
 class TimelineEvent(_Strict):
-    at: float = Field(ge=0, description="sim time in seconds")
+    at: float | None = Field(default=None, ge=0, description="sim time in seconds")
+    after: Progress | None = Field(default=None, description="instead of at: when the robot starts or finishes "
+                                                             "a behaviour (the first time)")
+    delay: float = Field(default=0.0, ge=0, description="sim seconds after `after`")
     command: str | None = Field(default=None, description="what the user says (text for speech-to-text)")
     user: list[str] | None = Field(default=None, description="the user's behaviours, performed by the simulated hand")
     disturbance: Disturbance | None = None
 
     @model_validator(mode="after")
     def _one(self) -> TimelineEvent:
+        if (self.at is None) == (self.after is None):
+            raise ValueError("expected exactly one of at (sim seconds) or after (started: or finished: a behaviour)")
+        if self.after is None and "delay" in self.model_fields_set:
+            raise ValueError("delay: only with after; with at, add it to the time")
+        if self.delay > MAX_DELAY:
+            raise ValueError(f"delay: expected at most {MAX_DELAY:g} s, got {self.delay:g}")
         given = [k for k in ("command", "user", "disturbance") if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError(f"expected exactly one of command, user, disturbance; got {', '.join(given) or 'none'}")
@@ -121,10 +205,17 @@ class Scenario(_Strict):
     @model_validator(mode="after")
     def _consistent(self) -> Scenario:
         for i, e in enumerate(self.timeline):
-            if e.at > self.time_limit:
+            if e.at is not None and e.at > self.time_limit:
                 raise ValueError(f"timeline[{i}].at: {e.at} s is after the time limit ({self.time_limit} s); "
                                  "expected every event within it")
-        known = set(self.world.names) | set(self.world.tables) | {"table", "button"}
+        added = self.added()
+        for i, e in enumerate(self.timeline):
+            d = e.disturbance
+            if d is not None and d.add is not None and (d.add in self.world.names or d.add in self.world.tables):
+                raise ValueError(f"timeline[{i}].disturbance.add: '{d.add}' is already a name of the world; "
+                                 "expected a new name")
+        objects = set(self.world.names) | set(added)
+        known = objects | set(self.world.tables) | {"table", "button"}
         for i, text in enumerate(self.expect.end):
             for name in expectations.parse(text).names:
                 if name not in known:
@@ -138,14 +229,30 @@ class Scenario(_Strict):
             for name in [n for b in e.behaviours for n in b.names]:
                 if name not in known:
                     raise ValueError(f"timeline[{i}].user: '{name}' is not an object of the world")
+            if e.after is not None:
+                for name in e.after.behaviour.names:
+                    if name not in known:
+                        raise ValueError(f"timeline[{i}].after.{e.after.kind}: '{name}' is not an object or table "
+                                         "of the world")
             d = e.disturbance
-            for moved in (d.move, d.remove) if d else ():
-                if moved is not None and moved not in self.world.names:
-                    raise ValueError(f"timeline[{i}].disturbance: '{moved}' is not an object of the world")
+            if d is None:
+                continue
+            if d.add is None and d.name not in objects:
+                raise ValueError(f"timeline[{i}].disturbance.{d.kind}: '{d.name}' is not an object of the world")
+            if d.table is not None and d.table not in self.world.tables:
+                raise ValueError(f"timeline[{i}].disturbance.table: '{d.table}' is not a table of the world; "
+                                 f"expected one of {', '.join(self.world.tables)}")
+            if d.onto is not None and (d.onto == d.name or d.onto not in objects | set(self.world.tables)):
+                raise ValueError(f"timeline[{i}].disturbance.onto: '{d.onto}' is not a table or another object of "
+                                 "the world")
         dangling = dangling_reference(self.world)
         if dangling is not None:
             raise ValueError(f"world.{dangling[0]}: {dangling[1]}")
         return self
+
+    def added(self) -> list[str]:
+        """The objects the timeline adds."""
+        return [e.disturbance.add for e in self.timeline if e.disturbance is not None and e.disturbance.add]
 
     def expected_end(self) -> list[expectations.Expectation]:
         return [expectations.parse(t) for t in self.expect.end]

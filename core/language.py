@@ -16,6 +16,7 @@ from typing import Literal, NamedTuple
 from core.errors import BehaviourError
 
 Gaze = Literal["object", "hand", "ahead"]
+Achieves = Literal["inside", "applied", "on", "hand", "unknown"]
 
 
 @dataclass(frozen=True)
@@ -46,21 +47,29 @@ class Verb:
     #: trained with exactly these, in this order); a verb added later is not,
     #: until a checkpoint is trained with it.
     memory: bool = True
+    #: What holds in the world once it is done (`core.progress` reads it to
+    #: tell a part that is already achieved): the subject `inside` the
+    #: object, `applied` to it (contents, watered), `on` it (an object, not a
+    #: table), the subject out of every `hand`; `unknown` for effects the
+    #: world does not show (a part with one is never taken as achieved);
+    #: None for none that matters (grasp, move, drive).
+    achieves: Achieves | None = None
 
 
 #: Every verb, in the contract's order, then the project's additions.
 VERB_DECLARATIONS: tuple[Verb, ...] = (
     Verb("grasp", True, ("grasp",)),
     Verb("move", False, ("move-to-item", "move-to-table")),
-    Verb("pour", False, ("pour", "water"), subject_affordance="pourable"),
-    Verb("sprinkle", False, ("sprinkle",), subject_affordance="shaker"),
-    Verb("squeeze", False, ("squeeze",), subject_affordance="squeezer"),
-    Verb("put", False, ("put",)),
-    Verb("locate", False, ("locate-on", "locate-at-place", "locate-table", "locate-back"), gaze="hand"),
-    Verb("release", True, ("release",), ends_part=True, gaze="hand"),
-    Verb("push", True, ("push",)),
-    Verb("wait", True, ("wait",)),
-    Verb("throw", False, ("throw",), ends_part=True),
+    Verb("pour", False, ("pour", "water"), subject_affordance="pourable", achieves="applied"),
+    Verb("sprinkle", False, ("sprinkle",), subject_affordance="shaker", achieves="applied"),
+    Verb("squeeze", False, ("squeeze",), subject_affordance="squeezer", achieves="applied"),
+    Verb("put", False, ("put",), achieves="inside"),
+    Verb("locate", False, ("locate-on", "locate-at-place", "locate-table", "locate-back"), gaze="hand",
+         achieves="on"),
+    Verb("release", True, ("release",), ends_part=True, gaze="hand", achieves="hand"),
+    Verb("push", True, ("push",), achieves="unknown"),
+    Verb("wait", True, ("wait",), achieves="unknown"),
+    Verb("throw", False, ("throw",), ends_part=True, achieves="inside"),
     #: `T go T` drives the base to table T.  Only repair produces it.
     Verb("go", True, ("go",), gaze="ahead", contract=False),
     # a verb added here takes `memory=False` until the memory is retrained with it

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 from core.actions import GroundAction
+from core.faults import Fault
 from core.language import Behaviour
 from core.reasons import Reason
 from core.world import Hand, World
@@ -144,8 +145,9 @@ class RobotPort(Protocol):
     def look_at_object(self, name: str | None) -> Any:
         """Gaze at an object, `left hand` / `right hand`, `user`, or ahead (None)."""
 
-    def request_look(self) -> None:
-        """Refresh perception at the end of this control step."""
+    def request_look(self, around: bool = False) -> None:
+        """Refresh perception at the end of this control step (`around`: look
+        over every table, as after a failure nothing explains)."""
 
     def holding(self) -> dict[Hand, str]:
         """What each hand holds."""
@@ -179,9 +181,17 @@ class SimulationPort(RobotPort, Protocol):
     def recognised(self) -> list[Behaviour]:
         """Every user behaviour recognised so far."""
 
-    def move_object(self, name: str, xy: tuple[float, float]) -> None: ...
+    def check_fault(self, fault: Fault) -> str | None:
+        """What is wrong with `fault` in the world as built (a spot off its
+        table or taken, a target that cannot hold it), or None."""
 
-    def remove_object(self, name: str) -> None: ...
+    def disturb(self, fault: Fault) -> str:
+        """Apply `fault` now; what happened, in words (a drop from an empty
+        hand, say, does nothing and says so)."""
+
+    def lost(self) -> dict[str, list[str]]:
+        """The nothing-lost checks: `{"held": [...], "on floor": [...],
+        "off a surface": [...]}` of the objects that fail them now."""
 
     def truth(self) -> World:
         """The world as it really is (not as perceived): expectations read it."""

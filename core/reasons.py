@@ -23,6 +23,9 @@ class ReasonKind(StrEnum):
     NOT_RUNNING = "not running"
     EMPTY = "nothing inside"
     PRECONDITION = "precondition"
+    #: The world changed under an execution (what it acts on is gone, moved
+    #: or out of its hand): the internal simulator checks again first.
+    DISTURBED = "disturbed"
 
 
 @dataclass(frozen=True)

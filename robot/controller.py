@@ -12,10 +12,12 @@ from pathlib import Path
 import numpy as np
 
 from core.actions import GroundAction
+from core.faults import Fault
 from core.language import Behaviour
 from core.ports import ExecStatus, SimulatorPort
 from core.reasons import Reason
 from core.world import HANDS, Hand, World
+from robot.disturb import Disturber
 from robot.execution import CONTROL_DT, SUBSTEPS, Execution, Planning
 from robot.feasibility import ArmFeasibility
 from robot.geometry import top
@@ -59,6 +61,8 @@ class RobotController:
         self.perception.look_around()
         self.user = SimulatedUser(self.live, user_table)
         self.recognizer = UserRecognizer(self.live, self.user.body)
+        self.disturber = Disturber(self.live, self.planning.scene, self.planning.lock, self.perception, self.user,
+                                   self.recognizer, np.random.default_rng(seed))
         self._snapshot = self.live.snapshot()
         self.feasibility = ArmFeasibility(self.planning, lambda: self._snapshot, seed=seed)
         self.timing = Timing()
@@ -66,6 +70,7 @@ class RobotController:
         self._gaze: str | None = None
         self._executions = 0
         self._look_requested = False
+        self._look_around = False
 
     @property
     def time(self) -> float:
@@ -81,6 +86,10 @@ class RobotController:
         self.live.step(SUBSTEPS)
         t2 = time.perf_counter()
         seen = self.recognizer.update(CONTROL_DT)
+        if self._look_around:
+            self._look_around = False
+            self.perception.look_around()
+            self.look_at_object(self._gaze)
         if self._look_requested or self.live.time - self._last_look >= LOOK_EVERY:
             self.look()
         self._snapshot = self.live.snapshot()
@@ -96,10 +105,11 @@ class RobotController:
         self._look_requested = False
         return self.perception.look()
 
-    def request_look(self) -> None:
+    def request_look(self, around: bool = False) -> None:
         """Render at the end of this control step (the tree never renders:
-        a tick stays short)."""
+        a tick stays short); `around`: over every table, then back to the gaze."""
         self._look_requested = True
+        self._look_around = self._look_around or around
 
     def snapshot(self) -> Snapshot:
         return self._snapshot
@@ -163,22 +173,16 @@ class RobotController:
         self.look()
         return Outcome(execution.status == "success", execution.reason, self.live.time - start)
 
-    def move_object(self, name: str, xy: tuple[float, float]) -> None:
-        """A disturbance: someone puts `name` at (x, y) of its table."""
-        scene = self.live
-        table = scene.table_at(*scene.position(name)[:2]) or scene.current_table()
-        wx, wy = table.to_world(*xy)
-        scene.set_pose(name, (wx, wy, TABLE_TOP + scene.shapes[name].half[2] + 0.002), (0, 0, 0, 1))
+    # -- faults (core.faults) --------------------------------------------------
+    def check_fault(self, fault: Fault) -> str | None:
+        return self.disturber.check(fault)
 
-    def remove_object(self, name: str) -> None:
-        """A disturbance: someone takes `name` away."""
-        for hand, held in list(self.live.held.items()):
-            if held.name == name:
-                self.live.detach(hand)
-        self.live.remove(name)
-        self.planning.scene.remove(name)
-        self.perception.seen.pop(name, None)
-        self.recognizer.tracks.pop(name, None)
+    def disturb(self, fault: Fault) -> str:
+        """Someone changes the world now (the robot is not told)."""
+        return self.disturber.apply(fault)
+
+    def lost(self) -> dict[str, list[str]]:
+        return self.disturber.lost()
 
     def holding(self) -> dict[Hand, str]:
         return {h: v.name for h, v in self.live.held.items()}

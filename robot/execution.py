@@ -29,6 +29,7 @@ from robot.skills import Drive, Effect, Fingers, Grab, Home, LetGo, Line, Primit
 
 SUBSTEPS = 4
 CONTROL_DT = DT * SUBSTEPS  # 1/60 s
+GRAB_REACH = 0.08  # metres from the hand beyond the object's half-diagonal: it is not between the fingers
 DRIVE_SPEED = 0.8  # m/s
 #: Turns of the hand about the vertical a pose may take (radians): level
 #: hands straight ahead of a shoulder are near a singularity.
@@ -200,6 +201,9 @@ class Execution:
         self._traj: list[np.ndarray] | None = None
         self._i = 0
         self._t = 0.0
+        #: What this execution holds (hand -> object): another hand taking it is a fault.
+        self._holding = {h: v.name for h, v in live.held.items()}
+        self._submitted_at = live.disturbances
 
     # -- control -------------------------------------------------------------
     def pause(self) -> None:
@@ -225,6 +229,10 @@ class Execution:
         """One control step's worth of commands; the caller steps the scene."""
         if self.status is not ExecStatus.RUNNING:
             return self.status
+        changed = self._changed()
+        if changed is not None:
+            self._fail(changed)
+            return self.status
         if self.paused:
             self.live.robot.hold_still()
             return self.status
@@ -232,15 +240,23 @@ class Execution:
             # the poses come from the planning copy of this moment, in the worker: no tick waits for them
             if self._future is None:
                 action, rng = self.action, self.rng
-                self._future = self.planning.submit(
+                self._future = self._submit(
                     self.live.snapshot(), lambda scene: Planned([], prims=primitives(scene, action, rng)))
             if not self._future.done():
                 self.live.robot.hold_still()
                 return self.status
-            self.queue = [*(Home(h) for h in self.park), *self._future.result().prims]
+            planned = self._result(self._future)
+            if planned.reason is not None:
+                self._fail(planned.reason)
+                return self.status
+            self.queue = [*(Home(h) for h in self.park), *planned.prims]
             self._future = None
         if self.current is None:
             if not self.queue:
+                missed = self._missed_effect()
+                if missed is not None:
+                    self._fail(missed)
+                    return self.status
                 self.status = ExecStatus.SUCCESS
                 return self.status
             self.current = self.queue.pop(0)
@@ -250,6 +266,46 @@ class Execution:
         if done:
             self.current, self._traj, self._future, self._i = None, None, None, 0
         return self.status
+
+    def _changed(self) -> Reason | None:
+        """A fault under this execution: what it acts on is gone, or what it
+        held is no longer in its hand."""
+        live = self.live
+        gone = next((n for n in self.action.items if n not in live.bodies and n not in live.tables), None)
+        if gone is not None:
+            return Reason(ReasonKind.DISTURBED, f"'{gone}' is gone", objects=(gone,))
+        for hand, name in self._holding.items():
+            held = live.held.get(hand)
+            if held is None or held.name != name:
+                return Reason(ReasonKind.DISTURBED, f"'{name}' is no longer in the {hand} hand", objects=(name,),
+                              hand=hand)
+        return None
+
+    def _missed_effect(self) -> Reason | None:
+        """What a throw or a put was for, checked at its end: the object in
+        the box or appliance (someone may have taken it out again, or it
+        bounced off the rim)."""
+        if self.action.action not in ("throw", "put") or len(self.action.items) < 2:
+            return None
+        x, y = self.action.items[0], self.action.items[1]
+        if x in self.live.bodies and y in self.live.bodies and self.live.inside_of(x) != y:
+            return Reason(ReasonKind.DISTURBED, f"'{x}' is not in '{y}' after the {self.action.action}",
+                          objects=(x, y))
+        return None
+
+    def _result(self, job: Job[Planned]) -> Planned:
+        """The plan, or a failure when it was made for a world a fault has since
+        changed (the planning copy lost an object under the job)."""
+        try:
+            return job.result()
+        except (KeyError, p.error) as exc:
+            if self.live.disturbances == self._submitted_at:
+                raise
+            return Planned([], Reason(ReasonKind.DISTURBED, f"the world changed while planning ({exc})"))
+
+    def _submit(self, snap: Snapshot, job: Callable[[Scene], Planned]) -> Job[Planned]:
+        self._submitted_at = self.live.disturbances
+        return self.planning.submit(snap, job)
 
     def _fail(self, reason: Reason) -> bool:
         self.status, self.reason = ExecStatus.FAILURE, reason
@@ -264,11 +320,16 @@ class Execution:
             robot.drive(prim.hand, robot.q(prim.hand), fingers=prim.width)
             return self._t >= 0.25
         if isinstance(prim, Grab):
+            if not self._within_fingers(prim.hand, prim.name):
+                return self._fail(Reason(ReasonKind.DISTURBED, f"'{prim.name}' is no longer where the {prim.hand} "
+                                         "hand went for it", objects=(prim.name,), hand=prim.hand))
             live.attach(prim.hand, prim.name)
+            self._holding[prim.hand] = prim.name
             return True
         if isinstance(prim, LetGo):
             if self._t == 0.0:
                 live.detach(prim.hand)
+                self._holding.pop(prim.hand, None)
             return self._t >= prim.settle
         if isinstance(prim, Turn):
             return self._follow(prim)
@@ -291,11 +352,11 @@ class Execution:
         if self._traj is None:
             if self._future is None:
                 job = plan_turn(prim) if isinstance(prim, Turn) else plan_primitive(self.planning, prim)
-                self._future = self.planning.submit(self.live.snapshot(), job)
+                self._future = self._submit(self.live.snapshot(), job)
             if not self._future.done():
                 robot.hold_still()
                 return False
-            planned = self._future.result()
+            planned = self._result(self._future)
             if planned.reason is not None:
                 return self._fail(planned.reason)
             self._traj, self._i = planned.trajectory, 0
@@ -320,6 +381,14 @@ class Execution:
         robot.place((x + (goal[0] - x) * step / d, y + (goal[1] - y) * step / d, yaw))
         robot.hold_still()
         return False
+
+
+    def _within_fingers(self, hand: Hand, name: str) -> bool:
+        """The object is still between the fingers (someone may have moved it
+        while the hand approached)."""
+        ee, _ = self.live.robot.ee_pose(hand)
+        return bool(np.linalg.norm(np.asarray(self.live.position(name)) - np.asarray(ee)) <
+                    GRAB_REACH + float(np.linalg.norm(self.live.shapes[name].half)))
 
 
 def apply_effect(scene: Scene, e: Effect) -> None:

@@ -103,6 +103,10 @@ class Scene:
         self.buttons: dict[str, int] = {}
         self.held: dict[Hand, Held] = {}
         self.user_hand: int | None = None
+        #: Faults applied so far (a plan made before one may no longer fit).
+        self.disturbances = 0
+        #: Every object the robot has held (the nothing-lost checks).
+        self.handled: set[str] = set()
         self._positions: dict[str, tuple[float, float, float]] = {}
         try:
             self._build(world)
@@ -315,10 +319,13 @@ class Scene:
             self.robot.set_q(h, snap.q[h])
             self.robot.set_fingers(h, snap.fingers[h])
         for name, (pos, orn) in snap.poses.items():
-            self.set_pose(name, pos, orn)
-        self.held = dict(snap.held)
+            if name in self.bodies:  # an object taken away since the snapshot is gone here already
+                self.set_pose(name, pos, orn)
+        self.held = {h: v for h, v in snap.held.items() if v.name in self.bodies}
         self.time = snap.time
-        self.attrs = {n: replace(a, contains=list(a.contains)) for n, a in snap.attrs.items()}
+        # an object added since the snapshot keeps the attributes it was added with
+        self.attrs = {n: replace(snap.attrs[n], contains=list(snap.attrs[n].contains)) if n in snap.attrs
+                      else self.attrs[n] for n in self.bodies}
 
     # -- grasping --------------------------------------------------------------
     def attach(self, hand: Hand, name: str, *, at_hand: bool = False) -> None:
@@ -339,6 +346,8 @@ class Scene:
                                      list(rel_orn), physicsClientId=self.client)
             p.changeConstraint(cid, maxForce=500, physicsClientId=self.client)
         self.held[hand] = Held(name, tuple(rel_pos), tuple(rel_orn), cid, tuple(ee_orn))
+        if not self.planning:
+            self.handled.add(name)
 
     def detach(self, hand: Hand) -> str | None:
         held = self.held.pop(hand, None)
@@ -402,6 +411,14 @@ class Scene:
         """No footprint within `r` (plus 1.5 cm) of `xy`."""
         return all(math.dist(xy, pos[:2]) >= r + math.hypot(s.half[0], s.half[1]) + 0.015
                    for _, pos, s in self.standing(ignore))
+
+    def add(self, obj: WorldObject, pos: tuple[float, float, float], origin_table: str) -> None:
+        """A new object at `pos` (world frame), standing upright."""
+        if not has_model(obj.category):
+            raise SceneError(self.source, "category", f"no model for category '{obj.category}'")
+        shape = self.shapes[obj.name] = shape_of(obj.name, obj.category)
+        self.attrs[obj.name] = Attrs(obj.category, origin_table=origin_table, origin_xy=(pos[0], pos[1]))
+        self._spawn(obj, shape, pos)
 
     def remove(self, name: str) -> None:
         self._positions.pop(name, None)

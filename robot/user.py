@@ -70,10 +70,11 @@ class SimulatedUser:
 
     def update(self, dt: float) -> None:
         """Move the hand (and what it holds) one control step."""
-        if not self.plan and self.script:
+        while not self.plan and self.script:
             b = self.script.popleft()
-            self.plan.extend(self._waypoints(b))
-            self.done.append(b)
+            if all(n in self.scene.bodies or n in self.scene.tables or n == "table" for n in b.names):
+                self.plan.extend(self._waypoints(b))
+                self.done.append(b)  # a behaviour on something taken away is skipped
         if self.plan:
             wp = self.plan[0]
             delta = wp.pos - self.pos
@@ -83,13 +84,13 @@ class SimulatedUser:
             dtilt = wp.tilt - self.tilt
             self.tilt += float(np.clip(dtilt, -2.5 * dt, 2.5 * dt))
             if d <= step and abs(dtilt) < 1e-6:
-                if wp.grab is not None:
+                if wp.grab is not None and wp.grab in self.scene.bodies:
                     self._grab(wp.grab)
                     wp.grab = None
                 if wp.drop:
                     self._drop()
                     wp.drop = False
-                if wp.effect is not None:
+                if wp.effect is not None and wp.effect[2] in self.scene.attrs:
                     kind, x, y = wp.effect
                     if x not in self.scene.attrs[y].contains:
                         self.scene.attrs[y].contains.append(x)
@@ -104,6 +105,11 @@ class SimulatedUser:
         if self.holding is not None:
             orn = p.getQuaternionFromEuler([self.tilt, 0, 0])
             self.scene.set_pose(self.holding, self.pos + self.hold_offset, orn)
+
+    def forget(self, name: str) -> None:
+        """Someone else took `name`: the hand lets go of it (it goes on with its script)."""
+        if self.holding == name:
+            self._drop()
 
     def _grab(self, name: str) -> None:
         self._ghost(name, True)
@@ -234,6 +240,24 @@ class UserRecognizer:
         self.last_move: str | None = None
         self.poured: set[str] = set()
         self.grip = 0.0  # hand-to-object distance when it took the object
+
+    def track(self, name: str) -> None:
+        """Watch an object that appeared."""
+        pos = np.asarray(self.scene.position(name))
+        self.tracks[name] = _Track(pos, 0.0, pos.copy())
+
+    def forget(self, name: str) -> None:
+        """An object that was taken away."""
+        self.tracks.pop(name, None)
+        self.forget_hold(name)
+
+    def forget_hold(self, name: str) -> None:
+        """`name` left the user's hand by no behaviour of the user's."""
+        if self.holding == name:
+            self.holding, self.state, self.last_move = None, "idle", None
+        track = self.tracks.get(name)
+        if track is not None:
+            track.rest = np.asarray(self.scene.position(name))
 
     def hand_position(self) -> np.ndarray:
         pos, _ = p.getBasePositionAndOrientation(self.hand_body, physicsClientId=self.scene.client)

@@ -50,6 +50,15 @@ def obj(data: dict[str, Any], i: int = 0) -> dict[str, Any]:
     return data["world"]["objects"][i]  # type: ignore[no-any-return]
 
 
+def grasp(data: dict[str, Any]) -> str:
+    name = obj(data)["name"]
+    return f"{name} grasp {name}"
+
+
+def fault(data: dict[str, Any], disturbance: dict[str, Any], **when: Any) -> None:
+    data["timeline"].append({**when, "disturbance": disturbance})
+
+
 # -- files that are not what they should be ---------------------------------------
 RAW_FILES: dict[str, tuple[bytes, tuple[str, ...]]] = {
     "utf-16": ("name: x\n".encode("utf-16"), ("UTF-8",)),
@@ -94,6 +103,47 @@ SCENARIO_EDITS: dict[str, tuple[Callable[[dict[str, Any]], object], str]] = {
     "disturbance far away": (lambda d: d["timeline"].append({"at": 1, "disturbance": {"move": obj(d)["name"],
                                                                                        "to": [1e12, 0]}}), "finite"),
     "disturbance of nothing": (lambda d: d["timeline"].append({"at": 1, "disturbance": {"remove": "ghost"}}), "ghost"),
+    "fault at and after": (lambda d: fault(d, {"remove": obj(d)["name"]}, at=1, after={"started": grasp(d)}),
+                           "exactly one of at"),
+    "fault neither at nor after": (lambda d: fault(d, {"remove": obj(d)["name"]}), "exactly one of at"),
+    "delay with at": (lambda d: fault(d, {"remove": obj(d)["name"]}, at=1, delay=2), "delay"),
+    "negative delay": (lambda d: fault(d, {"remove": obj(d)["name"]}, after={"started": grasp(d)}, delay=-1),
+                       "delay"),
+    "endless delay": (lambda d: fault(d, {"remove": obj(d)["name"]}, after={"started": grasp(d)}, delay=1e9),
+                      "delay"),
+    "after a verb that is none": (lambda d: fault(d, {"remove": obj(d)["name"]},
+                                                  after={"started": "toy box a fly toy box a"}), "started"),
+    "after started and finished": (lambda d: fault(d, {"remove": obj(d)["name"]},
+                                                   after={"started": grasp(d), "finished": grasp(d)}),
+                                   "exactly one of started"),
+    "after a ghost's behaviour": (lambda d: fault(d, {"remove": obj(d)["name"]}, after={"started": "ghost grasp ghost"}),
+                                  "ghost"),
+    "two fault kinds": (lambda d: fault(d, {"move": obj(d)["name"], "remove": obj(d)["name"]}, at=1),
+                        "exactly one of move"),
+    "move with no target": (lambda d: fault(d, {"move": obj(d)["name"]}, at=1), "exactly one of to"),
+    "move to and onto": (lambda d: fault(d, {"move": obj(d)["name"], "to": [0.5, 0], "onto": "table"}, at=1),
+                         "exactly one of to"),
+    "move onto itself": (lambda d: fault(d, {"move": obj(d)["name"], "onto": obj(d)["name"]}, at=1), "onto"),
+    "move onto a ghost": (lambda d: fault(d, {"move": obj(d)["name"], "onto": "ghost"}, at=1), "ghost"),
+    "move to a ghost table": (lambda d: fault(d, {"move": obj(d)["name"], "to": [0.5, 0], "table": "attic"}, at=1),
+                              "attic"),
+    "move onto with a table": (lambda d: fault(d, {"move": obj(d)["name"], "onto": "toy box a", "table": "table"},
+                                               at=1), "table"),
+    "drop with a spot": (lambda d: fault(d, {"drop": obj(d)["name"], "to": [0.5, 0]}, at=1), "not with drop"),
+    "remove onto the floor": (lambda d: fault(d, {"remove": obj(d)["name"], "floor": True}, at=1), "floor"),
+    "add with no category": (lambda d: fault(d, {"add": "yellow arc toy"}, at=1), "category"),
+    "add of an unknown category": (lambda d: fault(d, {"add": "yellow arc toy", "category": "spaceship"}, at=1),
+                                   "spaceship"),
+    "add of a name already there": (lambda d: fault(d, {"add": obj(d)["name"], "category": "toy"}, at=1), "already"),
+    "add in upper case": (lambda d: fault(d, {"add": "Yellow Arc Toy", "category": "toy"}, at=1), "lower case"),
+    "move to a taken spot": (lambda d: fault(d, {"move": obj(d, 1)["name"], "to": obj(d)["position"][:2]}, at=1),
+                             "taken by"),
+    "move off the table": (lambda d: fault(d, {"move": obj(d)["name"], "to": [0.2, 0.0]}, at=1), "off table"),
+    "move onto a toy": (lambda d: fault(d, {"move": obj(d)["name"], "onto": obj(d, 1)["name"]}, at=1), "cannot hold"),
+    "add off the table": (lambda d: fault(d, {"add": "yellow arc toy", "category": "toy", "to": [0.7, 0.9]}, at=1),
+                          "off table"),
+    "add onto a taken spot": (lambda d: fault(d, {"add": "yellow arc toy", "category": "toy",
+                                                  "to": obj(d)["position"][:2]}, at=1), "taken by"),
     "position NaN": (lambda d: obj(d).update(position=[math.nan, 0, 0.8]), "position"),
     "position infinite": (lambda d: obj(d).update(position=[math.inf, 0, 0.8]), "position"),
     "position 1e12": (lambda d: obj(d).update(position=[1e12, 0, 0.8]), "position"),

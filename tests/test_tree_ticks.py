@@ -162,7 +162,7 @@ class FakeRobot:
     def look_at_object(self, name: str | None) -> None:
         self.looked_at.append(name)
 
-    def request_look(self) -> None:
+    def request_look(self, around: bool = False) -> None:
         self.look_requests += 1
 
     def holding(self) -> dict[Hand, str]:

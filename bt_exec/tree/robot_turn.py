@@ -4,6 +4,8 @@ executable, the arms execute it; not, it waits for Repair."""
 
 from __future__ import annotations
 
+from collections import Counter
+
 from py_trees.common import Status
 
 from bt_exec import keys
@@ -11,6 +13,7 @@ from bt_exec.tree.base import ExecutiveBehaviour
 from bt_exec.tree.job import JobBehaviour, Request
 from core.language import VERB, Behaviour, split_parts
 from core.ports import ExecStatus, Execution, Verdict
+from core.progress import already_done, part_achieved
 from core.reasons import Reason, ReasonKind
 from core.world import Hand, World
 
@@ -27,28 +30,6 @@ class HasNext(ExecutiveBehaviour):
             return Status.FAILURE
         self.feedback_message = str(b)
         return Status.SUCCESS
-
-
-def already_done(world: World, b: Behaviour) -> bool:
-    """An interrupted behaviour whose effect already holds (the hand closed
-    on the object before the pause): nothing left to execute."""
-    obj = world.get(b.subject)
-    if obj is None:
-        return False
-    if b.verb == "grasp":
-        return obj.hand is not None
-    if b.verb == "locate":
-        return obj.hand is not None and obj.set_down
-    if b.verb in ("throw", "put"):
-        return obj.hand is None and obj.in_ == b.object
-    return False
-
-
-def part_done(world: World, part: tuple[Behaviour, ...]) -> bool:
-    """A whole part whose end is already true (the toy already in its box:
-    the interrupted throw let go before the pause)."""
-    last = part[-1]
-    return len(part) > 1 and last.verb in ("throw", "put") and already_done(world, last)
 
 
 def hand_for_part(world: World, part: tuple[Behaviour, ...]) -> Hand | None:
@@ -90,7 +71,7 @@ class CheckNext(JobBehaviour[Verdict]):
         if b is None:
             return Status.FAILURE
         head = split_parts(self.ctx.scheduler.sequence)[0]
-        done = list(head) if part_done(world, head) else [b] if already_done(world, b) else []
+        done = list(head) if part_achieved(world, head) else [b] if already_done(world, b) else []
         if done:
             for d in done:
                 self.ctx.log.add("finished", f"{d} (already true)", behaviour=list(d))
@@ -142,6 +123,8 @@ class Execute(ExecutiveBehaviour):
         super().__init__(name)
         self.execution: Execution | None = None
         self._b: Behaviour | None = None
+        #: Executions of each behaviour that a fault (`ReasonKind.DISTURBED`) ended.
+        self._disturbed: Counter[str] = Counter()
 
     def initialise(self) -> None:
         verdict: Verdict | None = self.bb.get(keys.VERDICT)
@@ -166,6 +149,7 @@ class Execute(ExecutiveBehaviour):
         self.bb.set(keys.VERDICT, None)
         self.bb.set(keys.EXECUTING, None)
         if status is ExecStatus.SUCCESS:
+            self._disturbed.pop(str(b), None)
             self.ctx.scheduler.performed(b)
             self.ctx.executed.append(str(b))
             self.ctx.log.add("finished", str(b), behaviour=list(b))
@@ -174,7 +158,13 @@ class Execute(ExecutiveBehaviour):
                 callback(b)
             return Status.SUCCESS
         reason = execution.reason
+        # what made it fail may show anywhere (an object that slipped, one moved away): look over the tables
+        self.ctx.robot.request_look(around=True)
         self.ctx.log.add("failed", f"{b}: {reason}", behaviour=list(b), reason=reason.to_dict() if reason else None)
+        self._disturbed[str(b)] += reason is not None and reason.kind is ReasonKind.DISTURBED
+        if 0 < self._disturbed[str(b)] <= self.ctx.settings.max_repairs and reason is not None \
+                and reason.kind is ReasonKind.DISTURBED:
+            return Status.FAILURE  # the behaviour stays first: the internal simulator checks it again as the world is now
         self.bb.set(keys.REPAIR_PENDING, Verdict(b, False, execution.action, reason))
         return Status.FAILURE
 

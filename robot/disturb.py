@@ -1,0 +1,245 @@
+"""Faults applied to the live scene (and its planning copy): someone moves,
+removes or adds an object, or what the robot holds slips from its hand.
+
+The robot is not told: perception sees the change, a running execution
+notices what it acts on is gone or no longer in its hand and fails with a
+reason, and the executive re-checks and repairs.  The planning copy is only
+changed under the planning worker's lock, so a plan in flight never sees
+half a change.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from core.catalogue import category
+from core.faults import Fault, FaultKind
+from core.world import HANDS, WorldObject
+from robot.geometry import bottom, supports_of, top
+from robot.perception import Perception
+from robot.scene import TABLE_HALF, TABLE_TOP, TABLE_X, Scene, Table
+from robot.shapes import Shape, has_model, shape_of
+from robot.user import SimulatedUser, UserRecognizer
+
+FLOOR_GAP = 0.2  # metres beside the table's end where a dropped object lands on the floor
+
+
+@dataclass
+class Disturber:
+    live: Scene
+    planning: Scene
+    lock: object  # the planning worker's lock (a threading.Lock)
+    perception: Perception
+    user: SimulatedUser
+    recognizer: UserRecognizer
+    rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
+    #: What the scenario itself put on the floor (not lost by the robot).
+    floored: set[str] = field(default_factory=set)
+
+    # -- checking ------------------------------------------------------------
+    def check(self, fault: Fault) -> str | None:
+        s = self.live
+        if fault.kind is FaultKind.ADD:
+            if fault.name in s.bodies:
+                return f"'{fault.name}' is already in the world; expected a new name"
+            if fault.category is None or not has_model(fault.category):
+                return f"no model for category '{fault.category}'"
+            shape = shape_of(fault.name, fault.category)
+            table = s.tables[fault.table] if fault.table else s.current_table()
+            return self._spot_problem(table, fault.to, shape, ()) if fault.to is not None else None
+        if fault.name not in s.bodies:
+            return f"'{fault.name}' is not an object of the world"
+        if fault.kind is FaultKind.MOVE:
+            if fault.onto is not None:
+                return self._onto_problem(fault.name, fault.onto)
+            if fault.to is not None:
+                return self._spot_problem(self._table(fault), fault.to, s.shapes[fault.name], (fault.name,))
+        return None
+
+    def _spot_problem(self, table: Table, xy: tuple[float, float], shape: Shape, ignore: tuple[str, ...]) -> str | None:
+        wx, wy = table.to_world(*xy)
+        margin = min(shape.half[0], shape.half[1])
+        if not table.contains_xy(wx, wy, margin=margin):
+            lo, hi = TABLE_X - TABLE_HALF[0] + margin, TABLE_X + TABLE_HALF[0] - margin
+            return (f"({xy[0]:.3f}, {xy[1]:.3f}) is off table '{table.name}'; expected x in [{lo:.3f}, {hi:.3f}] "
+                    f"and y in [{-TABLE_HALF[1] + margin:.3f}, {TABLE_HALF[1] - margin:.3f}]")
+        taken = self._taken_by(table, (wx, wy), shape, ignore)
+        if taken is not None:
+            return f"({xy[0]:.3f}, {xy[1]:.3f}) on table '{table.name}' is taken by '{taken}'; expected a free spot"
+        return None
+
+    def _onto_problem(self, name: str, onto: str) -> str | None:
+        s = self.live
+        if onto in s.tables:
+            return None
+        if onto == name or onto not in s.bodies:
+            return f"'{onto}' is not a table or another object of the world"
+        if not (category(s.attrs[onto].category).flat or s.shapes[onto].kind == "open box"):
+            return f"'{onto}' cannot hold '{name}'; expected a table, a flat object or an open box"
+        return None
+
+    def _taken_by(self, table: Table, xy: tuple[float, float], shape: Shape, ignore: tuple[str, ...]) -> str | None:
+        r = math.hypot(shape.half[0], shape.half[1])
+        for other, pos, other_shape in self.live.standing(ignore):
+            if self.live.table_at(pos[0], pos[1]) is table and \
+                    math.dist(xy, pos[:2]) < r + math.hypot(other_shape.half[0], other_shape.half[1]):
+                return other
+        return None
+
+    def _table(self, fault: Fault) -> Table:
+        s = self.live
+        if fault.table is not None:
+            return s.tables[fault.table]
+        x, y, _ = s.position(fault.name)
+        return s.table_at(x, y) or s.current_table()
+
+    # -- applying ------------------------------------------------------------
+    def apply(self, fault: Fault) -> str:
+        """Apply `fault` now; what happened, in words."""
+        s = self.live
+        if (fault.name in s.bodies) == (fault.kind is FaultKind.ADD):
+            there = "already in the world" if fault.kind is FaultKind.ADD else "not in the world (any more)"
+            return f"nothing happens: '{fault.name}' is {there}"
+        if fault.kind is FaultKind.REMOVE:
+            self._take_from_hands(fault.name)
+            s.remove(fault.name)
+            with self.lock:  # type: ignore[attr-defined]
+                self.planning.remove(fault.name)
+            self.perception.seen.pop(fault.name, None)
+            self.recognizer.forget(fault.name)
+            s.disturbances += 1
+            return fault.describe()
+        if fault.kind is FaultKind.DROP:
+            hand = next((h for h, v in s.held.items() if v.name == fault.name), None)
+            if hand is None:
+                return f"nothing happens: '{fault.name}' is not in the robot's hands"
+            self._take_from_hands(fault.name)
+            where = self._floor_spot(fault.name) if fault.floor else self._below_hand(fault.name)
+            self._stand(fault.name, where)
+            return fault.describe() + self._landed(fault.name)
+        if fault.kind is FaultKind.ADD:
+            assert fault.category is not None
+            table = s.tables[fault.table] if fault.table else s.current_table()
+            shape = shape_of(fault.name, fault.category)
+            xy = self._free_near(table, fault.to, shape, ())
+            if xy is None:
+                return f"nothing happens: no free spot for '{fault.name}' on table '{table.name}'"
+            obj = WorldObject(name=fault.name, category=fault.category, on=table.name)
+            pos = (xy[0], xy[1], TABLE_TOP + shape.half[2] + 0.002)
+            s.add(obj, pos, table.name)
+            with self.lock:  # type: ignore[attr-defined]
+                self.planning.add(obj, pos, table.name)
+            self.recognizer.track(fault.name)
+            s.disturbances += 1
+            local = table.to_local(*xy)
+            return f"{fault.name} ({fault.category}) appears at [{local[0]:.3f}, {local[1]:.3f}] on {table.name}"
+        return self._move(fault)
+
+    def _move(self, fault: Fault) -> str:
+        s, name = self.live, fault.name
+        if fault.onto is not None and fault.onto not in s.tables:
+            problem = self._onto_problem(name, fault.onto)
+            if problem is not None:
+                return f"nothing happens: {problem}"
+            self._take_from_hands(name)
+            o = fault.onto
+            px, py, pz = s.position(o)
+            inner = s.shapes[o].kind == "open box"
+            z = pz - s.shapes[o].half[2] + s.shapes[o].wall if inner else top(s, o)
+            self._stand(name, (px, py, z + s.shapes[name].half[2] + 0.002))
+            return fault.describe() + self._landed(name)
+        table = s.tables[fault.onto] if fault.onto is not None else self._table(fault)
+        xy = self._free_near(table, fault.to, s.shapes[name], (name,))
+        if xy is None:
+            return f"nothing happens: no free spot for '{name}' on table '{table.name}'"
+        self._take_from_hands(name)
+        self._stand(name, (xy[0], xy[1], TABLE_TOP + s.shapes[name].half[2] + 0.002))
+        local = table.to_local(*xy)
+        moved = f"{name} moved to [{local[0]:.3f}, {local[1]:.3f}] on {table.name}"
+        if fault.to is not None and math.dist(local, fault.to) > 0.005:
+            moved += f" (the nearest free spot to {list(fault.to)})"
+        return moved
+
+    def _free_near(self, table: Table, to: tuple[float, float] | None, shape: Shape,
+                   ignore: tuple[str, ...]) -> tuple[float, float] | None:
+        if to is not None:
+            wxy = table.to_world(*to)
+            if self._taken_by(table, wxy, shape, ignore) is None:
+                return wxy
+        near = table.to_world(*(to if to is not None else (TABLE_X - 0.1, 0.0)))
+        return self.live.free_spot(table.name, shape, self.rng, near=near, ignore=ignore)
+
+    def _take_from_hands(self, name: str) -> None:
+        s = self.live
+        for hand in HANDS:
+            held = s.held.get(hand)
+            if held is not None and held.name == name:
+                s.detach(hand)
+                s.restore_collisions(hand, name)
+        self.user.forget(name)
+        self.recognizer.forget_hold(name)
+
+    def _below_hand(self, name: str) -> tuple[float, float, float]:
+        """Upright on the table under where it was (the nearest free spot), or on the floor."""
+        s = self.live
+        x, y, _ = s.position(name)
+        table = s.table_at(x, y)
+        if table is None:
+            return self._floor_spot(name)
+        spot = s.free_spot(table.name, s.shapes[name], self.rng, near=(x, y), ignore=(name,))
+        if spot is None:
+            return self._floor_spot(name)
+        return (spot[0], spot[1], TABLE_TOP + s.shapes[name].half[2] + 0.002)
+
+    def _floor_spot(self, name: str) -> tuple[float, float, float]:
+        """Beside the end of the nearest table, on the floor."""
+        s = self.live
+        x, y, _ = s.position(name)
+        table = s.table_at(x, y) or s.current_table()
+        lx, ly = table.to_local(x, y)
+        side = 1.0 if ly >= 0 else -1.0
+        wx, wy = table.to_world(min(max(lx, TABLE_X - TABLE_HALF[0]), TABLE_X + TABLE_HALF[0]),
+                                side * (TABLE_HALF[1] + FLOOR_GAP))
+        self.floored.add(name)
+        return (wx, wy, s.shapes[name].half[2] + 0.002)
+
+    def _stand(self, name: str, pos: tuple[float, float, float]) -> None:
+        self.live.set_pose(name, pos, (0, 0, 0, 1))
+        self.live.disturbances += 1
+        if pos[2] < TABLE_TOP - 0.1:
+            self.floored.add(name)
+        else:
+            self.floored.discard(name)
+
+    def _landed(self, name: str) -> str:
+        s = self.live
+        x, y, _ = s.position(name)
+        if name in self.floored:
+            return f" (it lies on the floor at [{x:.2f}, {y:.2f}])"
+        table = s.table_at(x, y)
+        under = sorted(supports_of(s, name)) or ([table.name] if table is not None else [])
+        return f" (it stands on {', '.join(under)})" if under else ""
+
+    # -- the nothing-lost checks ---------------------------------------------
+    def lost(self) -> dict[str, list[str]]:
+        """What fails the checks now: a hand not empty; something on the floor
+        the scenario did not put there; an object the robot handled that
+        stands on no surface (on a table, on or in another object)."""
+        s = self.live
+        floor = [n for n in s.bodies if s.position(n)[2] < TABLE_TOP - 0.1]
+        held = sorted(v.name for v in s.held.values())
+        unsupported = [n for n in sorted(s.handled) if n in s.bodies and n not in held and n not in floor
+                       and not self._supported(n)]
+        return {"held": held, "on floor": sorted(n for n in floor if n not in self.floored),
+                "off a surface": unsupported, "put on the floor by the scenario": sorted(
+                    n for n in floor if n in self.floored)}
+
+    def _supported(self, name: str) -> bool:
+        s = self.live
+        x, y, _ = s.position(name)
+        if s.table_at(x, y) is not None and abs(bottom(s, name) - TABLE_TOP) < 0.02:
+            return True
+        return bool(supports_of(s, name)) or s.inside_of(name) is not None

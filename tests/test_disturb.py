@@ -1,0 +1,78 @@
+"""Faults at any moment (the disturbance fuzzer's fast part): whatever is
+done to what the robot handles, the run never crashes and loses nothing,
+and the task completes wherever the object stays on the table."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from bt_exec.runner import ScenarioRunner
+from bt_exec.scenario import Scenario, ScenarioError, load_scenario
+from core.ports import MemoryPort
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+from bench.disturb import Case, run_case, verdict  # noqa: E402
+
+GRASP = "red triangle toy grasp red triangle toy"  # starts at about 1 s and takes about 2.8 s
+THROW = "red triangle toy throw toy box a"  # starts at about 4 s and takes about 4.2 s
+
+
+@pytest.fixture(scope="module")
+def memory() -> MemoryPort:
+    from memory.episodic import EpisodicMemory
+    return EpisodicMemory.load()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("moment", "fault", "trigger", "delay", "want"), [
+    ("approach", "move", GRASP, 1.0, "completed"),   # moved while the hand approaches: grasped where it is now
+    ("grasp", "remove", GRASP, 2.2, "clean stop"),   # taken away inside the grasp window (once a KeyError)
+    ("carry", "drop", THROW, 1.0, "completed"),      # slips onto the table: grasped again and thrown
+    ("carry", "move", THROW, 2.5, "completed"),      # taken out of the box just after the throw let go
+])
+def test_a_fault_while_the_robot_handles_an_object(moment: str, fault: str, trigger: str, delay: float, want: str,
+                                                  memory: MemoryPort) -> None:
+    row = run_case(Case("toys", "red triangle toy", moment, fault, trigger, delay), memory)
+    assert row["triggered"], row
+    assert verdict(row) == want, row
+
+
+def _with(timeline: list[dict[str, Any]]) -> Scenario:
+    base = load_scenario(ROOT / "scenarios" / "toys.yaml")
+    data = base.model_dump(by_alias=True, exclude_defaults=True)
+    data["timeline"] = [*data["timeline"], *timeline]
+    return Scenario.model_validate(data)
+
+
+@pytest.mark.slow
+def test_an_object_appears_in_the_approach_corridor_and_progress_events_fire_once(memory: MemoryPort) -> None:
+    scenario = _with([{"after": {"started": GRASP}, "delay": 0.2,
+                       "disturbance": {"add": "yellow arc toy", "category": "toy", "to": [0.45, -0.25]}},
+                      {"after": {"finished": "green arc toy throw toy box b"},
+                       "disturbance": {"move": "red triangle toy", "onto": "toy box c"}}])
+    runner = ScenarioRunner(scenario, "toys+faults", memory=memory)
+    try:
+        report = runner.run()
+    finally:
+        runner.close()
+    faults = runner.log.of("disturbance")
+    assert [e["text"] for e in faults] == [
+        "yellow arc toy (toy) appears at [0.450, -0.250] on table",
+        "red triangle toy moved onto toy box c (it stands on toy box c)"], faults
+    lost = [e for e in report.expectations if e.get("check") == "nothing lost"]
+    assert lost and all(e["ok"] for e in lost), lost
+    assert "red triangle toy throw toy box a" in report.behaviours_executed
+
+
+def test_faults_are_checked_against_the_scene_before_the_run(memory: MemoryPort) -> None:
+    taken = _with([{"at": 1, "disturbance": {"move": "green arc toy", "to": [0.45, 0.45]}}])  # the blue toy's spot
+    with pytest.raises(ScenarioError, match=r"timeline\[1\]\.disturbance: .*taken by 'blue square toy'"):
+        ScenarioRunner(taken, "taken.yaml", memory=memory)
+    off = _with([{"at": 1, "disturbance": {"add": "red bowl", "category": "bowl", "to": [0.2, 0.0]}}])
+    with pytest.raises(ScenarioError, match=r"off table 'table'; expected x in"):
+        ScenarioRunner(off, "off.yaml", memory=memory)
