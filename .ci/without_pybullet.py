@@ -21,7 +21,7 @@ class Block(importlib.abc.MetaPathFinder):
 
 
 sys.meta_path.insert(0, Block())
-TREE = ["test_tree_ticks", "test_scheduler"]
+TREE = ["test_tree_ticks", "test_scheduler", "test_scheduler_properties"]
 FILES = TREE if NO_TORCH else [*TREE, "test_internal_sim", "test_repair", "test_properties", "test_world", "test_extending",
                                "test_language", "test_memory_data", "test_memory_model", "test_api", "test_cli"]
 

@@ -10,15 +10,24 @@ Semantics of the paper's Fig. 5:
   "no executable behaviour" (`next()` is None and `stopped` is True) until
   a new sequence arrives.
 
-Duplicate suppression works on *parts*: a sequence splits after each
+Merging never undoes work.  A sequence splits into *parts* after each
 `release` or `throw` (where one object's part ends, as the contract's
-intention rules say).  When a new memory sequence arrives, every pending
-part equal to one of its parts is dropped (as many times as the new sequence
-holds it), because the newest sequence restates that step and it must be
-done once, in the new order.  Comparing whole parts, not single behaviours,
-keeps legitimate repeats apart: two toasts both push the button, but their
-parts name different breads.  Repairs are never deduplicated: they are
-local fixes for the behaviour right after them.
+intention rules say).  When a new sequence arrives:
+
+- the part in progress (one of its behaviours performed, or the running
+  behaviour's part) keeps its place in front: the new sequence goes after
+  it (paper Fig. 5), and a restatement of that part in the new sequence is
+  dropped;
+- a new part whose end state already holds (`achieved`, from the world)
+  is dropped and logged;
+- every pending part equal to one of the new parts is dropped (as many
+  times as the new sequence holds it): the newest sequence restates that
+  step and it must be done once, in the new order.  Comparing whole parts,
+  not single behaviours, keeps legitimate repeats apart: two toasts both
+  push the button, but their parts name different breads.
+
+Repairs are never deduplicated: they are local fixes for the behaviour
+right after them.
 
 Every change is an `Event` (time, kind, before, after), so runs can be
 inspected and plotted.
@@ -33,7 +42,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
 
-from core.language import Behaviour, as_behaviour, as_sequence, split_parts
+from core.language import PART_ENDS, Behaviour, as_behaviour, as_sequence, split_parts
 
 
 class EventKind(StrEnum):
@@ -42,6 +51,7 @@ class EventKind(StrEnum):
     REPAIR_INSERTED = "repair inserted"
     REPAIR_FAILED = "repair failed"
     CLEARED = "cleared"
+    DROPPED = "dropped"
 
 
 @dataclass(frozen=True)
@@ -65,6 +75,7 @@ class TaskScheduler:
         self._clock = clock
         self._seq: tuple[Behaviour, ...] = ()
         self._events: list[Event] = []
+        self._part: tuple[Behaviour, ...] | None = None
         self.stopped = False
 
     @property
@@ -82,21 +93,43 @@ class TaskScheduler:
         """The first pending behaviour; None means "no executable behaviour"."""
         return self._seq[0] if self._seq else None
 
-    def receive(self, seq: Iterable[Behaviour | tuple[str, str, str]], source: str = "memory") -> None:
-        """A new sequence from the memory goes in front; duplicates of its parts are dropped."""
+    def receive(self, seq: Iterable[Behaviour | tuple[str, str, str]], source: str = "memory", *,
+                running: Behaviour | None = None,
+                achieved: Callable[[tuple[Behaviour, ...]], bool] | None = None) -> None:
+        """Merge a new sequence (see the module's rules).  `running`: the
+        behaviour being executed now; `achieved`: whether a part's end state
+        already holds in the world."""
         new = as_sequence(seq)
         if not new:
             self._record(EventKind.RECEIVED, self._seq, f"{source}: empty sequence")
             return
-        wanted = Counter(split_parts(new))
+        pending = split_parts(self._seq)
+        head: tuple[Behaviour, ...] = ()
+        if pending and (self._part is not None or (running is not None and running in pending[0])):
+            head, pending = pending[0], pending[1:]
+        in_progress = self._part if self._part is not None else head
+        parts: list[tuple[Behaviour, ...]] = []
+        dropped: list[str] = []
+        for part in split_parts(new):
+            if in_progress and part == in_progress:
+                in_progress = ()  # the part being done is that part: done once
+                dropped.append(f"{_text(part)} (in progress)")
+            elif achieved is not None and achieved(part):
+                dropped.append(f"{_text(part)} (already done)")
+            else:
+                parts.append(part)
+        wanted = Counter(parts)
         kept: list[Behaviour] = []
-        for part in split_parts(self._seq):
+        for part in pending:
             if wanted[part] > 0:
                 wanted[part] -= 1
                 continue
             kept.extend(part)
         self.stopped = False
-        self._record(EventKind.RECEIVED, new + tuple(kept), source)
+        merged = head + tuple(b for part in parts for b in part) + tuple(kept)
+        self._record(EventKind.RECEIVED, merged, source + (f"; dropped {'; '.join(dropped)}" if dropped else ""))
+        for text in dropped:
+            self._record(EventKind.DROPPED, self._seq, text)
 
     def performed(self, b: Behaviour | tuple[str, str, str]) -> bool:
         """Remove a performed behaviour (the first pending equal one); False if none was pending."""
@@ -104,8 +137,18 @@ class TaskScheduler:
         if b not in self._seq:
             return False
         i = self._seq.index(b)
+        if i == 0:
+            if self._part is None:
+                self._part = split_parts(self._seq)[0]
+            if b.verb in PART_ENDS or b == self._part[-1]:
+                self._part = None
         self._record(EventKind.PERFORMED, self._seq[:i] + self._seq[i + 1:], str(b))
         return True
+
+    @property
+    def part_in_progress(self) -> tuple[Behaviour, ...] | None:
+        """The whole part (performed and pending) some of which is done."""
+        return self._part
 
     def insert_repair(self, failed: Behaviour | tuple[str, str, str],
                       repair: Iterable[Behaviour | tuple[str, str, str]]) -> None:
@@ -119,11 +162,17 @@ class TaskScheduler:
         """Clear everything: the executive now sends the robot to its initial state."""
         failed = as_behaviour(failed)
         self.stopped = True
+        self._part = None
         self._record(EventKind.REPAIR_FAILED, (), f"{failed}: {why}" if why else str(failed))
 
     def clear(self, why: str = "") -> None:
+        self._part = None
         self._record(EventKind.CLEARED, (), why)
 
     def _record(self, kind: EventKind, after: tuple[Behaviour, ...], detail: str) -> None:
         self._events.append(Event(self._clock(), kind, self._seq, after, detail))
         self._seq = after
+
+
+def _text(part: tuple[Behaviour, ...]) -> str:
+    return ", ".join(map(str, part))

@@ -76,3 +76,31 @@ def test_every_change_is_an_event() -> None:
     assert [e.time for e in s.events] == [0.0, 1.0, 2.0]
     assert s.events[1].before == tuple(TOY) and s.events[1].after == (TOY[1],)
     assert s.events[0].to_dict()["after"][0] == list(TOY[0])
+
+
+# -- never undoing work ------------------------------------------------------------
+GREEN = parse_sequence("green arc toy grasp green arc toy green arc toy throw toy box b", ["green arc toy", "toy box b"])
+
+
+def test_the_running_behaviours_part_keeps_its_place() -> None:
+    s = TaskScheduler()
+    s.receive(TOY + GREEN)
+    s.receive(MILK, running=TOY[0])
+    assert s.sequence == tuple(TOY + MILK + GREEN)
+
+
+def test_a_part_in_progress_keeps_its_place_and_is_not_restated() -> None:
+    s = TaskScheduler()
+    s.receive(TOY + GREEN)
+    s.performed(TOY[0])  # the toy is in the hand
+    s.receive(TOY + MILK)  # a second command restates the toys
+    assert s.sequence == (TOY[1], *MILK, *GREEN)
+    assert s.events[-1].kind is EventKind.DROPPED and "in progress" in s.events[-1].detail
+
+
+def test_achieved_parts_are_dropped_and_logged() -> None:
+    s = TaskScheduler()
+    s.receive(CEREAL + MILK, achieved=lambda part: part == tuple(CEREAL))
+    assert s.sequence == tuple(MILK)
+    assert [e.kind for e in s.events] == [EventKind.RECEIVED, EventKind.DROPPED]
+    assert "already done" in s.events[-1].detail

@@ -10,12 +10,13 @@ from bt_exec import keys
 from bt_exec.tree.job import JobBehaviour, Request
 from core.errors import BtExecError
 from core.language import Behaviour
+from core.progress import part_achieved
 
 
 class CommandIntake(JobBehaviour[list[Behaviour]]):
     KIND = "memory"
     WHILE_WAITING = Status.SUCCESS
-    READS = (keys.WORLD,)
+    READS = (keys.WORLD, keys.EXECUTING)
     WRITES = (keys.PENDING_COMMANDS,)
 
     def __init__(self, name: str = "Commands") -> None:
@@ -41,7 +42,9 @@ class CommandIntake(JobBehaviour[list[Behaviour]]):
         self.ctx.log.add("sequence", f'"{self._command}": ' + (", ".join(map(str, result)) or "empty plan"),
                          source="command", behaviours=[list(b) for b in result])
         if result:
-            self.ctx.scheduler.receive(result, source="command")
+            world = self.bb.get(keys.WORLD)
+            self.ctx.scheduler.receive(result, source="command", running=self.bb.get(keys.EXECUTING),
+                                       achieved=lambda part: part_achieved(world, part))
         return Status.SUCCESS
 
     def on_aborted(self, error: Exception) -> Status:

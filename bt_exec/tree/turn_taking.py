@@ -12,6 +12,7 @@ from bt_exec.tree.base import ExecutiveBehaviour
 from bt_exec.tree.job import JobBehaviour, Request
 from core.errors import BtExecError
 from core.language import ALWAYS_KNOWN, Behaviour, user_first
+from core.progress import part_achieved
 
 
 class UsersTurn(ExecutiveBehaviour):
@@ -67,7 +68,7 @@ class InferIntent(JobBehaviour[list[Behaviour]]):
     """The memory's continuation of the user's behaviours, in a worker."""
 
     KIND = "memory"
-    READS = (keys.WORLD,)
+    READS = (keys.WORLD, keys.EXECUTING)
     WRITES = (keys.USER_BEHAVIOURS,)
 
     def __init__(self, name: str = "Infer intention") -> None:
@@ -93,7 +94,9 @@ class InferIntent(JobBehaviour[list[Behaviour]]):
                          source="intention", user=[list(b) for b in self._prefix],
                          behaviours=[list(b) for b in continuation])
         if continuation:
-            self.ctx.scheduler.receive(continuation, source="intention")
+            world = self.bb.get(keys.WORLD)
+            self.ctx.scheduler.receive(continuation, source="intention", running=self.bb.get(keys.EXECUTING),
+                                       achieved=lambda part: part_achieved(world, part))
         return Status.SUCCESS
 
     def on_aborted(self, error: Exception) -> Status:
