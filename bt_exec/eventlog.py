@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from typing import Any, TextIO
 
 _LIVE = {"command", "sequence", "verdict", "repair", "started", "finished", "interrupted", "failed",
-         "user", "pause", "resume", "home", "disturbance", "stopped"}
+         "user", "pause", "resume", "home", "disturbance", "stopped", "look"}
 
 
 @dataclass

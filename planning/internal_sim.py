@@ -9,6 +9,7 @@ comes back with a structured `Reason`, which the repair planner reads.
 from __future__ import annotations
 
 from collections.abc import Iterable
+from dataclasses import replace
 
 from core.actions import GroundAction
 from core.catalogue import AFFORDANCES
@@ -38,6 +39,28 @@ class InternalSimulator:
         ga = ground(world, b, prefer)
         if isinstance(ga, Reason):
             return Verdict(b, False, reason=ga)
+        first = self._check(world, ga)
+        if first.executable or first.reason is None or ga.action != "grasp" or ga.hand is None \
+                or first.reason.kind is ReasonKind.OBSTRUCTED:  # what stands in front blocks both hands
+            return first
+        # a grasp the chosen hand cannot do geometrically: the other free hand may
+        tried = [first]
+        for other in (h for h in world.free_hands() if h != ga.hand):
+            alt = ground(world, b, other)
+            if isinstance(alt, Reason) or alt.hand != other:
+                continue
+            verdict = self._check(world, alt)
+            if verdict.executable:
+                return verdict
+            tried.append(verdict)
+        if len({v.reason.message if v.reason else "" for v in tried}) == 1:
+            return first
+        why = "; ".join(f"{v.action.hand if v.action else '?'} hand: {v.reason.message if v.reason else '?'}"
+                        for v in tried)
+        return Verdict(b, False, action=ga, reason=replace(first.reason, message=f"no hand can: {why}"))
+
+    def _check(self, world: World, ga: GroundAction) -> Verdict:
+        b = ga.behaviour
         with UP_LOCK:
             built = build_problem(self.domain, world, relevant_items(world, ga.items), name="check")
             failed = unsatisfied(built, ga)

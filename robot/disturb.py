@@ -25,6 +25,9 @@ from robot.shapes import Shape, has_model, shape_of
 from robot.user import SimulatedUser, UserRecognizer
 
 FLOOR_GAP = 0.2  # metres beside the table's end where a dropped object lands on the floor
+#: Where, ahead of the base at a table (its frame's x, metres), both arms reach an object on it.
+REACH_X = (0.45, 0.62)
+HAND_ROOM = 0.07  # metres of clear table around a spot chosen for an object (a hand fits)
 
 
 @dataclass
@@ -165,12 +168,38 @@ class Disturber:
 
     def _free_near(self, table: Table, to: tuple[float, float] | None, shape: Shape,
                    ignore: tuple[str, ...]) -> tuple[float, float] | None:
+        """`to` when it is free, else the nearest free spot to it; with no
+        `to`, a random spot where a person would set it down for the robot:
+        within the arms' reach and with room for a hand all around."""
+        r = math.hypot(shape.half[0], shape.half[1])
         if to is not None:
             wxy = table.to_world(*to)
-            if self._taken_by(table, wxy, shape, ignore) is None:
+            if self._taken_by(table, wxy, shape, ignore) is None:  # where the scenario says
                 return wxy
-        near = table.to_world(*(to if to is not None else (TABLE_X - 0.1, 0.0)))
-        return self.live.free_spot(table.name, shape, self.rng, near=near, ignore=ignore)
+            candidates = self.rng.uniform((wxy[0] - 0.3, wxy[1] - 0.3), (wxy[0] + 0.3, wxy[1] + 0.3), size=(400, 2))
+            candidates = candidates[np.argsort(np.linalg.norm(candidates - np.array(wxy), axis=1))]
+            room = 0.0
+        else:
+            lo, hi = (REACH_X[0], -TABLE_HALF[1] + r + 0.05), (REACH_X[1], TABLE_HALF[1] - r - 0.05)
+            candidates = np.array([table.to_world(float(lx), float(ly))
+                                   for lx, ly in self.rng.uniform(lo, hi, size=(400, 2))])
+            room = HAND_ROOM
+        margin = min(shape.half[0], shape.half[1])
+        for x, y in candidates:
+            wxy = (float(x), float(y))
+            if table.contains_xy(*wxy, margin=margin) and self.live.is_free(wxy, r + room, ignore) \
+                    and self._clear_of_hands(wxy, r):
+                return wxy
+        return None
+
+    def _clear_of_hands(self, wxy: tuple[float, float], r: float) -> bool:
+        """Nobody puts a thing where the robot's hand is (physics would knock it over)."""
+        robot = self.live.robot
+        for hand in HANDS:
+            (hx, hy, hz), _ = robot.ee_pose(hand)
+            if hz < TABLE_TOP + 0.3 and math.dist((hx, hy), wxy) < r + 0.1:
+                return False
+        return True
 
     def _take_from_hands(self, name: str) -> None:
         s = self.live

@@ -44,14 +44,24 @@ class Perception:
         return visible
 
     def look_around(self) -> None:
-        """Look at every table once (the start of a run)."""
+        """Look at every table once (the start of a run, and after a failure
+        nothing explains), with the empty arms drawn back for the moment so
+        that they hide nothing (an object someone took from under the hand)."""
         robot = self.scene.robot
-        for table in self.scene.tables.values():
-            for lx in (0.45, 0.7):
-                for ly in (-0.4, 0.0, 0.4):
-                    robot.look_at((*table.to_world(lx, ly), TABLE_TOP))
-                    self.look()
-        robot.look_at(None)
+        empty = [h for h in HANDS if h not in self.scene.held]
+        saved = {h: robot.q(h) for h in empty}
+        for h in empty:
+            robot.set_q(h, robot.arms[h].rest)
+        try:
+            for table in self.scene.tables.values():
+                for lx in (0.45, 0.7):
+                    for ly in (-0.4, 0.0, 0.4):
+                        robot.look_at((*table.to_world(lx, ly), TABLE_TOP))
+                        self.look()
+        finally:
+            for h, q in saved.items():
+                robot.set_q(h, q)
+            robot.look_at(None)
 
     def known(self) -> list[str]:
         held = {h.name for h in self.scene.held.values()}

@@ -182,7 +182,11 @@ def _grasp(scene: Scene, hand: Hand, x: str) -> list[Primitive]:
     if inside is not None:  # taken out of the toaster: the fingers go in
         allow_table = (*allow_table, inside)
     opening = 0.08 if scene.shapes[x].wide else min(0.08, g.width + 0.025)
-    return [Fingers(hand, opening), Reach(hand, g.pre, g.orn, allow_table), Line(hand, g.pos, g.orn, (x, *allow_table)),
+    arm = scene.robot.arms[hand]
+    # an arm a failure left low over the table (someone took what it was setting down) draws back first
+    back: list[Primitive] = [Home(hand)] if float(np.max(np.abs(scene.robot.q(hand) - arm.rest))) > 0.5 else []
+    return [*back, Fingers(hand, opening), Reach(hand, g.pre, g.orn, allow_table),
+            Line(hand, g.pos, g.orn, (x, *allow_table)),
             Fingers(hand, g.width), Grab(hand, x),
             Line(hand, g.lifted, g.orn, (x, *support, *scene.tables))]
 

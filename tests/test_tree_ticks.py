@@ -340,6 +340,8 @@ def test_a_command_becomes_the_schedule_and_each_behaviour_runs_in_order(make: C
     h = make()
     h.command("arrange the toys")
     h.step()
+    assert h.robot.look_requests == 1, "a command first makes the robot look over the tables" + h.show()
+    h.step()
     assert h.bb.get(keys.PENDING_COMMANDS) == [], h.show()
     assert find(h.root, CommandIntake).busy and h.log.of("command"), "the command was not sent" + h.show()
     assert h.root.status is Status.RUNNING and h.scheduler.sequence == (), "the intake must not hold the tree" + h.show()
@@ -362,7 +364,7 @@ def test_a_command_becomes_the_schedule_and_each_behaviour_runs_in_order(make: C
     for b in PLAN:  # each one: verdict, started, finished, in that order
         mine = [e["kind"] for e in h.log.events if e.get("behaviour") == list(b)]
         assert mine == ["verdict", "started", "finished"], f"{b}: {mine}" + h.show()
-    assert h.robot.look_requests == len(PLAN), h.show()
+    assert h.robot.look_requests == 1 + len(PLAN), h.show()
     assert find(h.root, Idle).status is Status.RUNNING and h.root.status is Status.RUNNING, h.show()
 
 

@@ -22,12 +22,19 @@ class CommandIntake(JobBehaviour[list[Behaviour]]):
     def __init__(self, name: str = "Commands") -> None:
         super().__init__(name)
         self._command = ""
+        self._looked = False
 
     def on_tick(self) -> Request | Status:
         pending = list(self.bb.get(keys.PENDING_COMMANDS))
         if not pending:
             self.feedback_message = "no command"
             return Status.SUCCESS
+        if not self._looked:  # a command first makes the robot look over the tables (things may have moved)
+            self._looked = True
+            self.ctx.robot.request_look(around=True)
+            self.feedback_message = "looking before asking the memory"
+            return Status.SUCCESS
+        self._looked = False
         self._command = pending.pop(0)
         self.bb.set(keys.PENDING_COMMANDS, pending)
         objects = list(self.bb.get(keys.WORLD).names)

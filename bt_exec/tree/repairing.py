@@ -24,6 +24,7 @@ from bt_exec.tree.base import ExecutiveBehaviour
 from bt_exec.tree.job import JobBehaviour, Request
 from core.language import Behaviour
 from core.ports import RepairResult, RepairStatus, Verdict
+from core.reasons import ReasonKind
 
 
 class Repair(JobBehaviour[RepairResult]):
@@ -35,12 +36,22 @@ class Repair(JobBehaviour[RepairResult]):
         super().__init__(name)
         #: The behaviour the current (or last) repair is for.
         self.target: Behaviour | None = None
+        #: Behaviours not found once already, for which the robot looked over the tables.
+        self._looked: set[str] = set()
 
     def on_tick(self) -> Request | Status:
         verdict: Verdict | None = self.bb.get(keys.REPAIR_PENDING)
         if verdict is None:
             return Status.FAILURE
         self.target = verdict.behaviour
+        reason = verdict.reason
+        if reason is not None and reason.kind is ReasonKind.NOT_FOUND and str(self.target) not in self._looked:
+            # something the robot may just not see now (moved while it looked elsewhere): look first
+            self._looked.add(str(self.target))
+            self.ctx.robot.request_look(around=True)
+            self.ctx.log.add("look", f"{self.target}: {reason.message}: looking over the tables")
+            self.bb.set(keys.REPAIR_PENDING, None)
+            return Status.SUCCESS
         return self.ctx.repairer.repair, (self.bb.get(keys.WORLD), verdict.behaviour, verdict.reason)
 
     def on_wait_for_result(self) -> str:
@@ -48,6 +59,7 @@ class Repair(JobBehaviour[RepairResult]):
 
     def on_success(self, result: RepairResult) -> Status:
         b = result.behaviour
+        self._looked.discard(str(b))
         if result.status is RepairStatus.NOT_NEEDED:
             self.bb.set(keys.REPAIR_PENDING, None)  # the world changed meanwhile: check again
             return Status.SUCCESS
