@@ -176,14 +176,25 @@ class Disturber:
             wxy = table.to_world(*to)
             if self._taken_by(table, wxy, shape, ignore) is None:  # where the scenario says
                 return wxy
-            candidates = self.rng.uniform((wxy[0] - 0.3, wxy[1] - 0.3), (wxy[0] + 0.3, wxy[1] + 0.3), size=(400, 2))
-            candidates = candidates[np.argsort(np.linalg.norm(candidates - np.array(wxy), axis=1))]
-            room = 0.0
+            return self._nearest_free(table, wxy, shape, ignore)
         else:
             lo, hi = (REACH_X[0], -TABLE_HALF[1] + r + 0.05), (REACH_X[1], TABLE_HALF[1] - r - 0.05)
             candidates = np.array([table.to_world(float(lx), float(ly))
                                    for lx, ly in self.rng.uniform(lo, hi, size=(400, 2))])
             room = HAND_ROOM
+        return self._first_free(table, candidates, shape, ignore, room)
+
+    def _nearest_free(self, table: Table, wxy: tuple[float, float], shape: Shape,
+                      ignore: tuple[str, ...]) -> tuple[float, float] | None:
+        """The free spot on `table` nearest `wxy` (world frame), clear of the hands."""
+        candidates = self.rng.uniform((wxy[0] - 0.3, wxy[1] - 0.3), (wxy[0] + 0.3, wxy[1] + 0.3), size=(600, 2))
+        candidates = np.vstack([np.array([wxy]), candidates])
+        candidates = candidates[np.argsort(np.linalg.norm(candidates - np.array(wxy), axis=1), kind="stable")]
+        return self._first_free(table, candidates, shape, ignore, 0.0)
+
+    def _first_free(self, table: Table, candidates: np.ndarray, shape: Shape, ignore: tuple[str, ...],
+                    room: float) -> tuple[float, float] | None:
+        r = math.hypot(shape.half[0], shape.half[1])
         margin = min(shape.half[0], shape.half[1])
         for x, y in candidates:
             wxy = (float(x), float(y))
@@ -218,7 +229,7 @@ class Disturber:
         table = s.table_at(x, y)
         if table is None:
             return self._floor_spot(name)
-        spot = s.free_spot(table.name, s.shapes[name], self.rng, near=(x, y), ignore=(name,))
+        spot = self._nearest_free(table, (x, y), s.shapes[name], (name,))  # never into the hand that let go
         if spot is None:
             return self._floor_spot(name)
         return (spot[0], spot[1], TABLE_TOP + s.shapes[name].half[2] + 0.002)
