@@ -76,3 +76,24 @@ def test_faults_are_checked_against_the_scene_before_the_run(memory: MemoryPort)
     off = _with([{"at": 1, "disturbance": {"add": "red bowl", "category": "bowl", "to": [0.2, 0.0]}}])
     with pytest.raises(ScenarioError, match=r"off table 'table'; expected x in"):
         ScenarioRunner(off, "off.yaml", memory=memory)
+
+
+@pytest.mark.slow
+def test_a_second_command_mid_task_never_undoes_work(memory: MemoryPort) -> None:
+    """The issue's case: the same request again while the second toy is in
+    hand.  The first toy stays in its box, the second is finished first, and
+    every toy is thrown once."""
+    scenario = _with([{"after": {"started": "green arc toy grasp green arc toy"}, "delay": 1.0,
+                       "command": "Could you tidy up the toys into their boxes, please?"}])
+    runner = ScenarioRunner(scenario, "toys twice", memory=memory)
+    try:
+        report = runner.run()
+    finally:
+        runner.close()
+    throws = [b for b in report.behaviours_executed if " throw " in b]
+    assert throws == ["red triangle toy throw toy box a", "green arc toy throw toy box b",
+                      "blue square toy throw toy box c"], report.behaviours_executed
+    assert report.success, [e for e in report.expectations if not e["ok"]]
+    dropped = [e for e in runner.ctx.scheduler.events if str(e.kind) == "dropped"]
+    assert any("already done" in e.detail for e in dropped) and any("in progress" in e.detail for e in dropped), \
+        [e.detail for e in dropped]
