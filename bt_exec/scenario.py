@@ -245,6 +245,14 @@ class Scenario(_Strict):
             if d.onto is not None and (d.onto == d.name or d.onto not in objects | set(self.world.tables)):
                 raise ValueError(f"timeline[{i}].disturbance.onto: '{d.onto}' is not a table or another object of "
                                  "the world")
+        if self.world.obstructions:
+            raise ValueError("world.obstructions: a scenario run finds what stands in the way from the scene itself; "
+                             "expected none here (they are for bt-exec repair worlds)")
+        for i, o in enumerate(self.world.objects):
+            if "reachable_by" in o.model_fields_set:
+                raise ValueError(f"world.objects[{i}].reachable_by: a scenario run finds which hands reach "
+                                 f"'{o.name}' from the scene itself; expected no reachable_by here (it is for "
+                                 "bt-exec repair worlds)")
         dangling = dangling_reference(self.world)
         if dangling is not None:
             raise ValueError(f"world.{dangling[0]}: {dangling[1]}")
