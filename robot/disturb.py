@@ -11,6 +11,7 @@ half a change.
 from __future__ import annotations
 
 import math
+from contextlib import AbstractContextManager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,7 +35,7 @@ HAND_ROOM = 0.07  # metres of clear table around a spot chosen for an object (a 
 class Disturber:
     live: Scene
     planning: Scene
-    lock: object  # the planning worker's lock (a threading.Lock)
+    lock: AbstractContextManager[object]  # the planning worker's lock
     perception: Perception
     user: SimulatedUser
     recognizer: UserRecognizer
@@ -109,7 +110,7 @@ class Disturber:
         if fault.kind is FaultKind.REMOVE:
             self._take_from_hands(fault.name)
             s.remove(fault.name)
-            with self.lock:  # type: ignore[attr-defined]
+            with self.lock:
                 self.planning.remove(fault.name)
             self.perception.seen.pop(fault.name, None)
             self.recognizer.forget(fault.name)
@@ -133,7 +134,7 @@ class Disturber:
             obj = WorldObject(name=fault.name, category=fault.category, on=table.name)
             pos = (xy[0], xy[1], TABLE_TOP + shape.half[2] + 0.002)
             s.add(obj, pos, table.name)
-            with self.lock:  # type: ignore[attr-defined]
+            with self.lock:
                 self.planning.add(obj, pos, table.name)
             self.recognizer.track(fault.name)
             s.disturbances += 1

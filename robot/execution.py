@@ -9,6 +9,7 @@ where the arm stopped.
 
 from __future__ import annotations
 
+import math
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -29,6 +30,8 @@ from robot.skills import Drive, Effect, Fingers, Grab, Home, LetGo, Line, Primit
 
 SUBSTEPS = 4
 CONTROL_DT = DT * SUBSTEPS  # 1/60 s
+PUSH_LIMIT = 0.03  # metres an object a grasp approaches may be shoved before the motion stops
+POUR_REACH = 0.12  # metres beyond a receptacle's footprint that a tilted object still pours into it
 GRAB_REACH = 0.08  # metres from the hand beyond the object's half-diagonal: it is not between the fingers
 DRIVE_SPEED = 0.8  # m/s
 #: Turns of the hand about the vertical a pose may take (radians): level
@@ -204,6 +207,8 @@ class Execution:
         #: What this execution holds (hand -> object): another hand taking it is a fault.
         self._holding = {h: v.name for h, v in live.held.items()}
         self._submitted_at = live.disturbances
+        #: Where the objects a grasp's motion may touch stood when it started (a push moves them).
+        self._watch: dict[str, tuple[float, ...]] = {}
 
     # -- control -------------------------------------------------------------
     def pause(self) -> None:
@@ -334,6 +339,9 @@ class Execution:
         if isinstance(prim, Turn):
             return self._follow(prim)
         if isinstance(prim, Effect):
+            if prim.kind != "start" and not self._over(prim.subject, prim.target):
+                return self._fail(Reason(ReasonKind.DISTURBED, f"'{prim.target}' is no longer under '{prim.subject}'",
+                                         objects=(prim.target,)))
             apply_effect(live, prim)
             return True
         if isinstance(prim, WaitFor):
@@ -360,6 +368,15 @@ class Execution:
             if planned.reason is not None:
                 return self._fail(planned.reason)
             self._traj, self._i = planned.trajectory, 0
+            watched = prim.allow if self.action.action == "grasp" and not isinstance(prim, Turn) else ()
+            self._watch = {n: self.live.position(n)[:2] for n in watched
+                           if n in self.live.bodies and n not in {h.name for h in self.live.held.values()}}
+        pushed = next((n for n, xy in self._watch.items()
+                       if n in self.live.bodies and math.dist(xy, self.live.position(n)[:2]) > PUSH_LIMIT), None)
+        if pushed is not None and not any(h.name == pushed for h in self.live.held.values()):
+            # the hand is shoving what it goes for (it moved, or the approach is off): stop before it falls
+            return self._fail(Reason(ReasonKind.DISTURBED, f"the {prim.hand} hand pushed '{pushed}'",
+                                     objects=(pushed,), hand=prim.hand))
         if self._i < len(self._traj):
             robot.drive(prim.hand, self._traj[self._i])
             self._i += 1
@@ -382,6 +399,12 @@ class Execution:
         robot.hold_still()
         return False
 
+
+    def _over(self, x: str, y: str) -> bool:
+        """The poured (sprinkled, watered) `x` is over `y` (someone may have moved `y` away meanwhile)."""
+        (xx, xy, _), (yx, yy, _) = self.live.position(x), self.live.position(y)
+        half = self.live.shapes[y].half
+        return abs(xx - yx) < half[0] + POUR_REACH and abs(xy - yy) < half[1] + POUR_REACH
 
     def _within_fingers(self, hand: Hand, name: str) -> bool:
         """The object is still between the fingers (someone may have moved it
