@@ -368,7 +368,8 @@ class Execution:
             if planned.reason is not None:
                 return self._fail(planned.reason)
             self._traj, self._i = planned.trajectory, 0
-            watched = prim.allow if self.action.action == "grasp" and not isinstance(prim, Turn) else ()
+            watched = (self.action.args[0], *prim.allow) if self.action.action == "grasp" and not isinstance(prim, Turn) \
+                else ()
             self._watch = {n: self.live.position(n)[:2] for n in watched
                            if n in self.live.bodies and n not in {h.name for h in self.live.held.values()}}
         pushed = next((n for n, xy in self._watch.items()
