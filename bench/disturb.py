@@ -13,9 +13,17 @@ an object starts and how long it takes.  A case adds one timeline event
 - crash: the run raised (any exception);
 - lost: a nothing-lost check failed (a hand not empty, something on the
   floor the scenario did not drop, a handled object on no surface);
-- completed: every expectation of the scenario held.  Required where the
-  object stays on the table (`move`, `drop` onto the table); a `remove`
-  or a drop to the floor may end in a clean stop instead.
+- completed: the task is done: every end-state expectation of the
+  scenario (`expect.end`) holds and the run did not time out.  Required
+  where the object stays on the table (`move`, `drop` onto the table); a
+  `remove` or a drop to the floor may end in a clean stop instead.  The
+  scenario's run expectations (order, absent, ...) describe the undisturbed
+  run; a fault may change them (a repair moves something aside), so they
+  are reported, not required.
+
+    python bench/disturb.py --rescore bench/results/disturb.json
+
+recomputes the verdicts and the table of a finished run with these rules.
 """
 
 from __future__ import annotations
@@ -165,12 +173,28 @@ def run_case(case: Case, memory: MemoryPort | None = None) -> dict[str, Any]:
     own = [e for e in report.expectations if e.get("check") != "nothing lost"
            and not e["expectation"].startswith("timeline[")]
     row["triggered"] = not any(e["expectation"].startswith("timeline[") for e in report.expectations)
-    row["completed"] = all(e["ok"] for e in own)
+    row["completed"] = _completed(case.scenario, [f"{e['expectation']}: {e['detail']}" for e in own if not e["ok"]])
     #: the drop found no table below the hand: the object is on the floor, not on the table
     row["floored"] = any(e["expectation"] == "the scenario's drops to the floor" for e in checks)
     row["failed"] = [f"{e['expectation']}: {e['detail']}" for e in own if not e["ok"]]
     row["sim_s"], row["wall_s"] = report.sim_time_s, round(time.perf_counter() - t0, 2)
     return row
+
+
+def _completed(scenario: str, failed: list[str]) -> bool:
+    """No end-state expectation failed, and the run did not time out."""
+    end = {e.text for e in load_scenario(ROOT / "scenarios" / f"{scenario}.yaml").expected_end()}
+    return not any(f.split(": ")[0] in end or f.startswith("finishes within") for f in failed)
+
+
+def rescore(path: Path) -> str:
+    data = json.loads(path.read_text(encoding="utf-8"))
+    for row in data["rows"]:
+        if not row["crash"]:
+            row["completed"] = _completed(row["scenario"], row.get("failed", []))
+    data["verdicts"] = dict(Counter(verdict(r) for r in data["rows"]))
+    path.write_text(json.dumps(data, indent=1), encoding="utf-8")
+    return _table(data["rows"])
 
 
 def verdict(row: dict[str, Any]) -> str:
@@ -192,7 +216,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--limit", type=int, default=0, help="at most this many cases (spread evenly; 0: all)")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "disturb.json")
+    ap.add_argument("--rescore", type=Path, help="recompute the verdicts of a finished run's JSON, and stop")
     args = ap.parse_args(argv)
+    if args.rescore is not None:
+        print(rescore(args.rescore))
+        return 0
     names = args.scenarios or sorted(p.stem for p in (ROOT / "scenarios").glob("*.yaml"))
     _init()
     assert _MEMORY is not None
