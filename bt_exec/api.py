@@ -9,6 +9,7 @@ same event logs as two processes.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 from bt_exec.backends import make_robot
@@ -21,19 +22,28 @@ from core.ports import MemoryPort, SimulationPort
 from planning.engines import available_engines
 
 
-def check_scenario(path_or_model: str | Path | Scenario) -> Scenario:
+@dataclass(frozen=True)
+class ScenarioCheck:
+    scenario: Scenario
+    #: Objects no hand can take from where the robot stands (warnings: a
+    #: scenario may mean it, as scenarios/unreachable.yaml does).
+    out_of_reach: list[str]
+
+
+def check_scenario(path_or_model: str | Path | Scenario) -> ScenarioCheck:
     """What `bt-exec validate` checks: the file against the format, then the
     layout in the robot's own scene (objects overlapping, off their table,
-    inside a table) and the timeline's faults against it (spots off the
-    table or taken).  Raises an `InputError`; `backends.BackendError` when
-    no robot backend can be imported (the layout is then unchecked)."""
+    inside a table), the timeline's faults against it (spots off the table
+    or taken), and which objects the arms cannot reach.  Raises an
+    `InputError`; `backends.BackendError` when no robot backend can be
+    imported (the layout is then unchecked)."""
     scenario, source = _scenario(path_or_model)
     robot = make_robot(scenario.world, source, seed=scenario.seed)
     try:
         check_faults(scenario, robot, source)
+        return ScenarioCheck(scenario, robot.out_of_reach())
     finally:
         robot.close()
-    return scenario
 
 
 def _scenario(path_or_model: object) -> tuple[Scenario, str]:

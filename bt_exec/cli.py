@@ -212,10 +212,11 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     _import_pybullet_quietly()
     bad = 0
     for path in args.scenarios:
-        unchecked = ""
+        unchecked, warnings = "", []
         try:
             try:
-                s = check_scenario(path)
+                checked = check_scenario(path)
+                s, warnings = checked.scenario, checked.out_of_reach
             except BackendError as exc:  # no robot to build the scene with: the format alone
                 s, unchecked = load_scenario(path), f"; layout not checked: {exc}"
         except BtExecError as exc:
@@ -224,6 +225,8 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             continue
         print(f"{path}: ok ({s.name}: {len(s.world.objects)} objects, {len(s.timeline)} events, "
               f"{len(s.expect.end)} end expectations{unchecked})")
+        for w in warnings:
+            print(f"  warning: {w}")
     return EXIT_BAD_INPUT if bad else EXIT_OK
 
 

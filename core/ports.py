@@ -189,6 +189,10 @@ class SimulationPort(RobotPort, Protocol):
         """Apply `fault` now; what happened, in words (a drop from an empty
         hand, say, does nothing and says so)."""
 
+    def out_of_reach(self) -> list[str]:
+        """Objects on the robot's table that no hand can take from where the
+        base stands, in words with their position and the reachable region."""
+
     def lost(self) -> dict[str, list[str]]:
         """The nothing-lost checks: `{"held": [...], "on floor": [...],
         "off a surface": [...]}` of the objects that fail them now."""

@@ -15,9 +15,9 @@ from core.actions import GroundAction
 from core.faults import Fault
 from core.language import Behaviour
 from core.ports import ExecStatus, SimulatorPort
-from core.reasons import Reason
+from core.reasons import Reason, ReasonKind
 from core.world import HANDS, Hand, World
-from robot.disturb import Disturber
+from robot.disturb import REACH_X, Disturber
 from robot.execution import CONTROL_DT, SUBSTEPS, Execution, Planning
 from robot.feasibility import ArmFeasibility
 from robot.geometry import top
@@ -183,6 +183,24 @@ class RobotController:
 
     def lost(self) -> dict[str, list[str]]:
         return self.disturber.lost()
+
+    def out_of_reach(self) -> list[str]:
+        """Graspable objects on the robot's table that neither hand can take
+        from where the base stands (the geometric check of a grasp), each
+        with its position and the region the arms reach."""
+        world = self.truth()
+        here = self.live.current_table().name
+        out = []
+        for obj in world.objects:
+            if obj.hand is not None or obj.on != here or "graspable" not in obj.affordances:
+                continue
+            b = Behaviour(obj.name, "grasp", obj.name)
+            reasons = [self.feasibility.check(world, GroundAction(b, "grasp", (obj.name, h, here), h)) for h in HANDS]
+            if all(r is not None and r.kind is ReasonKind.UNREACHABLE for r in reasons):  # no arm pose, not a blocked path
+                x, y, _ = obj.position or (0.0, 0.0, 0.0)
+                out.append(f"'{obj.name}' at ({x:.2f}, {y:.2f}) on {here} is out of both arms' reach ({reasons[0]}); "
+                           f"they reach about x {REACH_X[0]:.2f}-{REACH_X[1]:.2f} m ahead of the stand pose")
+        return out
 
     def holding(self) -> dict[Hand, str]:
         return {h: v.name for h, v in self.live.held.items()}

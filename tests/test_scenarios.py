@@ -89,3 +89,12 @@ def test_schema_and_validate_from_the_cli(capsys: pytest.CaptureFixture[str]) ->
     schema = json.loads(capsys.readouterr().out)
     assert {"world", "timeline", "expect", "time_limit"} <= set(schema["properties"])
     assert main(["validate", *map(str, SCENARIOS)]) == 0
+
+
+def test_validate_builds_the_scene_and_names_what_the_arms_cannot_reach(capsys: pytest.CaptureFixture[str]) -> None:
+    scenarios = SCENARIOS[0].parent
+    assert main(["validate", str(scenarios / "unreachable.yaml"), str(scenarios / "toys.yaml")]) == 0
+    out = capsys.readouterr().out.splitlines()
+    warnings = [line for line in out if "warning:" in line]
+    assert len(warnings) == 1 and "'soda' at (0.98, 0.00) on table is out of both arms' reach" in warnings[0], out
+    assert "x 0.45-0.62 m" in warnings[0], out
