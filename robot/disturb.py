@@ -15,6 +15,7 @@ from contextlib import AbstractContextManager
 from dataclasses import dataclass, field
 
 import numpy as np
+import pybullet as p
 
 from core.catalogue import category
 from core.faults import Fault, FaultKind
@@ -28,6 +29,9 @@ from robot.user import SimulatedUser, UserRecognizer
 FLOOR_GAP = 0.2  # metres beside the table's end where a dropped object lands on the floor
 #: Where, ahead of the base at a table (its frame's x, metres), both arms reach an object on it.
 REACH_X = (0.45, 0.62)
+#: Where a fault sets an object down for the robot when no spot is given:
+#: inside that band, clear of its corners (the arms are at their limits there).
+SET_DOWN_X, SET_DOWN_Y = (0.47, 0.60), 0.42
 HAND_ROOM = 0.07  # metres of clear table around a spot chosen for an object (a hand fits)
 
 
@@ -172,18 +176,14 @@ class Disturber:
         """`to` when it is free, else the nearest free spot to it; with no
         `to`, a random spot where a person would set it down for the robot:
         within the arms' reach and with room for a hand all around."""
-        r = math.hypot(shape.half[0], shape.half[1])
         if to is not None:
             wxy = table.to_world(*to)
             if self._taken_by(table, wxy, shape, ignore) is None:  # where the scenario says
                 return wxy
             return self._nearest_free(table, wxy, shape, ignore)
-        else:
-            lo, hi = (REACH_X[0], -TABLE_HALF[1] + r + 0.05), (REACH_X[1], TABLE_HALF[1] - r - 0.05)
-            candidates = np.array([table.to_world(float(lx), float(ly))
-                                   for lx, ly in self.rng.uniform(lo, hi, size=(400, 2))])
-            room = HAND_ROOM
-        return self._first_free(table, candidates, shape, ignore, room)
+        lo, hi = (SET_DOWN_X[0], -SET_DOWN_Y), (SET_DOWN_X[1], SET_DOWN_Y)
+        candidates = np.array([table.to_world(float(lx), float(ly)) for lx, ly in self.rng.uniform(lo, hi, size=(400, 2))])
+        return self._first_free(table, candidates, shape, ignore, HAND_ROOM)
 
     def _nearest_free(self, table: Table, wxy: tuple[float, float], shape: Shape,
                       ignore: tuple[str, ...]) -> tuple[float, float] | None:
@@ -205,12 +205,14 @@ class Disturber:
         return None
 
     def _clear_of_hands(self, wxy: tuple[float, float], r: float) -> bool:
-        """Nobody puts a thing where the robot's hand is (physics would knock it over)."""
-        robot = self.live.robot
-        for hand in HANDS:
-            (hx, hy, hz), _ = robot.ee_pose(hand)
-            if hz < TABLE_TOP + 0.3 and math.dist((hx, hy), wxy) < r + 0.1:
-                return False
+        """Nobody puts a thing under the robot's arm (physics would knock it
+        over, and the arm's way back would sweep it off the table)."""
+        robot, c = self.live.robot, self.live.client
+        for arm in robot.arms.values():
+            for link in range(p.getNumJoints(arm.body, physicsClientId=c)):
+                lx, ly, lz = p.getLinkState(arm.body, link, physicsClientId=c)[0]
+                if lz < TABLE_TOP + 0.3 and math.dist((lx, ly), wxy) < r + 0.12:
+                    return False
         return True
 
     def _take_from_hands(self, name: str) -> None:

@@ -30,7 +30,7 @@ from robot.skills import Drive, Effect, Fingers, Grab, Home, LetGo, Line, Primit
 
 SUBSTEPS = 4
 CONTROL_DT = DT * SUBSTEPS  # 1/60 s
-PUSH_LIMIT = 0.03  # metres an object a grasp approaches may be shoved before the motion stops
+PUSH_LIMIT = 0.02  # metres an object a grasp approaches may be shoved before the motion stops
 POUR_REACH = 0.12  # metres beyond a receptacle's footprint that a tilted object still pours into it
 GRAB_REACH = 0.08  # metres from the hand beyond the object's half-diagonal: it is not between the fingers
 DRIVE_SPEED = 0.8  # m/s
@@ -375,8 +375,9 @@ class Execution:
         pushed = next((n for n, xy in self._watch.items()
                        if n in self.live.bodies and math.dist(xy, self.live.position(n)[:2]) > PUSH_LIMIT), None)
         if pushed is not None and not any(h.name == pushed for h in self.live.held.values()):
-            # the hand is shoving what it goes for (it moved, or the approach is off): stop before it falls
-            return self._fail(Reason(ReasonKind.DISTURBED, f"the {prim.hand} hand pushed '{pushed}'",
+            # the hand is shoving what it goes for (the approach is off): stop before it falls, and let
+            # repair (not a blind retry of the same motion) decide what comes next
+            return self._fail(Reason(ReasonKind.NO_PATH, f"the {prim.hand} hand pushed '{pushed}'",
                                      objects=(pushed,), hand=prim.hand))
         if self._i < len(self._traj):
             robot.drive(prim.hand, self._traj[self._i])
