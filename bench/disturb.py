@@ -77,11 +77,11 @@ class Case:
     trigger: str
     delay: float
 
-    def event(self) -> dict[str, Any]:
-        kind = self.fault.split()[0]
-        d: dict[str, Any] = {kind: self.obj}
+    def event(self, table: str) -> dict[str, Any]:
+        """The timeline event; `table`: the one the object stands at (a move puts it elsewhere on it)."""
+        d: dict[str, Any] = {self.fault.split()[0]: self.obj}
         if self.fault == "move":
-            d = {"move": self.obj, "onto": "__table__"}
+            d["onto"] = table
         if self.fault == "drop to floor":
             d["floor"] = True
         return {"after": {"started": self.trigger}, "delay": round(self.delay, 3), "disturbance": d}
@@ -136,11 +136,7 @@ def cases(name: str, executed: list[tuple[str, float, float]]) -> list[Case]:
 
 def _case_scenario(base: Scenario, case: Case) -> Scenario:
     data = base.model_dump(by_alias=True, exclude_defaults=True)
-    event = case.event()
-    if event["disturbance"].get("onto") == "__table__":
-        obj = base.world.get(case.obj)
-        event["disturbance"]["onto"] = (base.world.table_of(case.obj) if obj is not None else None) \
-            or base.world.robot.at
+    event = case.event(base.world.table_of(case.obj) or base.world.robot.at)
     data["timeline"] = [*data.get("timeline", []), event]
     return Scenario.model_validate(data)
 

@@ -23,7 +23,7 @@ from robot.feasibility import ArmFeasibility
 from robot.geometry import top
 from robot.perception import Perception, in_view, read_world
 from robot.render import save_png
-from robot.scene import TABLE_TOP, Scene, Snapshot
+from robot.scene import Scene, Snapshot
 from robot.user import SimulatedUser, UserRecognizer
 
 LOOK_EVERY = 3.0  # seconds of sim time between camera renders, besides gaze changes
@@ -240,7 +240,7 @@ class RobotController:
         save_png(self.live, path, size=size)
 
     def things_on_floor(self) -> list[str]:
-        return [n for n in self.live.bodies if self.live.position(n)[2] < TABLE_TOP - 0.1]
+        return self.disturber.on_floor()
 
     def rest_arms_error(self) -> float:
         robot = self.live.robot

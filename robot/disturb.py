@@ -272,13 +272,17 @@ class Disturber:
         the scenario did not put there; an object the robot handled that
         stands on no surface (on a table, on or in another object)."""
         s = self.live
-        floor = [n for n in s.bodies if s.position(n)[2] < TABLE_TOP - 0.1]
+        floor = self.on_floor()
         held = sorted(v.name for v in s.held.values())
         unsupported = [n for n in sorted(s.handled) if n in s.bodies and n not in held and n not in floor
                        and not self._supported(n)]
         return {"held": held, "on floor": sorted(n for n in floor if n not in self.floored),
                 "off a surface": unsupported, "put on the floor by the scenario": sorted(
                     n for n in floor if n in self.floored)}
+
+    def on_floor(self) -> list[str]:
+        """Every object lying on the floor (well below the tables' top)."""
+        return [n for n in self.live.bodies if self.live.position(n)[2] < TABLE_TOP - 0.1]
 
     def _supported(self, name: str) -> bool:
         s = self.live
