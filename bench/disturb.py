@@ -5,6 +5,7 @@ anything lost and whether the task still completed.
 
     python bench/disturb.py [--scenarios toys experiment1 ...] [--limit N]
                             [--workers 2] [--out bench/results/disturb.json]
+    python bench/disturb.py --again bench/results/disturb.json --out ...   (only the bad cases, again)
 
 A baseline run of each scenario gives the moments: when each behaviour on
 an object starts and how long it takes.  A case adds one timeline event
@@ -66,6 +67,7 @@ FAULTS: dict[str, tuple[str, ...]] = {
     "set down": ("remove", "move", "drop"),
 }
 MUST_COMPLETE = ("move", "drop")
+BAD = ("crash", "lost", "incomplete (required)")
 
 
 @dataclass(frozen=True)
@@ -213,6 +215,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "disturb.json")
     ap.add_argument("--rescore", type=Path, help="recompute the verdicts of a finished run's JSON, and stop")
+    ap.add_argument("--again", type=Path, help="run again only the cases a finished run's JSON found bad")
     args = ap.parse_args(argv)
     if args.rescore is not None:
         print(rescore(args.rescore))
@@ -222,7 +225,11 @@ def main(argv: list[str] | None = None) -> int:
     assert _MEMORY is not None
     t0 = time.perf_counter()
     all_cases: list[Case] = []
-    for name in names:
+    if args.again is not None:
+        rows = json.loads(args.again.read_text(encoding="utf-8"))["rows"]
+        all_cases = [Case(*(r[k] for k in ("scenario", "obj", "moment", "fault", "trigger", "delay"))) for r in rows
+                     if verdict(r) in BAD]
+    for name in names if args.again is None else ():
         _, executed = baseline(ROOT / "scenarios" / f"{name}.yaml", _MEMORY)
         all_cases += cases(name, executed)
     if args.limit and len(all_cases) > args.limit:
@@ -246,13 +253,13 @@ def main(argv: list[str] | None = None) -> int:
     args.out.write_text(json.dumps({"machine": platform.processor() or platform.machine(), "wall_s": round(wall, 1),
                                     "runs": len(rows), "verdicts": dict(Counter(verdict(r) for r in rows)),
                                     "rows": rows}, indent=1), encoding="utf-8")
-    bad = sum(verdict(r) in ("crash", "lost", "incomplete (required)") for r in rows)
+    bad = sum(verdict(r) in BAD for r in rows)
     return 1 if bad else 0
 
 
 def _progress(i: int, n: int, row: dict[str, Any]) -> None:
     v = verdict(row)
-    if v in ("crash", "lost", "incomplete (required)"):
+    if v in BAD:
         print(f"[{i + 1}/{n}] {v}: {row['scenario']} {row['fault']} {row['obj']} at {row['moment']} "
               f"({row['trigger']} +{row['delay']:.2f} s): {row['crash'] or row['lost'] or row.get('failed')}",
               file=sys.stderr)
