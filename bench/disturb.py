@@ -226,8 +226,8 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     all_cases: list[Case] = []
     if args.again is not None:
-        rows = json.loads(args.again.read_text(encoding="utf-8"))["rows"]
-        all_cases = [Case(*(r[k] for k in ("scenario", "obj", "moment", "fault", "trigger", "delay"))) for r in rows
+        before = json.loads(args.again.read_text(encoding="utf-8"))["rows"]
+        all_cases = [Case(*(r[k] for k in ("scenario", "obj", "moment", "fault", "trigger", "delay"))) for r in before
                      if verdict(r) in BAD]
     for name in names if args.again is None else ():
         _, executed = baseline(ROOT / "scenarios" / f"{name}.yaml", _MEMORY)
@@ -237,19 +237,25 @@ def main(argv: list[str] | None = None) -> int:
         all_cases = [all_cases[int(i * step)] for i in range(args.limit)]
     print(f"{len(all_cases)} cases over {len(names)} scenarios", file=sys.stderr)
     rows: list[dict[str, Any]] = []
-    if args.workers > 1:
-        with multiprocessing.get_context("spawn").Pool(args.workers, initializer=_init) as pool:
-            for i, row in enumerate(pool.imap_unordered(run_case, all_cases)):
-                rows.append(row)
-                _progress(i, len(all_cases), row)
-    else:
-        for i, case in enumerate(all_cases):
-            rows.append(run_case(case, _MEMORY))
-            _progress(i, len(all_cases), rows[-1])
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    partial = args.out.with_suffix(".partial.jsonl")  # each row as it comes: an interrupted run keeps them
+    with partial.open("w", encoding="utf-8") as sink:
+        def keep(i: int, row: dict[str, Any]) -> None:
+            rows.append(row)
+            sink.write(json.dumps(row) + "\n")
+            sink.flush()
+            _progress(i, len(all_cases), row)
+        if args.workers > 1:
+            with multiprocessing.get_context("spawn").Pool(args.workers, initializer=_init) as pool:
+                for i, row in enumerate(pool.imap_unordered(run_case, all_cases)):
+                    keep(i, row)
+        else:
+            for i, case in enumerate(all_cases):
+                keep(i, run_case(case, _MEMORY))
+    partial.unlink()
     wall = time.perf_counter() - t0
     table = _table(rows)
     print(table)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({"machine": platform.processor() or platform.machine(), "wall_s": round(wall, 1),
                                     "runs": len(rows), "verdicts": dict(Counter(verdict(r) for r in rows)),
                                     "rows": rows}, indent=1), encoding="utf-8")
