@@ -270,7 +270,8 @@ class ScenarioRunner:
         lost = self.robot.lost()
         checks = [("held", "the hands end empty", "still held"),
                   ("on floor", "nothing lost on the floor", "on the floor"),
-                  ("off a surface", "everything the robot moved stands on a surface", "on no surface")]
+                  ("off a surface", "everything the robot moved stands on a surface", "on no surface"),
+                  ("tipped over", "everything the robot moved stands upright", "tipped over")]
         out = [{"expectation": text, "ok": not lost.get(key), "detail": f"{what}: {', '.join(lost[key])}"
                 if lost.get(key) else "", "check": "nothing lost"} for key, text, what in checks]
         scenario_floor = lost.get("put on the floor by the scenario")

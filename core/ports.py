@@ -195,7 +195,8 @@ class SimulationPort(RobotPort, Protocol):
 
     def lost(self) -> dict[str, list[str]]:
         """The nothing-lost checks: `{"held": [...], "on floor": [...],
-        "off a surface": [...]}` of the objects that fail them now."""
+        "off a surface": [...], "tipped over": [...]}` of the objects that
+        fail them now (and "put on the floor by the scenario", not a failure)."""
 
     def truth(self) -> World:
         """The world as it really is (not as perceived): expectations read it."""

@@ -32,6 +32,7 @@ REACH_X = (0.45, 0.62)
 #: Where a fault sets an object down for the robot when no spot is given:
 #: inside that band, clear of its corners (the arms are at their limits there).
 SET_DOWN_X, SET_DOWN_Y = (0.47, 0.60), 0.42
+TIPPED = 0.6  # radians from upright: an object lying on its side
 HAND_ROOM = 0.07  # metres of clear table around a spot chosen for an object (a hand fits)
 
 
@@ -270,15 +271,16 @@ class Disturber:
     def lost(self) -> dict[str, list[str]]:
         """What fails the checks now: a hand not empty; something on the floor
         the scenario did not put there; an object the robot handled that
-        stands on no surface (on a table, on or in another object)."""
+        stands on no surface (a table, on or in another object), or lies
+        tipped over."""
         s = self.live
         floor = self.on_floor()
         held = sorted(v.name for v in s.held.values())
-        unsupported = [n for n in sorted(s.handled) if n in s.bodies and n not in held and n not in floor
-                       and not self._supported(n)]
+        standing = [n for n in sorted(s.handled) if n in s.bodies and n not in held and n not in floor]
         return {"held": held, "on floor": sorted(n for n in floor if n not in self.floored),
-                "off a surface": unsupported, "put on the floor by the scenario": sorted(
-                    n for n in floor if n in self.floored)}
+                "off a surface": [n for n in standing if s.tilt(n) <= TIPPED and not self._supported(n)],
+                "tipped over": [n for n in standing if s.tilt(n) > TIPPED],
+                "put on the floor by the scenario": sorted(n for n in floor if n in self.floored)}
 
     def on_floor(self) -> list[str]:
         """Every object lying on the floor (well below the tables' top)."""
