@@ -332,8 +332,8 @@ class Scene:
         """Hold `name` in `hand`: a fixed constraint at the current relative pose."""
         arm = self.robot.arms[hand]
         ee_pos, ee_orn = self.robot.ee_pose(hand)
-        if at_hand:
-            self.set_pose(name, ee_pos, ee_orn)
+        if at_hand:  # held from the start: upright in the hand, as if it had been grasped standing
+            self.set_pose(name, ee_pos, (0.0, 0.0, 0.0, 1.0))
         pos, orn = self.pose(name)
         inv_pos, inv_orn = p.invertTransform(list(ee_pos), list(ee_orn))
         rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
