@@ -72,9 +72,7 @@ class Disturber:
         wx, wy = table.to_world(*xy)
         margin = min(shape.half[0], shape.half[1])
         if not table.contains_xy(wx, wy, margin=margin):
-            lo, hi = TABLE_X - TABLE_HALF[0] + margin, TABLE_X + TABLE_HALF[0] - margin
-            return (f"({xy[0]:.3f}, {xy[1]:.3f}) is off table '{table.name}'; expected x in [{lo:.3f}, {hi:.3f}] "
-                    f"and y in [{-TABLE_HALF[1] + margin:.3f}, {TABLE_HALF[1] - margin:.3f}]")
+            return table.off_table(xy[0], xy[1], margin)
         taken = self._taken_by(table, (wx, wy), shape, ignore)
         if taken is not None:
             return f"({xy[0]:.3f}, {xy[1]:.3f}) on table '{table.name}' is taken by '{taken}'; expected a free spot"
@@ -201,11 +199,11 @@ class Disturber:
         for x, y in candidates:
             wxy = (float(x), float(y))
             if table.contains_xy(*wxy, margin=margin) and self.live.is_free(wxy, r + room, ignore) \
-                    and self._clear_of_hands(wxy, r):
+                    and self._clear_of_arms(wxy, r):
                 return wxy
         return None
 
-    def _clear_of_hands(self, wxy: tuple[float, float], r: float) -> bool:
+    def _clear_of_arms(self, wxy: tuple[float, float], r: float) -> bool:
         """Nobody puts a thing under the robot's arm (physics would knock it
         over, and the arm's way back would sweep it off the table)."""
         robot, c = self.live.robot, self.live.client

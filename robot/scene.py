@@ -43,6 +43,12 @@ class Table:
     def to_local(self, x: float, y: float) -> tuple[float, float]:
         return (x - self.offset[0], y - self.offset[1])
 
+    def off_table(self, x: float, y: float, margin: float) -> str:
+        """Why local (x, y) keeps no `margin` inside the table: the expected ranges."""
+        lo, hi = TABLE_X - TABLE_HALF[0] + margin, TABLE_X + TABLE_HALF[0] - margin
+        return (f"({x:.3f}, {y:.3f}) is off table '{self.name}'; expected x in [{lo:.3f}, {hi:.3f}] and y in "
+                f"[{-TABLE_HALF[1] + margin:.3f}, {TABLE_HALF[1] - margin:.3f}]")
+
     def contains_xy(self, x: float, y: float, margin: float = 0.0) -> bool:
         lx, ly = self.to_local(x, y)
         return abs(lx - TABLE_X) <= TABLE_HALF[0] - margin and abs(ly) <= TABLE_HALF[1] - margin
@@ -187,11 +193,8 @@ class Scene:
                 wx, wy = table.to_world(x, y)
                 margin = min(shape.half[0], shape.half[1])
                 if not table.contains_xy(wx, wy, margin=margin):
-                    lo, hi = TABLE_X - TABLE_HALF[0] + margin, TABLE_X + TABLE_HALF[0] - margin
                     raise SceneError(self.source, f"{field_}.position",
-                                     f"({x:.3f}, {y:.3f}) puts '{obj.name}' off table '{parent}'; expected x in "
-                                     f"[{lo:.3f}, {hi:.3f}] and y in [{-TABLE_HALF[1] + margin:.3f}, "
-                                     f"{TABLE_HALF[1] - margin:.3f}]")
+                                     f"'{obj.name}' at {table.off_table(x, y, margin)}")
             else:
                 spot = self.free_spot(parent, shape, rng)
                 if spot is None:
