@@ -178,6 +178,9 @@ def _parser() -> argparse.ArgumentParser:
     val.set_defaults(run=_cmd_validate)
     sch = sub.add_parser("schema", help="print the scenario format's JSON Schema")
     sch.set_defaults(run=_cmd_schema)
+    rpt = sub.add_parser("report", help="an HTML page for a run folder (bt-exec run --out) or a batch folder")
+    rpt.add_argument("folder", type=Path, help="a run's --out folder, or a batch's --out folder")
+    rpt.set_defaults(run=_cmd_report)
     dot = sub.add_parser("dot", help="export the executive's behaviour tree (Graphviz dot; SVG/PNG with Graphviz)")
     dot.add_argument("--out", type=Path, default=None, help="file to write (default: print the dot text)")
     dot.set_defaults(run=_cmd_dot)
@@ -228,6 +231,15 @@ def _cmd_validate(args: argparse.Namespace) -> int:
         for w in warnings:
             print(f"  warning: {w}")
     return EXIT_BAD_INPUT if bad else EXIT_OK
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from bt_exec import html_report  # matplotlib and Pillow load for this command only
+
+    batch = (args.folder / "summary.json").exists()
+    page = html_report.batch_page(args.folder) if batch else html_report.run_page(args.folder)
+    print(f"wrote {page}")
+    return EXIT_OK
 
 
 def _cmd_schema(args: argparse.Namespace) -> int:

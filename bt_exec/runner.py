@@ -17,7 +17,7 @@ from typing import Any
 
 import py_trees
 
-from bt_exec import expectations, keys
+from bt_exec import expectations, keys, timeline
 from bt_exec.backends import load_memory, make_robot
 from bt_exec.eventlog import EventLog
 from bt_exec.scenario import Scenario, ScenarioError, TimelineEvent
@@ -28,6 +28,7 @@ from bt_exec.tree.command import CommandIntake
 from bt_exec.tree.context import ExecutiveContext, Settings
 from bt_exec.tree.perceive import Perceive
 from bt_exec.tree.robot_turn import Execute
+from bt_exec.tree.svg import tree_svg
 from core.faults import FaultKind
 from core.jobs import SimTimeExecutor
 from core.language import Behaviour, parse_behaviour
@@ -324,6 +325,8 @@ class ScenarioRunner:
                 f.write(json.dumps(e, default=str) + "\n")
         (self.out / "report.json").write_text(json.dumps(report.to_dict(), indent=1, default=str), encoding="utf-8")
         write_dot(self.root, self.out / "tree.dot")
+        (self.out / "tree.svg").write_text(tree_svg(self.root), encoding="utf-8")
+        timeline.draw(timeline.from_events(events), self.out / "timeline.png", title=self.scenario.name)
 
     def _snapshot(self, b: Behaviour | None, final: bool = False) -> None:
         assert self.out is not None

@@ -33,6 +33,7 @@ def test_scenario(path: Path, memory: EpisodicMemory, tmp_path: Path) -> None:
     assert report.success, f"{path.name}: " + "; ".join(failed)
     assert (tmp_path / "events.jsonl").exists() and (tmp_path / "report.json").exists()
     assert (tmp_path / "tree.dot").read_text().startswith("digraph")
+    assert (tmp_path / "timeline.png").stat().st_size > 10_000 and "<svg" in (tmp_path / "tree.svg").read_text()
 
 
 def test_there_are_the_three_experiments_and_twelve_more() -> None:
