@@ -26,7 +26,7 @@ from bt_exec.backends import BackendError
 from bt_exec.runner import ScenarioRunner
 from bt_exec.scenario import load_scenario, schema
 from bt_exec.tree.build import build_tree, write_dot
-from core.cli_types import OneLineParser, seed_arg
+from core.cli_types import OneLineParser, int_in, seed_arg
 from core.errors import BehaviourError, BtExecError, InputError
 from core.language import parse_behaviour, parse_sequence
 from core.paths import writable_file, writable_folder
@@ -178,6 +178,16 @@ def _parser() -> argparse.ArgumentParser:
     val.set_defaults(run=_cmd_validate)
     sch = sub.add_parser("schema", help="print the scenario format's JSON Schema")
     sch.set_defaults(run=_cmd_schema)
+    bat = sub.add_parser("batch", help="many scenario runs (seeds x layouts) on Ray, with summaries")
+    bat.add_argument("scenarios", type=Path, nargs="+", help="scenario YAML files")
+    bat.add_argument("--seeds", default=None, help="seeds, e.g. 0-9 or 1,4,7 (default: each file's own)")
+    bat.add_argument("--layouts", type=int_in(0, 100_000), default=0,
+                     help="random layouts per scenario (every object moved by up to 3 cm; default 0: as written)")
+    bat.add_argument("--workers", type=int_in(1, 512), default=None, help="worker processes (default: the cores)")
+    bat.add_argument("--address", default=None, help="HOST:PORT of a running Ray head node (default: start Ray here)")
+    bat.add_argument("--out", type=Path, required=True, help="the batch folder: runs/, summary.json, .csv, .md")
+    bat.add_argument("--resume", action="store_true", help="skip the runs the folder already holds finished")
+    bat.set_defaults(run=_cmd_batch)
     rpt = sub.add_parser("report", help="an HTML page for a run folder (bt-exec run --out) or a batch folder")
     rpt.add_argument("folder", type=Path, help="a run's --out folder, or a batch's --out folder")
     rpt.set_defaults(run=_cmd_report)
@@ -231,6 +241,27 @@ def _cmd_validate(args: argparse.Namespace) -> int:
         for w in warnings:
             print(f"  warning: {w}")
     return EXIT_BAD_INPUT if bad else EXIT_OK
+
+
+def _cmd_batch(args: argparse.Namespace) -> int:
+    from bt_exec import batch
+
+    problems = batch.check_files(args.scenarios)
+    for line in problems:
+        print(f"bt-exec: error: {line}", file=sys.stderr)
+    if problems:
+        return EXIT_BAD_INPUT
+    seeds = batch.parse_seeds(args.seeds) if args.seeds is not None else None
+    runs = batch.plan(args.scenarios, seeds, args.layouts)
+    writable_folder(args.out, "--out")
+    summary = batch.run_batch(runs, args.out, workers=args.workers, address=args.address, resume=args.resume,
+                              progress=sys.stderr.isatty())
+    t = summary["totals"]
+    print(f"{t['passed']}/{t['runs']} runs succeeded in {t['wall_s']:.1f} s wall ({t['workers']} workers, "
+          f"start-up {t['startup_s']:.1f} s); summaries in {args.out}")
+    for cls, n in t["failure_classes"].items():
+        print(f"  {n} x {cls}")
+    return EXIT_OK if t["passed"] == t["runs"] else EXIT_FAILED
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
