@@ -39,8 +39,10 @@ def _resolve(table: dict[str, str], name: str, what: str) -> Any:
         raise BackendError(f"the {what} backend '{name}' cannot be imported ({exc})") from None
 
 
-def make_robot(world: World, source: str, *, seed: int, name: str = "pybullet") -> SimulationPort:
-    robot: SimulationPort = _resolve(ROBOTS, name, "robot")(world, source, seed=seed)
+def make_robot(world: World, source: str, *, seed: int, name: str = "pybullet", gui: bool = False) -> SimulationPort:
+    """`gui`: the robot shows its live scene in a window (a factory without a GUI is asked only when it is set)."""
+    options = {"gui": True} if gui else {}
+    robot: SimulationPort = _resolve(ROBOTS, name, "robot")(world, source, seed=seed, **options)
     return robot
 
 

@@ -26,6 +26,7 @@ from bt_exec.backends import BackendError
 from bt_exec.runner import ScenarioRunner
 from bt_exec.scenario import load_scenario, schema
 from bt_exec.tree.build import build_tree, write_dot
+from bt_exec.video import FPS as VIDEO_FPS
 from core.cli_types import OneLineParser, int_in, seed_arg
 from core.errors import BehaviourError, BtExecError, InputError
 from core.language import parse_behaviour, parse_sequence
@@ -172,6 +173,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--snapshots", action="store_true", help="PNGs of the scene at each behaviour boundary (needs --out)")
     run.add_argument("--engine", default="pyperplan", choices=available_engines())
     run.add_argument("--quiet", action="store_true", help="no live log, only the summary")
+    run.add_argument("--video", type=Path, metavar="FILE.mp4",
+                     help=f"the overview camera as an MP4, {VIDEO_FPS} frames per sim second, the behaviour as a caption")
+    run.add_argument("--gui", action="store_true", help="watch the live scene in PyBullet's window, in real time")
     run.set_defaults(run=_cmd_run)
     val = sub.add_parser("validate", help="check scenario files against the schema without running them")
     val.add_argument("scenarios", type=Path, nargs="+")
@@ -206,8 +210,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
     _one_torch_thread()
     _import_pybullet_quietly()
     echo = None if args.quiet else print
+    if args.gui and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+        raise InputError("--gui", "", "expected a display (DISPLAY is not set); run without --gui, or with --video")
+    if args.video is not None:
+        writable_file(args.video, "--video")  # before the run, not after it
     runner = ScenarioRunner(scenario, str(args.scenario), out=args.out, snapshots=args.snapshots, echo=echo,
-                            seed=args.seed, engine=args.engine)
+                            seed=args.seed, engine=args.engine, video=args.video, gui=args.gui)
     try:
         report = runner.run(progress=not args.quiet and sys.stderr.isatty())
     finally:

@@ -29,6 +29,8 @@ from bt_exec.tree.context import ExecutiveContext, Settings
 from bt_exec.tree.perceive import Perceive
 from bt_exec.tree.robot_turn import Execute
 from bt_exec.tree.svg import tree_svg
+from bt_exec.video import VideoRecorder
+from core.errors import BtExecError
 from core.faults import FaultKind
 from core.jobs import SimTimeExecutor
 from core.language import Behaviour, parse_behaviour
@@ -73,12 +75,15 @@ class ScenarioRunner:
     def __init__(self, scenario: Scenario, source: str = "<scenario>", *, memory: MemoryPort | None = None,
                  robot: SimulationPort | None = None, out: Path | None = None, snapshots: bool = False,
                  echo: Callable[[str], None] | None = None, seed: int | None = None,
-                 engine: str = "pyperplan") -> None:
+                 engine: str = "pyperplan", video: Path | None = None, gui: bool = False) -> None:
         self.scenario, self.source, self.out, self.snapshots = scenario, source, out, snapshots
+        self.video: VideoRecorder | None = None
         self.seed = scenario.seed if seed is None else seed
         repairer = RepairPlanner(engine)  # checks the engine name before the robot is built
         memory = memory if memory is not None else load_memory()
-        self.robot = robot if robot is not None else make_robot(scenario.world, source, seed=self.seed)
+        self.robot = robot if robot is not None else make_robot(scenario.world, source, seed=self.seed, gui=gui)
+        #: With a window to watch, the run keeps to real time.
+        self.real_time = gui
         self._sink = None
         if out is not None:
             out.mkdir(parents=True, exist_ok=True)
@@ -110,6 +115,12 @@ class ScenarioRunner:
         if snapshots and out is not None:
             self.ctx.on_boundary.append(self._snapshot)
         self._check_faults()
+        if video is not None:
+            try:
+                self.video = VideoRecorder(video)
+            except BtExecError:
+                self.close()
+                raise
 
     # -- the loop ----------------------------------------------------------------
     def run(self, progress: bool = False) -> Report:
@@ -129,6 +140,8 @@ class ScenarioRunner:
         try:
             while self.robot.time < limit:
                 self.step()
+                if self.real_time:
+                    time.sleep(max(0.0, self.robot.time - (time.perf_counter() - wall0)))
                 if bar is not None and int(self.robot.time) > bar.n:
                     bar.update(int(self.robot.time) - bar.n)
                 if self._calm():
@@ -166,6 +179,14 @@ class ScenarioRunner:
         self.tree.tick()
         self._tick_s.append((time.perf_counter() - t0, in_flight))
         self.perceive.see(self.robot.step())
+        if self.video is not None:
+            self.video.capture(self.robot.time, self.robot.frame, self._caption())
+
+    def _caption(self) -> str:
+        executing = self.bb.get(keys.EXECUTING)
+        if self.bb.get(keys.USER_ACTIVE):
+            return "the user acts; the robot watches"
+        return f"robot: {executing}" if executing is not None else "robot: idle"
 
     def close(self) -> None:
         if self._closed:
@@ -175,6 +196,8 @@ class ScenarioRunner:
         self.ctx.worker.close()
         self.robot.close()
         forget(self.namespace)
+        if self.video is not None:
+            self.video.close()
         if self._sink is not None:
             self._sink.close()
 

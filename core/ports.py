@@ -208,6 +208,9 @@ class SimulationPort(RobotPort, Protocol):
 
     def save_png(self, path: Path, size: tuple[int, int]) -> None: ...
 
+    def frame(self, size: tuple[int, int]) -> bytes:
+        """The overview camera as raw RGB bytes, row by row (`size` is width, height)."""
+
     def close(self) -> None: ...
 
 

@@ -22,7 +22,7 @@ from robot.execution import CONTROL_DT, SUBSTEPS, Execution, Planning
 from robot.feasibility import ArmFeasibility
 from robot.geometry import top
 from robot.perception import Perception, in_view, read_world
-from robot.render import save_png
+from robot.render import render, save_png
 from robot.scene import Scene, Snapshot
 from robot.user import SimulatedUser, UserRecognizer
 
@@ -47,8 +47,9 @@ class Timing:
 
 class RobotController:
     def __init__(self, world: World, source: str = "<world>", *, planner: str = "RRTConnect",
-                 plan_timeout: float = 1.0, seed: int = 0, user_table: str | None = None) -> None:
-        self.live = Scene(world, source)
+                 plan_timeout: float = 1.0, seed: int = 0, user_table: str | None = None, gui: bool = False) -> None:
+        #: `gui`: the live scene in PyBullet's GUI window (the planning copy stays headless).
+        self.live = Scene(world, source, gui=gui)
         try:
             self.planning = Planning(Scene(world, source, planning=True), lambda: self.live.time, planner=planner,
                                      timeout=plan_timeout,
@@ -238,6 +239,9 @@ class RobotController:
 
     def save_png(self, path: Path, size: tuple[int, int] = (480, 360)) -> None:
         save_png(self.live, path, size=size)
+
+    def frame(self, size: tuple[int, int] = (480, 360)) -> bytes:
+        return render(self.live, size=size).tobytes()
 
     def things_on_floor(self) -> list[str]:
         return self.disturber.on_floor()

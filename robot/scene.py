@@ -21,7 +21,7 @@ import pybullet as p
 from core.catalogue import affordances_of
 from core.world import HANDS, Hand, World, WorldObject
 from robot.body import EE_LINK, Robot
-from robot.errors import SceneError
+from robot.errors import RobotError, SceneError
 from robot.shapes import Shape, has_model, shape_of
 
 TABLE_TOP = 0.72
@@ -93,8 +93,13 @@ class Snapshot:
 
 
 class Scene:
-    def __init__(self, world: World, source: str = "<world>", *, planning: bool = False) -> None:
-        self.client = p.connect(p.DIRECT)
+    def __init__(self, world: World, source: str = "<world>", *, planning: bool = False, gui: bool = False) -> None:
+        self.client = p.connect(p.GUI if gui else p.DIRECT)
+        if self.client < 0:
+            raise RobotError("PyBullet could not open its GUI window (is there a display? one GUI per process)")
+        if gui:
+            p.configureDebugVisualizer(p.COV_ENABLE_GUI, 0, physicsClientId=self.client)
+            p.resetDebugVisualizerCamera(1.8, 180.0, -35.0, [0.5, 0.0, 0.7], physicsClientId=self.client)
         self.source = source
         #: A planning copy: held objects follow the hand kinematically.
         self.planning = planning
