@@ -32,6 +32,11 @@ class Perception:
     #: Where each object was when last seen.
     seen: dict[str, tuple[float, float, float]] = field(default_factory=dict)
     renders: int = 0
+    #: The last world read and the state it was read from: the executive asks
+    #: every tick, and between two ticks where nothing moved the answer is
+    #: the same (a read costs about 1 ms: relations, corridors, validation).
+    _memo: tuple[tuple[object, ...], World] | None = None
+    reads: int = 0
 
     def look(self) -> set[str]:
         """Render the head camera's mask; returns the objects visible now."""
@@ -77,7 +82,30 @@ class Perception:
 
     def world(self, *, everything: bool = False) -> World:
         """The perceived world state (`everything`: as if all were in view)."""
-        return read_world(self.scene, list(self.scene.bodies) if everything else self.known())
+        names = list(self.scene.bodies) if everything else self.known()
+        key = _state(self.scene, names)
+        if self._memo is not None and self._memo[0] == key:
+            return self._memo[1]
+        self.reads += 1
+        world = read_world(self.scene, names)
+        self._memo = (key, world)
+        return world
+
+
+#: Positions closer than this read as the same state: objects at rest on a
+#: table jitter by under a micrometre every physics step (Bullet never puts
+#: them to sleep here), and every relation `read_world` derives has a
+#: threshold of millimetres.
+STILL = 1e-5
+
+
+def _state(scene: Scene, names: list[str]) -> tuple[object, ...]:
+    """Everything `read_world` reads: the poses of all bodies (to `STILL`),
+    what is held, the base, and the objects' attributes."""
+    return (tuple(names), tuple((h, v.name) for h, v in scene.held.items()), scene.robot.pose,
+            tuple(tuple(round(c / STILL) for c in scene.position(n)) for n in scene.bodies),
+            tuple((a.category, tuple(a.contains), a.watered, a.toasted, a.running_until is not None, a.origin_table)
+                  for a in scene.attrs.values()), tuple(scene.bodies))
 
 
 def read_world(scene: Scene, names: list[str]) -> World:

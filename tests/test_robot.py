@@ -194,3 +194,21 @@ def test_motion_query_from_a_start_in_collision_returns_a_reason() -> None:
         assert planner.plan("right", arm.rest).ok
     finally:
         s.close()
+
+
+@pytest.mark.slow
+def test_the_perceived_world_is_read_again_only_when_something_moved() -> None:
+    from robot.perception import read_world
+
+    for c in controller(example("obstruction")[0]):
+        for _ in range(30):
+            c.step()
+            assert c.world() == read_world(c.live, c.perception.known())  # the memo never answers stale
+        first, reads = c.world(), c.perception.reads
+        assert c.world() is first and c.perception.reads == reads  # nothing moved: no new read
+        name = next(iter(c.live.bodies))
+        x, y, z = c.live.position(name)
+        c.live.set_pose(name, (x, y + 0.03, z), c.live.pose(name)[1])
+        moved = c.world()
+        assert moved is not first and c.perception.reads == reads + 1
+        assert moved == read_world(c.live, c.perception.known()) != first
