@@ -58,6 +58,9 @@ class RobotController:
             self.live.close()
             raise
         self.seed = seed
+        # what the check rules out the execution skips too, and what it chose the execution does
+        self.planning.scene.spot_vetoes = self.live.spot_vetoes
+        self.planning.scene.spot_chosen = self.live.spot_chosen
         self.perception = Perception(self.live)
         self.perception.look_around()
         self.user = SimulatedUser(self.live, user_table)

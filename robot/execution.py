@@ -333,8 +333,11 @@ class Execution:
             return True
         if isinstance(prim, LetGo):
             if self._t == 0.0:
-                live.detach(prim.hand)
+                name = live.detach(prim.hand)
                 self._holding.pop(prim.hand, None)
+                if name is not None:  # let go: the next handling of it chooses its spots afresh
+                    live.spot_chosen.pop(name, None)
+                    live.spot_vetoes.pop(name, None)
             return self._t >= prim.settle
         if isinstance(prim, Turn):
             return self._follow(prim)

@@ -13,12 +13,16 @@ from collections.abc import Callable
 import numpy as np
 
 from core.actions import GroundAction
+from core.language import Behaviour
 from core.reasons import Reason, ReasonKind
 from core.world import World
 from robot.execution import Planned, Planning, plan_primitive, plan_turn
 from robot.geometry import corridor_blockers
 from robot.scene import Scene, Snapshot
-from robot.skills import Grab, Home, LetGo, Line, Reach, Turn, primitives
+from robot.skills import Grab, Home, LetGo, Line, Reach, Turn, primitives, set_down_spot
+
+#: Set-down spots tried before a locate's geometric failure is final.
+SPOT_TRIES = 6
 
 
 class ArmFeasibility:
@@ -54,6 +58,27 @@ class ArmFeasibility:
                               objects=blockers, hand=action.hand)
         if action.hand is not None and action.hand not in scene.held and action.action not in ("grasp", "push"):
             return None  # the symbolic check owns "not held"
+        reason = None
+        for _ in range(SPOT_TRIES):
+            with scene.saved():
+                held = dict(scene.held)
+                reason = self._run(scene, action)
+                if reason is None and action.action in ("locate-back", "locate-table") and action.hand is not None:
+                    # the whole set-down: the hand must also let go there and draw back
+                    x = action.args[0]
+                    reason = self._run(scene, GroundAction(Behaviour(x, "release", x), "release", (x, action.hand),
+                                                           action.hand))
+                scene.held = held
+            spot = set_down_spot(scene, action, np.random.default_rng(self.seed))
+            if spot is not None and reason is None:
+                scene.spot_chosen[action.args[0]] = spot  # the execution puts it down here
+            if reason is None or spot is None or reason.kind not in (ReasonKind.NO_PATH, ReasonKind.UNREACHABLE):
+                return reason
+            # the arm cannot put it down there: another spot on the table, if any
+            scene.spot_vetoes.setdefault(action.args[0], []).append(spot)
+        return reason
+
+    def _run(self, scene: Scene, action: GroundAction) -> Reason | None:
         rng = np.random.default_rng(self.seed)
         for prim in primitives(scene, action, rng):
             if isinstance(prim, Reach | Line | Home):

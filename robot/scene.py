@@ -11,7 +11,7 @@ live state into it), so planning never moves what the live world shows.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 
@@ -118,6 +118,15 @@ class Scene:
         self.disturbances = 0
         #: Every object the robot has held (the nothing-lost checks).
         self.handled: set[str] = set()
+        #: Set-down spots where the arm could not put an object down (its
+        #: geometric check found the reach or the descent blocked), per
+        #: object: the next choice skips them.  The live and the planning
+        #: scene share one dict (`RobotController`).
+        self.spot_vetoes: dict[str, list[tuple[float, float]]] = {}
+        #: The set-down spot the geometric check last accepted per object
+        #: (shared the same way): the execution puts it down there, not at a
+        #: spot it would pick again from a scene a few millimetres different.
+        self.spot_chosen: dict[str, tuple[float, float]] = {}
         self._positions: dict[str, tuple[float, float, float]] = {}
         try:
             self._build(world)
@@ -389,9 +398,11 @@ class Scene:
     # -- surfaces --------------------------------------------------------------
     def free_spot(self, support: str, shape: Shape, rng: np.random.Generator, *,
                   near: tuple[float, float] | None = None, ignore: tuple[str, ...] = (),
-                  tries: int = 300) -> tuple[float, float] | None:
+                  tries: int = 300, reject: Callable[[tuple[float, float]], bool] | None = None,
+                  ) -> tuple[float, float] | None:
         """A free (x, y) on a table or on top of a flat object: sampled,
-        checked against every other object's footprint, nearest `near` first."""
+        checked against every other object's footprint, nearest `near` first
+        (`reject`: spots ruled out besides)."""
         r = math.hypot(shape.half[0], shape.half[1])
         if support in self.tables:
             t = self.tables[support]
@@ -404,8 +415,9 @@ class Scene:
         if near is not None:
             candidates = candidates[np.argsort(np.linalg.norm(candidates - np.array(near), axis=1))]
         for x, y in candidates:
-            if self.is_free((float(x), float(y)), r, ignore):
-                return (float(x), float(y))
+            xy = (float(x), float(y))
+            if self.is_free(xy, r, ignore) and (reject is None or not reject(xy)):
+                return xy
         return None
 
     def standing(self, ignore: tuple[str, ...] = ()) -> Iterator[tuple[str, tuple[float, float, float], Shape]]:

@@ -151,18 +151,11 @@ def primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) -> 
         return [Reach(hand, _above(scene, x, above, top(scene, y) + 0.06, held_now), _orn(scene, hand)),
                 Fingers(hand, 0.08), LetGo(hand, 0.8), Home(hand, (x,))]
     if name.startswith("locate"):
-        if name == "locate-back":
-            a = scene.attrs[x]
-            if a.origin_xy is not None and _free(scene, a.origin_xy, x):
-                spot = a.origin_xy
-            else:
-                spot = _table_spot(scene, x, a.origin_table, rng, a.origin_xy, hand=hand)
+        table_spot = set_down_spot(scene, action, rng)
+        if table_spot is not None:
+            spot = table_spot
             z = TABLE_TOP
-            support: tuple[str, ...] = (a.origin_table,)
-        elif name == "locate-table":
-            held_pos = scene.position(x)
-            spot = _table_spot(scene, x, args[2], rng, (held_pos[0], held_pos[1]))
-            z, support = TABLE_TOP, (args[2],)
+            support: tuple[str, ...] = (scene.attrs[x].origin_table if name == "locate-back" else args[2],)
         else:
             s = args[1]
             spot = _surface_spot(scene, s, x) if category(scene.attrs[s].category).flat else \
@@ -290,6 +283,35 @@ def _free(scene: Scene, xy: tuple[float, float], x: str) -> bool:
     return scene.is_free(xy, r, (x,))
 
 
+def set_down_spot(scene: Scene, action: GroundAction, rng: np.random.Generator) -> tuple[float, float] | None:
+    """Where `locate-back` or `locate-table` puts the held object down on its
+    table (None for the other locates, whose spot is their support's): its
+    original place when free, else a free spot nearest it (or nearest the
+    hand), never one the arm already failed at (`Scene.spot_vetoes`)."""
+    name, args, hand = action.action, action.args, action.hand
+    x = args[0]
+    if name not in ("locate-back", "locate-table"):
+        return None
+    chosen = scene.spot_chosen.get(x)
+    if chosen is not None and _free(scene, chosen, x) and not _vetoed(scene, x, chosen):
+        return chosen
+    if name == "locate-back":
+        a = scene.attrs[x]
+        if a.origin_xy is not None and _free(scene, a.origin_xy, x) and not _vetoed(scene, x, a.origin_xy):
+            return a.origin_xy
+        return _table_spot(scene, x, a.origin_table, rng, a.origin_xy, hand=hand)
+    held_pos = scene.position(x)
+    return _table_spot(scene, x, args[2], rng, (held_pos[0], held_pos[1]))
+
+
+#: A spot this close to a vetoed one is vetoed too (what blocked the arm there blocks it nearby).
+VETO_RADIUS = 0.08
+
+
+def _vetoed(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
+    return any(math.dist(xy, v) < VETO_RADIUS for v in scene.spot_vetoes.get(x, ()))
+
+
 def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
                 near: tuple[float, float] | None = None, hand: Hand | None = None) -> tuple[float, float]:
     """A free spot in easy reach that blocks nobody's approach, nearest
@@ -306,12 +328,16 @@ def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
         for ly in np.arange(-0.48, 0.49, 0.03):
             xy = t.to_world(float(lx), float(ly))
             if not scene.is_free(xy, r, (x,)) or in_corridor_of_any(scene, xy, r, (x,)) or \
-                    not _hand_room(scene, xy, x):
+                    not _hand_room(scene, xy, x) or _vetoed(scene, x, xy):
                 continue
             d = math.dist(xy, near)
             if best is None or d < best[0]:
                 best = (d, xy)
     if best is None:
-        spot = scene.free_spot(table, shape, rng, near=near, ignore=(x,))
+        # sampled over the reachable part of the table, still blocking nobody's approach
+        spot = scene.free_spot(table, shape, rng, near=near, ignore=(x,), reject=lambda xy: _vetoed(scene, x, xy) or (
+            in_corridor_of_any(scene, xy, r, (x,)) or not _hand_room(scene, xy, x)))
+        if spot is None:
+            spot = scene.free_spot(table, shape, rng, near=near, ignore=(x,), reject=lambda xy: _vetoed(scene, x, xy))
         return spot if spot is not None else t.to_world(0.5, 0.0)
     return best[1]
