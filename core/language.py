@@ -54,22 +54,34 @@ class Verb:
     #: world does not show (a part with one is never taken as achieved);
     #: None for none that matters (grasp, move, drive).
     achieves: Achieves | None = None
+    #: Argument types for the memory's typed decoding, as affordances or
+    #: names of the catalogue's categories (any one will do; empty: any object):
+    #: what the subject must afford, and what the object must ("table" for
+    #: the table, "self" for the subject itself).  A name outside the
+    #: catalogue has unknown affordances and fits anywhere.
+    subject_takes: tuple[str, ...] = ("graspable",)
+    object_takes: tuple[str, ...] = ()
 
 
 #: Every verb, in the contract's order, then the project's additions.
+_TO = ("receptacle", "place", "box", "appliance", "support", "table")  # where a held object can be taken
 VERB_DECLARATIONS: tuple[Verb, ...] = (
     Verb("grasp", True, ("grasp",)),
-    Verb("move", False, ("move-to-item", "move-to-table")),
-    Verb("pour", False, ("pour", "water"), subject_affordance="pourable", achieves="applied"),
-    Verb("sprinkle", False, ("sprinkle",), subject_affordance="shaker", achieves="applied"),
-    Verb("squeeze", False, ("squeeze",), subject_affordance="squeezer", achieves="applied"),
-    Verb("put", False, ("put",), achieves="inside"),
+    Verb("move", False, ("move-to-item", "move-to-table"), object_takes=_TO),
+    Verb("pour", False, ("pour", "water"), subject_affordance="pourable", achieves="applied",
+         subject_takes=("pourable",), object_takes=("receptacle",)),
+    Verb("sprinkle", False, ("sprinkle",), subject_affordance="shaker", achieves="applied",
+         subject_takes=("shaker",), object_takes=("receptacle",)),
+    Verb("squeeze", False, ("squeeze",), subject_affordance="squeezer", achieves="applied",
+         subject_takes=("squeezer",), object_takes=("receptacle",)),
+    Verb("put", False, ("put",), achieves="inside", object_takes=("appliance",)),
     Verb("locate", False, ("locate-on", "locate-at-place", "locate-table", "locate-back"), gaze="hand",
-         achieves="on"),
+         achieves="on", object_takes=("self", *_TO)),
     Verb("release", True, ("release",), ends_part=True, gaze="hand", achieves="hand"),
-    Verb("push", True, ("push",), achieves="unknown"),
-    Verb("wait", True, ("wait",), achieves="unknown"),
-    Verb("throw", False, ("throw",), ends_part=True, achieves="inside"),
+    Verb("push", True, ("push",), achieves="unknown", subject_takes=("button",)),
+    Verb("wait", True, ("wait",), achieves="unknown", subject_takes=("appliance",)),
+    Verb("throw", False, ("throw",), ends_part=True, achieves="inside", subject_takes=("toy",),
+         object_takes=("box",)),
     #: `T go T` drives the base to table T.  Only repair produces it.
     Verb("go", True, ("go",), gaze="ahead", contract=False),
     # a verb added here takes `memory=False` until the memory is retrained with it

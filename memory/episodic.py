@@ -71,6 +71,9 @@ class EpisodicMemory:
             raise EpisodicMemoryError(f"beam must be 1 or more, got {beam}")
         self.net, self.vocab, self.path, self.beam = net.eval(), vocab, path, beam
         self.constrained = True
+        #: Typed decoding: each verb's objects only of the kinds it takes
+        #: (`core.language.Verb.object_takes`); False decodes untyped, for measuring.
+        self.typed = True
         self.payload = payload or {}
 
     @classmethod
@@ -99,7 +102,7 @@ class EpisodicMemory:
         examples = [Example(_command(c), _objects(o), ()) for c, o in pairs]
         with torch.inference_mode():
             return [plan for plan, _ in predict(self.net, self.vocab, examples, constrained=self.constrained,
-                                                beam=self.beam)]
+                                                beam=self.beam, typed=self.typed)]
 
     def from_user_behaviors(self, behaviours: Sequence[Behaviour | tuple[str, str, str]],
                             objects: Sequence[str]) -> list[Behaviour]:
@@ -117,5 +120,5 @@ class EpisodicMemory:
                     raise PrefixError(f"user behaviour '{b}' names '{n}', which is not in the object list")
         with torch.inference_mode():
             ((plan, _),) = predict(self.net, self.vocab, [Example("", names, (), prefix=prefix)], mode="hall",
-                                   constrained=self.constrained, beam=self.beam)
+                                   constrained=self.constrained, beam=self.beam, typed=self.typed)
         return plan

@@ -9,10 +9,13 @@ object is its subject.  Masks over the symbols hold decoding to that.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import torch
 from torch import Tensor
 
-from core.language import MEMORY_VERBS, ONE_OBJECT_VERBS
+from core.catalogue import affordances_of, categories_of
+from core.language import MEMORY_VERBS, ONE_OBJECT_VERBS, VERB
 
 #: Fixed output symbols; pointers to objects follow them.
 EOS, TABLE, BUTTON = 0, 1, 2
@@ -45,3 +48,88 @@ def grammar_mask(table: Tensor, one_object: Tensor, pos: Tensor, subject: Tensor
         own = torch.full_like(mask, float("-inf")).scatter_(1, subject.unsqueeze(1), 0.0)  # (B, n)
         mask = torch.where(only_subject.unsqueeze(-1), own, mask)
     return mask
+
+
+def entry_affordances(name: str) -> frozenset[str] | None:
+    """What a listed object affords and the categories it is of, from the
+    catalogue; None outside it (unknown: fits anywhere)."""
+    cats = categories_of(name)
+    if not cats:
+        return None
+    return frozenset(cats).union(*(affordances_of(name, c) for c in cats))
+
+
+def _takes(kinds: tuple[str, ...], affords: frozenset[str] | None) -> bool:
+    return not kinds or affords is None or bool(affords & set(kinds))
+
+
+def typed_tables(listed: Sequence[Sequence[str]], n_entries: int) -> dict[str, Tensor]:
+    """Typed decoding's masks for a batch of distinct-object lists, from each
+    verb's declared argument types (`core.language.Verb.subject_takes`,
+    `object_takes`): `typed_subject` (B, n), the symbols that may start a
+    triple; `typed_verb` (B, n, n), given the subject symbol, the symbols
+    allowed next; `typed_object` (B, N_FIXED, n), given the verb symbol, the
+    symbols allowed as its object.  A verb is allowed only when some object
+    fits it, so no position is ever left without a symbol."""
+    n = N_FIXED + n_entries
+    b = len(listed)
+    subject_ok = torch.zeros(b, n, dtype=torch.bool)
+    verb_ok = torch.zeros(b, n, n, dtype=torch.bool)
+    object_ok = torch.zeros(b, N_FIXED, n, dtype=torch.bool)
+    for i, names in enumerate(listed):
+        affords: list[frozenset[str] | None] = [entry_affordances(x) for x in names]
+        for v_id in VERB_IDS:
+            verb = VERB[FIXED[v_id]]
+            if verb.one_object:  # its object is its subject (the plain grammar sees to that)
+                object_ok[i, v_id] = True
+                continue
+            object_ok[i, v_id, TABLE] = "table" in verb.object_takes or not verb.object_takes
+            for e, a in enumerate(affords):
+                object_ok[i, v_id, N_FIXED + e] = _takes(tuple(k for k in verb.object_takes if k != "self"), a) \
+                    or "self" in verb.object_takes
+        subjects = [(BUTTON, frozenset({"button"}))] + [(N_FIXED + e, a) for e, a in enumerate(affords)]
+        for sym, a in subjects:
+            for v_id in VERB_IDS:
+                verb = VERB[FIXED[v_id]]
+                if not _takes(verb.subject_takes, a) or (sym == BUTTON) != (verb.subject_takes == ("button",)):
+                    continue
+                # the object must fit too: itself for one-object verbs, a listed receiver (or the table) otherwise
+                if verb.one_object or bool(object_ok[i, v_id].any()):
+                    verb_ok[i, sym, v_id] = True
+            subject_ok[i, sym] = bool(verb_ok[i, sym].any())
+        subject_ok[i, EOS] = True
+    return {"typed_subject": subject_ok, "typed_verb": verb_ok, "typed_object": object_ok}
+
+
+def typed_mask(enc: dict[str, Tensor], pos: Tensor, subject: Tensor, verb: Tensor) -> Tensor:
+    """The additive mask (B, n) of typed decoding at triple positions `pos`."""
+    rows = torch.arange(pos.size(0), device=pos.device)
+    allowed = torch.where((pos == 0).unsqueeze(-1), enc["typed_subject"],
+                          torch.where((pos == 1).unsqueeze(-1), enc["typed_verb"][rows, subject],
+                                      enc["typed_object"][rows, verb.clamp(min=0, max=N_FIXED - 1)]))
+    return torch.zeros(allowed.shape, device=pos.device).masked_fill(~allowed, float("-inf"))
+
+
+def well_typed(plan: Sequence[tuple[str, str, str]]) -> bool:
+    """Whether every triple's subject and object are of the kinds its verb
+    declares (names outside the catalogue fit anywhere)."""
+    for s, v, o in plan:
+        verb = VERB.get(v)
+        if verb is None:
+            return False
+        if s == "button" or verb.subject_takes == ("button",):
+            if (s == "button") != (verb.subject_takes == ("button",)):
+                return False
+        elif not _takes(verb.subject_takes, entry_affordances(s)):
+            return False
+        if verb.one_object:
+            if o != s:
+                return False
+            continue
+        if o == "table":
+            if verb.object_takes and "table" not in verb.object_takes:
+                return False
+        elif not (o == s and "self" in verb.object_takes) and not _takes(
+                tuple(k for k in verb.object_takes if k != "self"), entry_affordances(o)):
+            return False
+    return True

@@ -27,7 +27,7 @@ import torch.nn.functional as F
 from torch import Tensor, nn
 from torch.nn.utils.rnn import pack_padded_sequence, pad_packed_sequence
 
-from memory.grammar import EOS, N_FIXED, grammar_mask, grammar_table
+from memory.grammar import EOS, N_FIXED, grammar_mask, grammar_table, typed_mask
 from memory.layers import SRU, Attention, LSTMCell, SRUCell, linear
 
 
@@ -407,6 +407,9 @@ class EpisodicNet(nn.Module):
         `prefix` (B, P) symbols are fed first (the user's behaviours,
         teacher-forced); the result holds only what follows them."""
         enc = self.encode(batch, mode)
+        typed = "typed_subject" in batch and constrained
+        if typed:  # typed decoding's masks travel with the rows (beam copies, finished rows dropped)
+            enc = enc | {k: batch[k].to(enc["h0"].device) for k in ("typed_subject", "typed_verb", "typed_object")}
         if beam > 1:  # every example becomes `beam` rows, side by side
             enc = {k: v.repeat_interleave(beam, 0) for k, v in enc.items()}
             prefix = prefix.repeat_interleave(beam, 0) if prefix is not None else None
@@ -445,6 +448,8 @@ class EpisodicNet(nn.Module):
                 logits, h = self._step(enc, prev, h, cov)
                 if constrained:
                     logits = logits + grammar_mask(table, one_object, pos, subject, verb)
+                if typed:
+                    logits = logits + typed_mask(enc, pos, subject, verb)
             if beam == 1:
                 nxt = torch.where(done, torch.full_like(prev, EOS), subject if logits is None else logits.argmax(-1))
                 res[rows, t] = nxt

@@ -11,9 +11,10 @@ import torch
 import torch.nn.functional as F
 
 from core.language import Behaviour, sequence_text, split_parts
+from memory.grammar import typed_tables
 from memory.model import EpisodicNet
 from memory.rules import FAMILIES, continuations
-from memory.vocab import Vocab, collate, plan_symbols, symbols_to_plan
+from memory.vocab import Vocab, collate, distinct, plan_symbols, symbols_to_plan
 
 
 @dataclass(frozen=True)
@@ -58,7 +59,8 @@ def token_f1(pred: Sequence[Behaviour], gold: Sequence[Behaviour]) -> float:
 
 
 def predict(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: str = "command",
-            constrained: bool = True, batch: int = 256, beam: int = 1) -> list[tuple[list[Behaviour], bool]]:
+            constrained: bool = True, batch: int = 256, beam: int = 1,
+            typed: bool = True) -> list[tuple[list[Behaviour], bool]]:
     """Plans (and whether each came out well formed), in input order.
     Examples are decoded in batches of equal prefix length and of similar
     list length, since a batch decodes until its longest plan ends (a list's
@@ -72,6 +74,8 @@ def predict(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: s
         for start in range(0, len(idx), batch):
             chunk = [examples[i] for i in idx[start:start + batch]]
             b = collate(vocab, [(e.command, e.objects, None) for e in chunk], net.cfg)
+            if typed:  # each verb's argument types, from the catalogue (memory/grammar.py)
+                b |= typed_tables([distinct(e.objects) for e in chunk], b["entry_mask"].size(1))
             prefix = None
             if chunk[0].prefix:
                 prefix = torch.tensor([plan_symbols(e.prefix, e.objects) for e in chunk], dtype=torch.long)

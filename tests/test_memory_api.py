@@ -124,3 +124,50 @@ def test_wordpiece_split_for_pretrained_vectors() -> None:
     pieces = {"spr": 1, "##ite": 2, "s": 3, "##pr": 4, "##i": 5, "##te": 6}
     assert wordpieces("sprite", pieces) == [1, 2]  # longest match first
     assert wordpieces("xyz", pieces) == []
+
+
+def test_typed_decoding_masks_come_from_the_verbs_declared_argument_types() -> None:
+    from memory.grammar import BUTTON, FIXED, N_FIXED, TABLE, typed_tables
+
+    names = ["apple juice", "toy box b", "blue cup", "red arc toy", "gizmo"]
+    t = typed_tables([names], len(names))
+    sym = {n: N_FIXED + i for i, n in enumerate(names)}
+    verb = {v: FIXED.index(v) for v in ("throw", "pour", "put", "grasp", "push", "move")}
+    ok = t["typed_verb"][0]
+    assert not ok[sym["apple juice"], verb["throw"]] and ok[sym["red arc toy"], verb["throw"]]
+    assert ok[sym["apple juice"], verb["pour"]] and not ok[sym["red arc toy"], verb["pour"]]
+    assert ok[sym["apple juice"], verb["put"]]  # into the gizmo, which may be an appliance
+    plain = typed_tables([names[:4]], 4)["typed_verb"][0]
+    assert not plain[sym["apple juice"], verb["put"]]  # no appliance listed: no put at all
+    assert ok[BUTTON, verb["push"]] and not ok[BUTTON, verb["grasp"]] and not ok[sym["red arc toy"], verb["push"]]
+    assert ok[sym["gizmo"]].sum() >= ok[sym["apple juice"]].sum()  # outside the catalogue: fits anywhere
+    objects = t["typed_object"][0]
+    assert [n for n in names if objects[verb["pour"], sym[n]]] == ["blue cup", "gizmo"]
+    assert [n for n in names if objects[verb["throw"], sym[n]]] == ["toy box b", "gizmo"]
+    assert objects[verb["move"], TABLE] and not objects[verb["pour"], TABLE]
+
+
+@pytest.mark.slow
+def test_a_follow_up_on_a_mixed_table_never_throws_a_drink() -> None:
+    from memory.grammar import well_typed
+
+    memory = EpisodicMemory.load()
+    objects = ["red arc toy", "toy box a", "apple juice", "blue cup", "green square toy", "toy box b"]
+    for command in ("Oh, and I'd like some apple juice too", "I'd like some apple juice, please",
+                    "could you pour the apple juice into the toy box", "throw the apple juice away"):
+        plan = memory.from_command(command, objects)
+        assert well_typed(plan), f"{command}: {plan}"
+    memory.typed = False  # what the untyped decoder made of it
+    assert not well_typed(memory.from_command("Oh, and I'd like some apple juice too", objects))
+
+
+def test_well_typed_reads_the_declarations() -> None:
+    from memory.grammar import well_typed
+
+    assert well_typed([("red arc toy", "grasp", "red arc toy"), ("red arc toy", "throw", "toy box a")])
+    assert not well_typed([("apple juice", "throw", "toy box a")])
+    assert not well_typed([("apple juice", "pour", "red arc toy")])
+    assert well_typed([("cup", "move", "table"), ("coke", "pour", "cup"), ("coke", "locate", "coke")])
+    assert not well_typed([("bagel", "put", "white plate")]) and well_typed([("bagel", "put", "toaster")])
+    assert well_typed([("button", "push", "button"), ("toaster", "wait", "toaster")])
+    assert well_typed([("gizmo", "throw", "gadget")])  # outside the catalogue
