@@ -10,6 +10,7 @@ object is its subject.  Masks over the symbols hold decoding to that.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import cache
 
 import torch
 from torch import Tensor
@@ -50,6 +51,7 @@ def grammar_mask(table: Tensor, one_object: Tensor, pos: Tensor, subject: Tensor
     return mask
 
 
+@cache
 def entry_affordances(name: str) -> frozenset[str] | None:
     """What a listed object affords and the categories it is of, from the
     catalogue; None outside it (unknown: fits anywhere)."""
@@ -72,33 +74,37 @@ def typed_tables(listed: Sequence[Sequence[str]], n_entries: int) -> dict[str, T
     symbols allowed as its object.  A verb is allowed only when some object
     fits it, so no position is ever left without a symbol."""
     n = N_FIXED + n_entries
-    b = len(listed)
-    subject_ok = torch.zeros(b, n, dtype=torch.bool)
-    verb_ok = torch.zeros(b, n, n, dtype=torch.bool)
-    object_ok = torch.zeros(b, N_FIXED, n, dtype=torch.bool)
-    for i, names in enumerate(listed):
-        affords: list[frozenset[str] | None] = [entry_affordances(x) for x in names]
-        for v_id in VERB_IDS:
-            verb = VERB[FIXED[v_id]]
+    verbs = [(v_id, VERB[FIXED[v_id]]) for v_id in VERB_IDS]
+    subjects_rows, verbs_rows, objects_rows = [], [], []
+    for names in listed:
+        affords = [entry_affordances(x) for x in names] + [frozenset()] * (n_entries - len(names))
+        objects = [[False] * n for _ in range(N_FIXED)]
+        for v_id, verb in verbs:
+            row = objects[v_id]
             if verb.one_object:  # its object is its subject (the plain grammar sees to that)
-                object_ok[i, v_id] = True
+                objects[v_id] = [True] * n
                 continue
-            object_ok[i, v_id, TABLE] = "table" in verb.object_takes or not verb.object_takes
-            for e, a in enumerate(affords):
-                object_ok[i, v_id, N_FIXED + e] = _takes(tuple(k for k in verb.object_takes if k != "self"), a) \
-                    or "self" in verb.object_takes
-        subjects = [(BUTTON, frozenset({"button"}))] + [(N_FIXED + e, a) for e, a in enumerate(affords)]
-        for sym, a in subjects:
-            for v_id in VERB_IDS:
-                verb = VERB[FIXED[v_id]]
-                if not _takes(verb.subject_takes, a) or (sym == BUTTON) != (verb.subject_takes == ("button",)):
-                    continue
-                # the object must fit too: itself for one-object verbs, a listed receiver (or the table) otherwise
-                if verb.one_object or bool(object_ok[i, v_id].any()):
-                    verb_ok[i, sym, v_id] = True
-            subject_ok[i, sym] = bool(verb_ok[i, sym].any())
-        subject_ok[i, EOS] = True
-    return {"typed_subject": subject_ok, "typed_verb": verb_ok, "typed_object": object_ok}
+            kinds = tuple(k for k in verb.object_takes if k != "self")
+            row[TABLE] = not verb.object_takes or "table" in verb.object_takes
+            for e, a in enumerate(affords[:len(names)]):
+                row[N_FIXED + e] = "self" in verb.object_takes or _takes(kinds, a)
+        fits = {v_id: verb.one_object or any(objects[v_id]) for v_id, verb in verbs}
+        allowed = [[False] * n for _ in range(n)]
+        subject = [False] * n
+        for sym, a in [(BUTTON, frozenset({"button"})), *((N_FIXED + e, a) for e, a in enumerate(affords[:len(names)]))]:
+            for v_id, verb in verbs:
+                # the button pushes and nothing else does; every other verb takes an object of its types
+                if (sym == BUTTON) == (verb.subject_takes == ("button",)) and _takes(verb.subject_takes, a) \
+                        and fits[v_id]:
+                    allowed[sym][v_id] = True
+            subject[sym] = any(allowed[sym])
+        subject[EOS] = True
+        subjects_rows.append(subject)
+        verbs_rows.append(allowed)
+        objects_rows.append(objects)
+    return {"typed_subject": torch.tensor(subjects_rows, dtype=torch.bool),
+            "typed_verb": torch.tensor(verbs_rows, dtype=torch.bool),
+            "typed_object": torch.tensor(objects_rows, dtype=torch.bool)}
 
 
 def typed_mask(enc: dict[str, Tensor], pos: Tensor, subject: Tensor, verb: Tensor) -> Tensor:
