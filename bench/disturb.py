@@ -44,9 +44,9 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from bt_exec.cli import SWITCH_INTERVAL_S  # noqa: E402
 from bt_exec.runner import Report, ScenarioRunner  # noqa: E402
 from bt_exec.scenario import Scenario, load_scenario  # noqa: E402
+from core.jobs import SWITCH_INTERVAL_S  # noqa: E402
 from core.language import parse_behaviour  # noqa: E402
 from core.ports import MemoryPort  # noqa: E402
 

@@ -21,9 +21,9 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from bt_exec.cli import SWITCH_INTERVAL_S  # noqa: E402
 from bt_exec.runner import ScenarioRunner  # noqa: E402
 from bt_exec.scenario import load_scenario  # noqa: E402
+from core.jobs import SWITCH_INTERVAL_S  # noqa: E402
 from memory.episodic import EpisodicMemory  # noqa: E402
 
 EXPERIMENTS = ("experiment1", "experiment2", "experiment3")

@@ -32,7 +32,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from bt_exec.cli import SWITCH_INTERVAL_S  # noqa: E402
+from core.jobs import SWITCH_INTERVAL_S  # noqa: E402
 from core.world import World  # noqa: E402
 from robot.execution import TURNS, turned  # noqa: E402
 from robot.geometry import grasp_for  # noqa: E402

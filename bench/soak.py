@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT))
 import pybullet as p  # noqa: E402
 
 from bt_exec.api import run_scenario  # noqa: E402
-from bt_exec.cli import SWITCH_INTERVAL_S  # noqa: E402
+from core.jobs import SWITCH_INTERVAL_S  # noqa: E402
 from core.ports import MemoryPort  # noqa: E402
 
 DEFAULT = ("toys", "drinks", "watering", "sprinkle_salt", "moved_bowl")

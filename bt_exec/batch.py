@@ -173,7 +173,9 @@ class _Worker:
 
     def __init__(self) -> None:
         # what the CLI sets for its process; this process is the batch's own
-        sys.setswitchinterval(0.0002)
+        from core.jobs import SWITCH_INTERVAL_S
+
+        sys.setswitchinterval(SWITCH_INTERVAL_S)
         import torch
 
         torch.set_num_threads(1)

@@ -29,6 +29,7 @@ from bt_exec.tree.build import build_tree, write_dot
 from bt_exec.video import FPS as VIDEO_FPS
 from core.cli_types import OneLineParser, int_in, seed_arg
 from core.errors import BehaviourError, BtExecError, InputError
+from core.jobs import SWITCH_INTERVAL_S
 from core.language import parse_behaviour, parse_sequence
 from core.paths import writable_file, writable_folder
 from core.reasons import ReasonKind
@@ -40,10 +41,6 @@ from planning.internal_sim import InternalSimulator
 from planning.repair import RepairPlanner
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_CRASH = 0, 1, 2, 3
-#: Seconds between Python's thread switches: OMPL calls back into Python for
-#: every collision check, and at the default 5 ms a busy control loop makes
-#: each callback wait a whole interval (a 10x slower planner).
-SWITCH_INTERVAL_S = 0.0002
 
 
 #: `bt-exec memory NAME ...` runs this module's main with the rest of the line

@@ -17,6 +17,13 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any, Generic, TypeVar
 
+#: Seconds between Python's thread switches for a process that runs the
+#: executive: OMPL calls back into Python for every collision check, and at
+#: the default 5 ms a busy control loop makes each callback wait a whole
+#: interval (a 10x slower planner).  Set by the CLI and the batch's workers
+#: for their own processes; the library never sets it.
+SWITCH_INTERVAL_S = 0.0002
+
 T = TypeVar("T")
 
 #: Sim seconds from submitting a job to seeing its result, per kind (the

@@ -13,7 +13,7 @@ from pathlib import Path
 import py_trees
 import pytest
 
-from bt_exec.cli import SWITCH_INTERVAL_S
+from core.jobs import SWITCH_INTERVAL_S
 from core.language import Behaviour, parse_behaviour
 from core.world import World
 from core.yamlio import load_yaml
