@@ -107,13 +107,22 @@ def typed_tables(listed: Sequence[Sequence[str]], n_entries: int) -> dict[str, T
             "typed_object": torch.tensor(objects_rows, dtype=torch.bool)}
 
 
+def additive(tables: dict[str, Tensor], device: torch.device) -> dict[str, Tensor]:
+    """`typed_tables`' masks as additive ones (0 or -inf), made once per decoding."""
+    return {k: torch.zeros(v.shape, device=device).masked_fill(~v.to(device), float("-inf")) for k, v in tables.items()}
+
+
 def typed_mask(enc: dict[str, Tensor], pos: Tensor, subject: Tensor, verb: Tensor) -> Tensor:
-    """The additive mask (B, n) of typed decoding at triple positions `pos`."""
+    """The additive mask (B, n) of typed decoding at triple positions `pos`
+    (`enc` holds `additive` tables).  Decoding moves every row through the
+    triple in step, so one position serves the batch."""
     rows = torch.arange(pos.size(0), device=pos.device)
-    allowed = torch.where((pos == 0).unsqueeze(-1), enc["typed_subject"],
-                          torch.where((pos == 1).unsqueeze(-1), enc["typed_verb"][rows, subject],
-                                      enc["typed_object"][rows, verb.clamp(min=0, max=N_FIXED - 1)]))
-    return torch.zeros(allowed.shape, device=pos.device).masked_fill(~allowed, float("-inf"))
+    p = int(pos[0])
+    if p == 0:
+        return enc["typed_subject"]
+    if p == 1:
+        return enc["typed_verb"][rows, subject]
+    return enc["typed_object"][rows, verb.clamp(min=0, max=N_FIXED - 1)]
 
 
 def well_typed(plan: Sequence[tuple[str, str, str]]) -> bool:

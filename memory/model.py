@@ -27,7 +27,7 @@ import torch.nn.functional as F
 from torch import Tensor, nn
 from torch.nn.utils.rnn import pack_padded_sequence, pad_packed_sequence
 
-from memory.grammar import EOS, N_FIXED, grammar_mask, grammar_table, typed_mask
+from memory.grammar import EOS, N_FIXED, additive, grammar_mask, grammar_table, typed_mask
 from memory.layers import SRU, Attention, LSTMCell, SRUCell, linear
 
 
@@ -409,7 +409,8 @@ class EpisodicNet(nn.Module):
         enc = self.encode(batch, mode)
         typed = "typed_subject" in batch and constrained
         if typed:  # typed decoding's masks travel with the rows (beam copies, finished rows dropped)
-            enc = enc | {k: batch[k].to(enc["h0"].device) for k in ("typed_subject", "typed_verb", "typed_object")}
+            enc = enc | additive({k: batch[k] for k in ("typed_subject", "typed_verb", "typed_object")},
+                                 enc["h0"].device)
         if beam > 1:  # every example becomes `beam` rows, side by side
             enc = {k: v.repeat_interleave(beam, 0) for k, v in enc.items()}
             prefix = prefix.repeat_interleave(beam, 0) if prefix is not None else None
