@@ -40,6 +40,16 @@ class PrefixError(EpisodicMemoryError, ValueError):
     """User behaviours that cannot start a plan over the given objects."""
 
 
+#: The longest object list the memory takes: past it the shipped network's
+#: plans fall apart (an outside measurement: EM 0.02 at 60 listed objects,
+#: nonsense at 100), so a longer list is refused, not answered with a wrong plan.
+MAX_OBJECTS = 64
+
+
+class TooManyObjectsError(EpisodicMemoryError, ValueError):
+    """An object list longer than `MAX_OBJECTS`."""
+
+
 def _objects(objects: Iterable[str]) -> tuple[str, ...]:
     if isinstance(objects, str) or not isinstance(objects, Iterable):
         what = "one string" if isinstance(objects, str) else type(objects).__name__
@@ -52,6 +62,8 @@ def _objects(objects: Iterable[str]) -> tuple[str, ...]:
     names = tuple(n for n in names if n)
     if not names:
         raise EmptyObjectListError("the object list is empty; expected the names of the perceived objects")
+    if len(names) > MAX_OBJECTS:
+        raise TooManyObjectsError(f"the object list has {len(names)} objects; the memory takes at most {MAX_OBJECTS}")
     return names
 
 

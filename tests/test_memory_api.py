@@ -171,3 +171,18 @@ def test_well_typed_reads_the_declarations() -> None:
     assert not well_typed([("bagel", "put", "white plate")]) and well_typed([("bagel", "put", "toaster")])
     assert well_typed([("button", "push", "button"), ("toaster", "wait", "toaster")])
     assert well_typed([("gizmo", "throw", "gadget")])  # outside the catalogue
+
+
+def test_a_list_longer_than_the_memory_takes_is_refused_not_answered() -> None:
+    from core.catalogue import all_names
+    from memory.episodic import MAX_OBJECTS, TooManyObjectsError
+
+    memory = EpisodicMemory.load()
+    names = sorted(all_names())
+    at_limit = ["bowl", "milk", "cereal", *[n for n in names if n not in ("bowl", "milk", "cereal")][:MAX_OBJECTS - 3]]
+    plan = memory.from_command("make me a cereal", at_limit)  # a list of the limit is answered
+    assert all(n in at_limit or n in ("table", "button") for b in plan for n in b.names)
+    with pytest.raises(TooManyObjectsError, match=f"at most {MAX_OBJECTS}"):
+        memory.from_command("make me a cereal", names[:MAX_OBJECTS + 1])
+    with pytest.raises(TooManyObjectsError):
+        memory.from_user_behaviors([("bowl", "grasp", "bowl")], ["bowl", *names[:MAX_OBJECTS]])
