@@ -8,7 +8,8 @@ OMPL path for every free-space motion (`no path`)."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -19,7 +20,7 @@ from core.world import World
 from robot.execution import Planned, Planning, plan_primitive, plan_turn
 from robot.geometry import corridor_blockers
 from robot.scene import Scene, Snapshot
-from robot.skills import Grab, Home, LetGo, Line, Reach, Turn, primitives, set_down_spot
+from robot.skills import SET_DOWNS, Grab, Home, LetGo, Line, Reach, Turn, primitives, set_down_spot
 
 #: Set-down spots tried before a locate's geometric failure is final.
 SPOT_TRIES = 6
@@ -39,12 +40,8 @@ class ArmFeasibility:
         return planned.reason
 
     def _check(self, scene: Scene, action: GroundAction) -> Planned:
-        held = dict(scene.held)
-        try:
-            with scene.saved():
-                return Planned([], self._reason(scene, action))
-        finally:
-            scene.held = held
+        with _what_if(scene):
+            return Planned([], self._reason(scene, action))
 
     def _reason(self, scene: Scene, action: GroundAction) -> Reason | None:
         missing = [n for n in action.items if n not in scene.bodies and n not in scene.tables and n != "button"]
@@ -60,15 +57,13 @@ class ArmFeasibility:
             return None  # the symbolic check owns "not held"
         reason = None
         for _ in range(SPOT_TRIES):
-            with scene.saved():
-                held = dict(scene.held)
+            with _what_if(scene):
                 reason = self._run(scene, action)
-                if reason is None and action.action in ("locate-back", "locate-table") and action.hand is not None:
+                if reason is None and action.action in SET_DOWNS and action.hand is not None:
                     # the whole set-down: the hand must also let go there and draw back
                     x = action.args[0]
                     reason = self._run(scene, GroundAction(Behaviour(x, "release", x), "release", (x, action.hand),
                                                            action.hand))
-                scene.held = held
             spot = set_down_spot(scene, action, np.random.default_rng(self.seed))
             if spot is not None and reason is None:
                 scene.spot_chosen[action.args[0]] = spot  # the execution puts it down here
@@ -97,3 +92,15 @@ class ArmFeasibility:
             elif isinstance(prim, LetGo):
                 scene.held.pop(prim.hand, None)
         return None
+
+
+@contextmanager
+def _what_if(scene: Scene) -> Iterator[None]:
+    """Poses, joints and what the hands hold all restored on exit: a check
+    grabs and lets go kinematically."""
+    held = dict(scene.held)
+    try:
+        with scene.saved():
+            yield
+    finally:
+        scene.held = held

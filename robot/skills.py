@@ -283,6 +283,10 @@ def _free(scene: Scene, xy: tuple[float, float], x: str) -> bool:
     return scene.is_free(xy, r, (x,))
 
 
+#: The locates that put the held object down on a table spot of their own choosing.
+SET_DOWNS = ("locate-back", "locate-table")
+
+
 def set_down_spot(scene: Scene, action: GroundAction, rng: np.random.Generator) -> tuple[float, float] | None:
     """Where `locate-back` or `locate-table` puts the held object down on its
     table (None for the other locates, whose spot is their support's): its
@@ -290,7 +294,7 @@ def set_down_spot(scene: Scene, action: GroundAction, rng: np.random.Generator) 
     hand), never one the arm already failed at (`Scene.spot_vetoes`)."""
     name, args, hand = action.action, action.args, action.hand
     x = args[0]
-    if name not in ("locate-back", "locate-table"):
+    if name not in SET_DOWNS:
         return None
     chosen = scene.spot_chosen.get(x)
     if chosen is not None and _free(scene, chosen, x) and not _vetoed(scene, x, chosen):
