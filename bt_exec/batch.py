@@ -135,9 +135,7 @@ def run_one(spec: RunSpec, out: str, memory: Any) -> dict[str, Any]:
     from bt_exec.scenario import load_scenario
 
     folder = Path(out) / spec.run_dir
-    row: dict[str, Any] = {"scenario": Path(spec.scenario).stem, "seed": spec.seed, "layout": spec.layout,
-                           "success": False, "failure_class": None, "wall_s": 0.0, "sim_time_s": 0.0, "repairs": 0,
-                           "pauses": 0, "run_dir": spec.run_dir, "error": None}
+    row = _failed_row(spec)
     t0 = time.perf_counter()
     try:
         scenario = load_scenario(spec.scenario)
@@ -161,6 +159,13 @@ def run_one(spec: RunSpec, out: str, memory: Any) -> dict[str, Any]:
     row["wall_s"] = round(time.perf_counter() - t0, 3)
     _write_row(folder, row)
     return row
+
+
+def _failed_row(spec: RunSpec, cls: str | None = None, error: str | None = None) -> dict[str, Any]:
+    """A summary row for `spec` that has not succeeded (yet): what a run fills in, or what a dead worker leaves."""
+    return {"scenario": Path(spec.scenario).stem, "seed": spec.seed, "layout": spec.layout, "success": False,
+            "failure_class": cls, "wall_s": 0.0, "sim_time_s": 0.0, "repairs": 0, "pauses": 0,
+            "run_dir": spec.run_dir, "error": error}
 
 
 def _write_row(folder: Path, row: dict[str, Any]) -> None:
@@ -293,9 +298,7 @@ def _drive(ray: Any, actor_cls: Any, pool: list[Any], todo: list[RunSpec], out: 
 
 def _died(spec: RunSpec, out: str, exc: Exception, cls: str = "worker died") -> dict[str, Any]:
     first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-    row = {"scenario": Path(spec.scenario).stem, "seed": spec.seed, "layout": spec.layout, "success": False,
-           "failure_class": cls, "wall_s": 0.0, "sim_time_s": 0.0, "repairs": 0, "pauses": 0,
-           "run_dir": spec.run_dir, "error": first[:300]}
+    row = _failed_row(spec, cls, first[:300])
     _write_row(Path(out) / spec.run_dir, row | {"finished": False})
     return row
 
