@@ -67,8 +67,18 @@ def _objects(objects: Iterable[str]) -> tuple[str, ...]:
     return names
 
 
+class UnsupportedScriptError(EpisodicMemoryError, ValueError):
+    """A command written in a script the memory does not read (it knows
+    English in Latin letters)."""
+
+
 def _command(command: str) -> str:
-    if not isinstance(command, str) or not tokenize(command):
+    if not isinstance(command, str):
+        raise EmptyCommandError(f"the command must be a string, not {type(command).__name__}")
+    if not tokenize(command):
+        if any(c.isalpha() for c in command):
+            raise UnsupportedScriptError(f"the command {command[:60]!r} has no words in Latin letters; the memory "
+                                         "reads English commands")
         raise EmptyCommandError(f"the command {command!r} has no words")
     return command
 

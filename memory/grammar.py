@@ -84,10 +84,10 @@ def typed_tables(listed: Sequence[Sequence[str]], n_entries: int) -> dict[str, T
             if verb.one_object:  # its object is its subject (the plain grammar sees to that)
                 objects[v_id] = [True] * n
                 continue
-            kinds = tuple(k for k in verb.object_takes if k != "self")
+            kinds = tuple(k for k in verb.object_takes if k != "self")  # "self": `typed_mask` adds the subject
             row[TABLE] = not verb.object_takes or "table" in verb.object_takes
             for e, a in enumerate(affords[:len(names)]):
-                row[N_FIXED + e] = "self" in verb.object_takes or _takes(kinds, a)
+                row[N_FIXED + e] = _takes(kinds, a)
         fits = {v_id: verb.one_object or any(objects[v_id]) for v_id, verb in verbs}
         allowed = [[False] * n for _ in range(n)]
         subject = [False] * n
@@ -107,6 +107,12 @@ def typed_tables(listed: Sequence[Sequence[str]], n_entries: int) -> dict[str, T
             "typed_object": torch.tensor(objects_rows, dtype=torch.bool)}
 
 
+#: Per symbol: a verb whose object may be its own subject ("self" in its
+#: `object_takes`: `locate` back to where the object stood).
+_SELF_OBJECT = torch.tensor([i in VERB_IDS and not VERB[FIXED[i]].one_object and "self" in VERB[FIXED[i]].object_takes
+                             for i in range(N_FIXED)], dtype=torch.bool)
+
+
 def additive(tables: dict[str, Tensor], device: torch.device) -> dict[str, Tensor]:
     """`typed_tables`' masks as additive ones (0 or -inf), made once per decoding."""
     return {k: torch.zeros(v.shape, device=device).masked_fill(~v.to(device), float("-inf")) for k, v in tables.items()}
@@ -122,7 +128,13 @@ def typed_mask(enc: dict[str, Tensor], pos: Tensor, subject: Tensor, verb: Tenso
         return enc["typed_subject"]
     if p == 1:
         return enc["typed_verb"][rows, subject]
-    return enc["typed_object"][rows, verb.clamp(min=0, max=N_FIXED - 1)]
+    v = verb.clamp(min=0, max=N_FIXED - 1)
+    mask = enc["typed_object"][rows, v]
+    own = _SELF_OBJECT.to(v.device)[v]  # (B,) verbs whose object may be their own subject (locate back)
+    if bool(own.any()):
+        mask = mask.clone()
+        mask[rows[own], subject[own]] = 0.0
+    return mask
 
 
 def well_typed(plan: Sequence[tuple[str, str, str]]) -> bool:

@@ -10,6 +10,7 @@ object names come from the list and are pointed at, never generated.
 from __future__ import annotations
 
 import re
+import unicodedata
 import zlib
 from collections import Counter
 from collections.abc import Callable, Iterable, Sequence
@@ -34,6 +35,10 @@ _TOKEN = re.compile(r"[a-z0-9']+")
 
 
 def tokenize(text: str) -> list[str]:
+    """Lower-case words of Latin letters and digits; accents are dropped
+    ("café" reads "cafe"), other scripts are not words here."""
+    if not text.isascii():
+        text = "".join(c for c in unicodedata.normalize("NFKD", text) if not unicodedata.combining(c))
     return _TOKEN.findall(text.lower())
 
 

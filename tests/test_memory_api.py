@@ -9,7 +9,7 @@ import pytest
 from memory import EpisodicMemory
 from memory.checkpoint import DEFAULT_CHECKPOINT, CheckpointError
 from memory.dataset import write_splits
-from memory.episodic import EmptyCommandError, EmptyObjectListError, PrefixError
+from memory.episodic import EmptyCommandError, EmptyObjectListError, PrefixError, UnsupportedScriptError
 from memory.errors import EpisodicMemoryError
 from memory.evaluate import ablation
 from memory.scoring import evaluate
@@ -76,6 +76,8 @@ def test_plans_name_only_listed_objects(mem: EpisodicMemory) -> None:
 @pytest.mark.parametrize("call, error", [
     (lambda m: m.from_command("", ["cup"]), EmptyCommandError),
     (lambda m: m.from_command("?!", ["cup"]), EmptyCommandError),
+    (lambda m: m.from_command("给我做麦片", ["bowl", "cereal", "milk"]), UnsupportedScriptError),
+    (lambda m: m.from_command("Приготовь мне хлопья", ["bowl", "cereal"]), UnsupportedScriptError),
     (lambda m: m.from_command("bring me juice", []), EmptyObjectListError),
     (lambda m: m.from_user_behaviors([("cup", "fly", "cup")], ["cup"]), PrefixError),
     (lambda m: m.from_user_behaviors([("mug", "grasp", "mug")], ["cup"]), PrefixError),
@@ -145,6 +147,22 @@ def test_typed_decoding_masks_come_from_the_verbs_declared_argument_types() -> N
     assert [n for n in names if objects[verb["pour"], sym[n]]] == ["blue cup", "gizmo"]
     assert [n for n in names if objects[verb["throw"], sym[n]]] == ["toy box b", "gizmo"]
     assert objects[verb["move"], TABLE] and not objects[verb["pour"], TABLE]
+
+
+def test_locate_goes_to_a_place_or_back_to_the_subject_itself() -> None:
+    import torch
+
+    from memory.grammar import FIXED, N_FIXED, TABLE, additive, typed_mask, typed_tables
+
+    names = ["croissant", "water", "grill", "white plate"]
+    enc = additive(typed_tables([names, names], len(names)), torch.device("cpu"))
+    locate = torch.tensor([FIXED.index("locate")] * 2)
+    subject = torch.tensor([N_FIXED + 0, N_FIXED + 1])  # the croissant, the water
+    mask = typed_mask(enc, torch.tensor([2, 2]), subject, locate)
+    allowed = [[n for i, n in enumerate(names) if mask[r, N_FIXED + i] == 0] for r in range(2)]
+    # the croissant goes back, onto the plate or into the grill; never to the water, which receives nothing
+    assert allowed[0] == ["croissant", "grill", "white plate"] and allowed[1] == ["water", "grill", "white plate"]
+    assert bool((mask[:, TABLE] == 0).all())
 
 
 @pytest.mark.slow
