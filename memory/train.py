@@ -94,7 +94,9 @@ def load_examples(path: Path, limit: int | None = None) -> list[Example]:
 def batches(examples: Sequence[Example], size: int, rng: random.Random) -> list[list[Example]]:
     order = list(examples)
     rng.shuffle(order)
-    order.sort(key=lambda e: len(e.plan))  # similar lengths together, then shuffle the batches
+    # similar plan and list lengths together (a batch pads to its longest list: one crowded table in
+    # it would cost every pair its size), then shuffle the batches
+    order.sort(key=lambda e: (len(e.plan), len(e.objects)))
     chunks = [order[i:i + size] for i in range(0, len(order), size)]
     rng.shuffle(chunks)
     return chunks
@@ -420,6 +422,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--order-rank", action=argparse.BooleanOptionalAction, default=TrainConfig.order_rank,
                     help="key each object by the list-order rank of its next unserved occurrence (default: on)")
     ap.add_argument("--limit", type=int_in(1), default=None)
+    ap.add_argument("--threads", type=int_in(1, 256), default=TrainConfig.threads,
+                    help="torch threads (per process under torchrun); 1 where another job holds a core")
     ap.add_argument("--seed", type=seed_arg, default=0)
     ap.add_argument("--batch", type=int_in(1, 65536), default=TrainConfig.batch)
     ap.add_argument("--resume", action="store_true", help="go on from the last finished epoch (its .resume.pt file)")
@@ -433,7 +437,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                       user_epochs=args.user_epochs, limit=args.limit, seed=args.seed, batch=args.batch,
                       resume=args.resume, lr=args.lr, init=args.init, cell=args.cell,
                       pretrained=args.pretrained, user_lr=args.user_lr, user_tunes=args.user_tunes,
-                      **{k: getattr(args, k) for k in MODEL_FEATURES})
+                      threads=args.threads, **{k: getattr(args, k) for k in MODEL_FEATURES})
     keep_freed_memory()
     metrics = train(cfg)
     if not metrics:  # a DDP worker other than rank 0
