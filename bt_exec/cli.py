@@ -27,6 +27,7 @@ from bt_exec.runner import ScenarioRunner
 from bt_exec.scenario import load_scenario, schema
 from bt_exec.tree.build import build_tree, write_dot
 from bt_exec.video import FPS as VIDEO_FPS
+from core.audio import read_wav
 from core.cli_types import OneLineParser, int_in, seed_arg
 from core.errors import BehaviourError, BtExecError, InputError
 from core.jobs import SWITCH_INTERVAL_S
@@ -155,7 +156,9 @@ def _parser() -> argparse.ArgumentParser:
                        ("eval", "evaluate a checkpoint on every split")):
         msub.add_parser(name, help=text)  # listed for --help; main() hands these lines on (DELEGATED)
     ask = msub.add_parser("ask", help="the plan for a command (or the continuation of user behaviours)")
-    ask.add_argument("command", nargs="?", default=None, help="the command; omit with --user")
+    ask.add_argument("command", nargs="?", default=None, help="the command; omit with --user or --audio")
+    ask.add_argument("--audio", type=Path, metavar="FILE.wav",
+                     help="the command spoken into a WAV file (16 kHz mono 16-bit best), instead of its text")
     ask.add_argument("--objects", required=True, help="comma-separated object names")
     ask.add_argument("--user", help="the user's behaviours as words, instead of a command")
     ask.add_argument("--checkpoint", type=Path, default=None)
@@ -299,19 +302,39 @@ def _cmd_ask(args: argparse.Namespace) -> int:
     from memory.episodic import EpisodicMemory  # torch loads for the memory's commands only
 
     objects = [o.strip() for o in args.objects.split(",") if o.strip()]
+    if args.audio is not None:
+        read_wav(args.audio, "--audio")  # a bad file is said before the memory loads
     _one_torch_thread()
     mem = EpisodicMemory.load(args.checkpoint, beam=args.beam)
+    transcript = None
+    if args.audio is not None:
+        if args.command is not None or args.user is not None:
+            raise InputError("--audio", "", "expected either a spoken command (--audio) or a text command or --user, not both")
+        transcript = _transcribe(args.audio, mem)
+        if not transcript:
+            raise InputError(str(args.audio), "", "no words heard; expected a spoken command")
     if args.user is not None:
         plan = mem.from_user_behaviors(parse_sequence(args.user, objects), objects)
     else:
-        if args.command is None:
-            raise InputError("command", "", "expected a command, or --user with the user's behaviours")
-        plan = mem.from_command(args.command, objects)
+        if args.command is None and transcript is None:
+            raise InputError("command", "", "expected a command, --audio with a spoken one, or --user with the user's behaviours")
+        plan = mem.from_command(transcript if transcript is not None else args.command, objects)
+    steps = [list(b) for b in plan]
     if args.json:
-        print(json.dumps([list(b) for b in plan]))
+        print(json.dumps(steps if transcript is None else {"transcript": transcript, "plan": steps}))
     else:
+        if transcript is not None:
+            print(f'heard: "{transcript}"')
         print("\n".join(str(b) for b in plan) if plan else "(empty plan)")
     return EXIT_OK
+
+
+def _transcribe(path: Path, mem: Any) -> str:
+    """The words of a spoken command, heard with the memory's vocabulary."""
+    from memory.speech import Recognizer  # pocketsphinx loads for spoken commands only
+
+    text: str = Recognizer(mem.vocab.words).transcribe(path)
+    return text
 
 
 def _cmd_repair(args: argparse.Namespace) -> int:
