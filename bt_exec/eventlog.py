@@ -9,7 +9,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, TextIO
 
-_LIVE = {"command", "sequence", "verdict", "repair", "started", "finished", "interrupted", "failed",
+_LIVE = {"heard", "command", "sequence", "verdict", "repair", "started", "finished", "interrupted", "failed",
          "user", "pause", "resume", "home", "disturbance", "stopped", "look"}
 
 

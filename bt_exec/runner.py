@@ -20,7 +20,7 @@ import py_trees
 from bt_exec import expectations, keys, timeline
 from bt_exec.backends import load_memory, make_robot
 from bt_exec.eventlog import EventLog
-from bt_exec.scenario import Scenario, ScenarioError, TimelineEvent
+from bt_exec.scenario import Scenario, ScenarioError, SpokenCommand, TimelineEvent
 from bt_exec.scheduler import TaskScheduler
 from bt_exec.tree.base import blackboard, forget
 from bt_exec.tree.build import build_tree, find, write_dot
@@ -115,6 +115,9 @@ class ScenarioRunner:
         if snapshots and out is not None:
             self.ctx.on_boundary.append(self._snapshot)
         self._check_faults()
+        self._recognizer: Any = None
+        if any(isinstance(e.command, SpokenCommand) for e in scenario.timeline):
+            self._recognizer = self._speech(memory)
         if video is not None:
             try:
                 self.video = VideoRecorder(video)
@@ -240,8 +243,40 @@ class ScenarioRunner:
         while self._pending and self._pending[0][0] <= self.robot.time:
             self._apply(self._pending.pop(0)[2])
 
+    def _speech(self, memory: MemoryPort) -> Any:
+        """The recognizer for the spoken commands, its decoder loaded now (so
+        a missing pocketsphinx stops the run before it starts), biased to
+        the memory's words where the memory has a vocabulary."""
+        from memory.speech import Recognizer  # pocketsphinx loads for spoken commands only
+
+        vocab = getattr(memory, "vocab", None)
+        recognizer = Recognizer(getattr(vocab, "words", ()))
+        try:
+            recognizer.decoder()
+        except BtExecError:
+            self.close()
+            raise
+        return recognizer
+
+    def _hear(self, spoken: SpokenCommand) -> None:
+        """A spoken command, transcribed as its event fires; the transcript
+        goes to the memory as a typed command would.  Audio that cannot be
+        heard is logged and dropped, as a command the memory cannot read is."""
+        name = spoken.audio.name
+        try:
+            text = self._recognizer.transcribe(spoken.audio)
+        except BtExecError as exc:
+            self.log.add("heard", f"{name}: {exc}", audio=str(spoken.audio), transcript="", error=str(exc))
+            return
+        self.log.add("heard", f'{name}: "{text}"' if text else f"{name}: no words", audio=str(spoken.audio),
+                     transcript=text)
+        if text:
+            self.bb.set(keys.PENDING_COMMANDS, [*self.bb.get(keys.PENDING_COMMANDS), text])
+
     def _apply(self, e: TimelineEvent) -> None:
-        if e.command is not None:
+        if isinstance(e.command, SpokenCommand):
+            self._hear(e.command)
+        elif e.command is not None:
             self.bb.set(keys.PENDING_COMMANDS, [*self.bb.get(keys.PENDING_COMMANDS), e.command])
         elif e.user is not None:
             self.log.add("disturbance", f"the user starts: {', '.join(e.user)}", user=e.user)

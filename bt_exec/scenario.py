@@ -14,9 +14,10 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, field_validator, model_validator
 
 from bt_exec import expectations
+from core.audio import AudioError, read_wav
 from core.catalogue import categories
 from core.errors import BehaviourError, InputError
 from core.faults import Fault, FaultKind
@@ -125,14 +126,54 @@ class Progress(_Strict):
         return parse_behaviour(self.text)
 
 
+class SpokenCommand(_Strict):
+    """A command spoken into a WAV file (16 kHz mono 16-bit PCM is best; see
+    `core.audio` for what else is taken), transcribed when the event fires.
+    In a scenario file the path is relative to the file."""
+
+    audio: Path = Field(description="WAV file of the spoken command, relative to the scenario file")
+
+    @model_validator(mode="after")
+    def _wav(self) -> SpokenCommand:
+        try:
+            read_wav(self.audio)
+        except AudioError as exc:
+            raise ValueError(f"audio: {exc.source}: {exc.expected}") from None
+        return self
+
+
 class TimelineEvent(_Strict):
     at: float | None = Field(default=None, ge=0, description="sim time in seconds")
     after: Progress | None = Field(default=None, description="instead of at: when the robot starts or finishes "
                                                              "a behaviour (the first time)")
     delay: float = Field(default=0.0, ge=0, description="sim seconds after `after`")
-    command: str | None = Field(default=None, description="what the user says (text for speech-to-text)")
+    command: str | SpokenCommand | None = Field(default=None, description="what the user says: text (for speech-to-text), "
+                                                                          "or {audio: FILE.wav}")
     user: list[str] | None = Field(default=None, description="the user's behaviours, performed by the simulated hand")
     disturbance: Disturbance | None = None
+
+    @field_validator("command", mode="before")
+    @classmethod
+    def _spoken(cls, value: Any, info: ValidationInfo) -> Any:
+        """{audio: FILE.wav}: the file found next to the scenario file (the
+        loader's context), checked as a WAV; one error naming the file."""
+        if not isinstance(value, dict):
+            return value
+        if set(value) != {"audio"}:
+            extra = sorted(str(k) for k in set(value) - {"audio"})
+            raise ValueError(f"expected text, or a mapping with audio: FILE.wav only; got {', '.join(extra) or 'no audio'}")
+        audio = value["audio"]
+        if not isinstance(audio, str | Path) or not str(audio).strip():
+            raise ValueError(f"audio: expected the path of a WAV file, got {audio!r}")
+        folder = (info.context or {}).get("folder")
+        path = Path(audio)
+        if folder is not None and not path.is_absolute():
+            path = Path(folder) / path
+        try:
+            return SpokenCommand(audio=path.absolute())
+        except ValidationError as exc:
+            raise ValueError(str(exc.errors()[0]["msg"]).removeprefix("Value error, ").replace(
+                str(path.absolute()), str(path))) from None
 
     @model_validator(mode="after")
     def _one(self) -> TimelineEvent:
@@ -145,7 +186,7 @@ class TimelineEvent(_Strict):
         given = [k for k in ("command", "user", "disturbance") if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError(f"expected exactly one of command, user, disturbance; got {', '.join(given) or 'none'}")
-        if self.command is not None and not re.search(r"[^\W_]", self.command):
+        if isinstance(self.command, str) and not re.search(r"[^\W_]", self.command):
             raise ValueError("expected a command with words")
         for text in self.user or []:
             try:
@@ -275,7 +316,7 @@ def load_scenario(path: str | Path) -> Scenario:
     if not isinstance(data, dict):
         raise ScenarioError(str(path), "", "expected a mapping with name, world, timeline, expect and time_limit")
     try:
-        return Scenario.model_validate(data)
+        return Scenario.model_validate(data, context={"folder": path.parent})
     except ValidationError as exc:
         field, message = _first_error(exc)
         line = _line_of(path, field)
