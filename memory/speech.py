@@ -48,6 +48,11 @@ PAD_S = 0.25
 #: the acoustic model never heard digital silence, and synthetic speech is
 #: full of it ("make me a cereal" was heard as "the all" without it).
 DITHER = 10.0
+#: pocketsphinx options of the biased setups' decoders (the generic one keeps
+#: the wheel's): a language weight of 10 (6.5 by default) and no lattice
+#: best-path pass, which tuned on 160 utterances of other commands than
+#: bench/speech.py's raised plan EM from 0.81 to 0.86.
+DECODER_OPTIONS: dict[str, Any] = {"lw": 10.0, "bestpath": False}
 #: Spellings the dictionary lacks, rewritten to ones it has that sound alike.
 _RESPELL = (("x", "cks"), ("ph", "f"), ("ae", "ay"))
 
@@ -99,9 +104,9 @@ class _Lexicon:
         found = self.decoder.lookup_word(word)
         return str(found) if found else None
 
-    def phones(self, word: str) -> str | None:
+    def phones(self, word: str, sound_out: bool = True) -> str | None:
         found = self.lookup(word)
-        if found:
+        if found or not sound_out:
             return found
         for a, b in _RESPELL:
             if a in word and (found := self.lookup(word.replace(a, b))):
@@ -112,13 +117,16 @@ class _Lexicon:
                 return f"{head} {tail}"
         return None
 
-    def known(self, words: Iterable[str]) -> set[str]:
-        """The words that can be spoken, added to the dictionary where missing."""
+    def known(self, words: Iterable[str], sound_out: bool = True) -> set[str]:
+        """The words that can be spoken, added to the dictionary where
+        missing.  `sound_out=False`: the dictionary's words only (the
+        vocabulary holds the training data's typos, and "ahed" would sound
+        out as "ah ed")."""
         out = set()
         for w in sorted(set(words)):
-            phones = self.phones(w)
+            phones = self.phones(w, sound_out)
             if phones is None:
-                continue  # a typo of the training data, or a word with no spelling we can sound out
+                continue
             if not self.lookup(w):
                 self.decoder.add_word(w, phones, True)  # a handful of words: each applied at once
                 self.added[w] = phones
@@ -266,10 +274,10 @@ class Recognizer:
             decoder.start_utt()
             decoder.process_raw(pcm, full_utt=True)
             decoder.end_utt()
-        except (RuntimeError, TypeError) as exc:
-            raise SpeechError(f"the speech decoder failed ({exc or type(exc).__name__})") from None
+        except RuntimeError as exc:
+            raise SpeechError(f"the speech decoder failed ({exc})") from None
         if self.setup == "keywords":  # the spotted phrases, in the order they were said
-            words = " ".join(s.word for s in sorted(decoder.seg(), key=lambda s: s.start_frame))
+            words = " ".join(s.word for s in sorted(decoder.seg() or [], key=lambda s: s.start_frame))
         else:
             hyp = decoder.hyp()
             words = hyp.hypstr if hyp is not None else ""
@@ -302,14 +310,15 @@ class Recognizer:
         except ImportError as exc:
             raise SpeechError(f"speech recognition needs pocketsphinx: pip install 'bt-exec[speech]' ({exc})") from None
         generic = self.setup == "generic"
-        decoder = pocketsphinx.Decoder(loglevel="FATAL") if generic else pocketsphinx.Decoder(lm=None, loglevel="FATAL")
+        decoder = (pocketsphinx.Decoder(loglevel="FATAL") if generic
+                   else pocketsphinx.Decoder(lm=None, loglevel="FATAL", **DECODER_OPTIONS))
         if generic:
             self.search = Search("generic", "", frozenset())
             return decoder
         lexicon = _Lexicon(decoder)
         names = [n for n in object_names() if lexicon.known(_words(n)) == set(_words(n))]
         tmpl = [t for t in templates() if lexicon.known(_words(t)) == set(_words(t))]
-        free = lexicon.known([*self.vocabulary, *(w for t in tmpl for w in _words(t)), *(w for n in names for w in _words(n))])
+        free = lexicon.known(self.vocabulary, sound_out=False) | {w for t in [*tmpl, *names] for w in _words(t)}
         try:
             if self.setup == "grammar":
                 wrappers, phrases = phrase_grammar()
