@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import importlib
 import logging
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
 from core.errors import BtExecError
-from core.ports import MemoryPort, SimulationPort
+from core.ports import MemoryPort, SimulationPort, SpeechPort
 from core.world import World
 
 _log = logging.getLogger(__name__)
@@ -22,6 +23,8 @@ _log = logging.getLogger(__name__)
 ROBOTS: dict[str, str] = {"pybullet": "robot.controller:RobotController"}
 #: name -> "module:attribute" of a class with `load(checkpoint=None)` giving a MemoryPort.
 MEMORIES: dict[str, str] = {"episodic": "memory.episodic:EpisodicMemory"}
+#: name -> "module:attribute" of a SpeechPort factory `(vocabulary)`, loaded when it returns.
+RECOGNIZERS: dict[str, str] = {"pocketsphinx": "memory.speech:load_recognizer"}
 
 
 class BackendError(BtExecError):
@@ -49,3 +52,9 @@ def make_robot(world: World, source: str, *, seed: int, name: str = "pybullet", 
 def load_memory(checkpoint: Path | None = None, *, name: str = "episodic") -> MemoryPort:
     memory: MemoryPort = _resolve(MEMORIES, name, "memory").load(checkpoint)
     return memory
+
+
+def make_recognizer(vocabulary: Iterable[str] = (), *, name: str = "pocketsphinx") -> SpeechPort:
+    """A recognizer biased to `vocabulary` (the memory's words)."""
+    recognizer: SpeechPort = _resolve(RECOGNIZERS, name, "speech")(vocabulary)
+    return recognizer

@@ -18,7 +18,7 @@ from typing import Any
 import py_trees
 
 from bt_exec import expectations, keys, timeline
-from bt_exec.backends import load_memory, make_robot
+from bt_exec.backends import load_memory, make_recognizer, make_robot
 from bt_exec.eventlog import EventLog
 from bt_exec.scenario import Scenario, ScenarioError, SpokenCommand, TimelineEvent
 from bt_exec.scheduler import TaskScheduler
@@ -34,7 +34,7 @@ from core.errors import BtExecError
 from core.faults import FaultKind
 from core.jobs import SimTimeExecutor
 from core.language import Behaviour, parse_behaviour
-from core.ports import MemoryPort, SimulationPort
+from core.ports import MemoryPort, SimulationPort, SpeechPort
 from planning.internal_sim import InternalSimulator
 from planning.repair import RepairPlanner
 
@@ -115,7 +115,7 @@ class ScenarioRunner:
         if snapshots and out is not None:
             self.ctx.on_boundary.append(self._snapshot)
         self._check_faults()
-        self._recognizer: Any = None
+        self._recognizer: SpeechPort | None = None
         if any(isinstance(e.command, SpokenCommand) for e in scenario.timeline):
             self._recognizer = self._speech(memory)
         if video is not None:
@@ -243,26 +243,22 @@ class ScenarioRunner:
         while self._pending and self._pending[0][0] <= self.robot.time:
             self._apply(self._pending.pop(0)[2])
 
-    def _speech(self, memory: MemoryPort) -> Any:
-        """The recognizer for the spoken commands, its decoder loaded now (so
-        a missing pocketsphinx stops the run before it starts), biased to
-        the memory's words where the memory has a vocabulary."""
-        from memory.speech import Recognizer  # pocketsphinx loads for spoken commands only
-
-        vocab = getattr(memory, "vocab", None)
-        recognizer = Recognizer(getattr(vocab, "words", ()))
+    def _speech(self, memory: MemoryPort) -> SpeechPort:
+        """The recognizer for the spoken commands, loaded now (so a missing
+        pocketsphinx stops the run before it starts), biased to the
+        memory's words where the memory has a vocabulary."""
         try:
-            recognizer.decoder()
+            return make_recognizer(getattr(getattr(memory, "vocab", None), "words", ()))
         except BtExecError:
             self.close()
             raise
-        return recognizer
 
     def _hear(self, spoken: SpokenCommand) -> None:
         """A spoken command, transcribed as its event fires; the transcript
         goes to the memory as a typed command would.  Audio that cannot be
         heard is logged and dropped, as a command the memory cannot read is."""
         name = spoken.audio.name
+        assert self._recognizer is not None  # made with the runner for a scenario with spoken commands
         try:
             text = self._recognizer.transcribe(spoken.audio)
         except BtExecError as exc:

@@ -225,6 +225,13 @@ class MemoryPort(Protocol):
 
 
 @runtime_checkable
+class SpeechPort(Protocol):
+    """A speech recognizer: the words of a spoken command in a WAV file."""
+
+    def transcribe(self, audio: Path) -> str: ...
+
+
+@runtime_checkable
 class SimulatorPort(Protocol):
     """The internal simulator: can `behaviour` run next in `world`?"""
 

@@ -351,3 +351,11 @@ class Recognizer:
             return pocketsphinx.NGramModel(decoder.config, decoder.logmath, f.name)
         finally:
             Path(f.name).unlink()
+
+
+def load_recognizer(vocabulary: Iterable[str] = (), setup: Setup = DEFAULT_SETUP) -> Recognizer:
+    """A `Recognizer` with its decoder loaded now (a missing pocketsphinx is
+    a `SpeechError` here, not at the first command)."""
+    recognizer = Recognizer(vocabulary, setup)
+    recognizer.decoder()
+    return recognizer

@@ -96,6 +96,7 @@ def test_raw_pcm_and_a_wav_are_heard_alike(tmp_path: Path, recognizer: Recognize
     assert recognizer.transcribe(pcm16k(wav)) == recognizer.transcribe(wav) == recognizer.transcribe(tmp_path / "c.wav")
 
 
+@pytest.mark.slow
 def test_the_cli_hears_a_wav_and_prints_transcript_and_plan(tmp_path: Path, capsys: pytest.CaptureFixture[str],
                                                             memory: EpisodicMemory) -> None:
     command, objects = CLEAR[0]
