@@ -48,6 +48,8 @@ PAD_S = 0.25
 #: the acoustic model never heard digital silence, and synthetic speech is
 #: full of it ("make me a cereal" was heard as "the all" without it).
 DITHER = 10.0
+#: The n-gram model's fixed back-off mass (pocketsphinx.lm's builder).
+DISCOUNT = 0.5
 #: pocketsphinx options of the biased setups' decoders (the generic one keeps
 #: the wheel's): a language weight of 10 (6.5 by default) and no lattice
 #: best-path pass, which tuned on 160 utterances of other commands than
@@ -184,7 +186,7 @@ def ngram_arpa(sentences: Sequence[str], words: Iterable[str]) -> str:
     of `words` as a unigram too, built with pocketsphinx's own builder."""
     from pocketsphinx.lm import ArpaBoLM
 
-    lm = ArpaBoLM(text="\n".join(sentences), add_start=True, discount_mass=0.5)
+    lm = ArpaBoLM(text="\n".join(sentences), add_start=True, discount_mass=DISCOUNT)
     for w in words:
         lm.grams_1[w] += 1
     lm.compute()
