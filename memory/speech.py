@@ -3,7 +3,7 @@ ships an English acoustic model and dictionary; nothing is downloaded),
 biased toward what the episodic memory understands.
 
     rec = Recognizer(EpisodicMemory.load().vocab.words)
-    rec.transcribe("make_me_a_cereal.wav")        # -> "make me a cereal"
+    rec.transcribe("scenarios/audio/make_me_a_cereal.wav")   # -> "like me a cereal": the memory reads it right
 
 A general English language model hears "make me a cereal" as "make me a
 serial": the memory needs its own words back.  So the decoder's search is
