@@ -30,64 +30,23 @@ from core.catalogue import catalogue, kind_of
 from core.cli_types import OneLineParser, int_in, seed_arg
 from core.language import Behaviour, sequence_text, split_parts, user_first
 from core.paths import writable_folder
+from memory.phrases import (
+    HELD_OUT_MENTIONS,
+    HELD_OUT_PHRASES,
+    HELD_OUT_STATEMENT_WRAPPERS,
+    HELD_OUT_WRAPPERS,
+    MENTIONS,
+    PHRASES,
+    STATEMENT_WRAPPERS,
+    WRAPPERS,
+    is_order,
+)
 from memory.rules import DRINK_ITEMS, FAMILIES, Intent, is_a, plan_for
 
 CAT = catalogue()
 #: Family weights: the paper's five scenarios, then the two experiment families.
 WEIGHTS = {"toys": 8, "watering": 8, "toast": 8, "cereal": 8, "drinks": 8, "tidy": 5, "drink on request": 5}
 
-WRAPPERS = [
-    "{}", "please {}", "{} please", "could you {}", "can you {}", "would you {}", "will you {}",
-    "i want you to {}", "i need you to {}", "hey robot {}", "robot {}", "{} for me", "go ahead and {}",
-    "please {} now", "{} now", "would you please {}", "could you please {}", "can you please {}",
-    "i would like you to {}", "i'd like you to {}", "{} thanks", "kindly {}", "{} if you can",
-    "help me and {}", "you should {}",
-]
-#: Wrappers and phrases kept out of training, for the held-out phrasing split.
-HELD_OUT_WRAPPERS = {"would you be so kind as to {}", "do me a favour and {}", "{} right away", "quick {}"}
-WRAPPERS_ALL = WRAPPERS + sorted(HELD_OUT_WRAPPERS)
-
-# Verb phrases per family; {x} is the named target (filled by the generator).
-PHRASES: dict[str, list[str]] = {
-    "toys": ["put my toys in the boxes", "sort those toys out", "arrange toys", "arrange the toys",
-             "tidy up the toys", "clean up the toys", "put the toys away", "put away my toys",
-             "sort the toys into the boxes", "put each toy in its box", "organize the toys",
-             "put the toys into the toy boxes", "clear the toys off the table", "throw the toys in the boxes",
-             "put the blocks in the boxes", "sort the blocks", "store the toys", "clean the toys up"],
-    "watering": ["water the {x} pot", "water the {x} flowerpot", "watering my {x} flowerpot", "water my {x} pot",
-                 "give the {x} pot some water", "water the {x} plant", "pour water on the {x} pot",
-                 "water his pots", "water the pots", "water the flowers", "water all the pots", "water my plants",
-                 "give the plants some water", "water the plants", "watering the flowers"],
-    "toast": ["make me a toast", "toast the {x}", "could i have a toasted {x}", "make toast", "toast some bread",
-              "toast my {x}", "make me toast", "i want a toast", "toast the bread", "heat up the {x}",
-              "warm the {x} in the toaster", "put the {x} in the toaster", "i'd like some toast",
-              "give me a toasted {x}"],
-    "cereal": ["make me a cereal", "give me something to eat with milk", "make cereal", "prepare a cereal",
-               "prepare breakfast", "make me breakfast", "i want cereal", "serve me some cereal",
-               "pour me a bowl of cereal", "make a bowl of cereal", "i'm hungry for cereal",
-               "fix me a cereal", "get me some cereal with milk", "make breakfast"],
-    "drinks": ["i want some {x}", "can you give me {x}", "give me {x}", "give me some {x}", "bring me {x}",
-               "pour me some {x}", "i would like {x}", "get me some {x}", "pour the {x}", "serve {x}",
-               "i'm thirsty", "give me something to drink", "i need some {x}", "pass me the {x}",
-               "add some {x}", "put some {x} in it"],
-    "tidy": ["arrange the {x} to the {p}", "put the {x} on the {p}", "move the {x} to the {p}",
-             "place the {x} on the {p}", "put the cereal and the milk on the {p}", "arrange the breakfast on the {p}",
-             "bring the {x} to the {p}", "set the {x} on the {p}", "tidy the {x} onto the {p}",
-             "clear the breakfast onto the {p}", "put everything for breakfast on the {p}"],
-    "drink on request": ["bring me a cup of {x}", "i want a cup of {x}", "give me a cup of {x}",
-                         "pour me a cup of {x}", "can i have a cup of {x}", "get me a cup of {x}",
-                         "a cup of {x}", "fill my cup with {x}", "pour {x} into the cup", "serve me {x} in a cup",
-                         "i'd like a cup of {x}"],
-}
-HELD_OUT_PHRASES: dict[str, list[str]] = {
-    "toys": ["put all the playthings into their boxes", "gather the toys into the boxes"],
-    "watering": ["sprinkle some water over the {x} pot", "the {x} pot needs water", "the plants look thirsty"],
-    "toast": ["could you toast the {x}", "i fancy a toasted {x}"],
-    "cereal": ["i'd love a bowl of cereal with milk", "breakfast cereal please"],
-    "drinks": ["could you fetch me some {x}", "let me have some {x}"],
-    "tidy": ["carry the {x} over to the {p}", "leave the {x} on the {p}"],
-    "drink on request": ["could you fill a cup with {x}", "a nice cup of {x} for me"],
-}
 #: Object pairs training never shows together (the held-out combination split).
 HELD_OUT_PAIRS: dict[str, list[tuple[str, str]]] = {
     "toys": [("red triangle toy", "blue arc toy"), ("green cylinder toy", "red square toy")],
@@ -103,14 +62,22 @@ HELD_OUT_PAIRS: dict[str, list[tuple[str, str]]] = {
 #: paper's experiments show; in user-behaviour mode only the user's part
 #: tells such families apart, so the memory must see them.
 CLUTTER: dict[str, tuple[str, ...]] = {
-    "toys": ("bread", "plate", "cereal", "milk", "shaker", "drink", "pot", "bowl", "place"),
-    "watering": ("toy", "bread", "cereal", "milk", "shaker", "plate", "bowl"),
-    "toast": ("toy", "cereal", "milk", "pot", "shaker", "drink", "bowl"),
-    "cereal": ("toy", "toy box", "bread", "pot", "shaker", "drink", "plate", "place"),
-    "drinks": ("toy", "bread", "pot", "plate", "cereal"),
-    "tidy": ("toy", "toy box", "bread", "pot", "plate", "bowl"),
-    "drink on request": ("toy", "bread", "pot", "plate", "cereal"),
+    "toys": ("bread", "plate", "cereal", "milk", "shaker", "drink", "pot", "bowl", "place", "sprinkler", "toaster"),
+    "watering": ("toy", "toy box", "bread", "cereal", "milk", "shaker", "plate", "bowl", "place", "drink"),
+    "toast": ("toy", "toy box", "cereal", "milk", "pot", "shaker", "drink", "bowl", "place", "sprinkler"),
+    "cereal": ("toy", "toy box", "bread", "pot", "shaker", "drink", "plate", "place", "toaster", "sprinkler"),
+    "drinks": ("toy", "toy box", "bread", "pot", "plate", "cereal", "place", "toaster"),
+    "tidy": ("toy", "toy box", "bread", "pot", "plate", "bowl", "toaster", "sprinkler"),
+    "drink on request": ("toy", "toy box", "bread", "pot", "plate", "cereal", "toaster", "sprinkler"),
 }
+#: Share of commands with a mention that leaves the task as it is.
+MENTION_SHARE = 0.15
+#: Crowded tables: this share of the lists gets `CROWD` more objects from the
+#: whole catalogue, each kept only where the plan stays the same (the same
+#: category as the task's own objects included: a second bowl after the
+#: first, a pot of another colour than the one named).
+CROWD_SHARE = 0.2
+CROWD = (4, 36)
 #: The experiments' tables: what stood beside the task's own objects there
 #: (Experiment 2: a bottle and the pepper beside the breakfast and the tray;
 #: Experiment 3: a bowl and the pepper beside the cup and the bottle).  These
@@ -150,8 +117,14 @@ class Generator:
             pool = [p for p in pool if ("{x}" in p) == want_slot] or pool
         return self.rng.choice(pool)
 
-    def _wrap(self, phrase: str) -> str:
-        wrappers = sorted(HELD_OUT_WRAPPERS) if self.held_out == "phrasing" else WRAPPERS
+    def _wrap(self, phrase: str, family: str) -> str:
+        held = self.held_out == "phrasing"
+        if is_order(phrase):
+            wrappers = sorted(HELD_OUT_WRAPPERS) if held else WRAPPERS
+        else:
+            wrappers = sorted(HELD_OUT_STATEMENT_WRAPPERS) if held else STATEMENT_WRAPPERS
+        if family != "tidy" and self.rng.random() < MENTION_SHARE:
+            phrase += " " + self.rng.choice(sorted(HELD_OUT_MENTIONS) if held else MENTIONS)
         text = self.rng.choice(wrappers).format(phrase)
         if self.rng.random() < 0.3:
             text += self.rng.choice([" ?", " .", "!", " please", ""])
@@ -199,13 +172,36 @@ class Generator:
                 objects = trial
         return objects
 
+    def crowd(self, family: str, objects: Sequence[str], intent: Intent, size: int) -> list[str]:
+        """`objects` grown toward `size` with catalogue objects, each kept
+        only where the plan stays the same (a few tries per object)."""
+        out = list(objects)
+        plan = plan_for(family, out, intent)
+        for _ in range(4 * max(0, size - len(out))):
+            if len(out) >= size:
+                break
+            name = self.rng.choice(CAT[self.rng.choice(_CROWD_CATEGORIES)])
+            if name in out or name == "table":
+                continue
+            trial = list(out)
+            trial.insert(self.rng.randrange(len(trial) + 1), name)
+            if plan_for(family, trial, intent) == plan:
+                out = trial
+        return out
+
     def _sample(self, pool: list[str], k: int) -> list[str]:
         return self.rng.sample(pool, min(k, len(pool)))
 
-    def pair(self, family: str) -> Pair:
+    def pair(self, family: str, size: int | None = None) -> Pair:
+        """A pair of `family`; with `size`, its list crowded to that many
+        objects (or as near as the plan allows)."""
         for _ in range(1000):
             command, objects, intent = getattr(self, "_" + family.replace(" ", "_"))()
             objects = self._scene_clutter(family, self._clutter(family, objects), intent)
+            if size is not None:
+                objects = self.crowd(family, objects, intent, size)
+            elif self.rng.random() < CROWD_SHARE:
+                objects = self.crowd(family, objects, intent, len(objects) + self.rng.randint(*CROWD))
             if self._combination_ok(family, objects):
                 plan = plan_for(family, objects, intent)
                 return Pair(command, tuple(objects), tuple(plan), family)
@@ -233,7 +229,7 @@ class Generator:
         objects = toys + boxes
         if self.rng.random() < 0.5:
             self.rng.shuffle(objects)
-        return self._wrap(self._phrase("toys")), objects, Intent()
+        return self._wrap(self._phrase("toys"), "toys"), objects, Intent()
 
     def _watering(self) -> tuple[str, list[str], Intent]:
         pots = self._sample(CAT["pot"], self.rng.randint(1, 4))
@@ -245,15 +241,15 @@ class Generator:
         words = sorted({p.split()[0] for p in objects if is_a(p, "pot") and len(p.split()) > 1})
         phrase = self._phrase("watering", want_slot=bool(words) and self.rng.random() < 0.7)
         word = self.rng.choice(words) if "{x}" in phrase else None
-        if word is not None and self.rng.random() < 0.3:
+        if word is not None and self.rng.random() < (0.6 if _PLURALS & set(phrase.split()) else 0.3):
             # "the small pot" means every small pot: give it a sibling of the other noun
             twins = [f"{word} {n}" for n in ("pot", "flowerpot") if f"{word} {n}" not in objects]
             if twins:
                 objects.insert(self.rng.randrange(len(objects) + 1), twins[0])
-        return self._wrap(phrase.format(x=word)), objects, Intent(word=word)
+        return self._wrap(phrase.format(x=word), "watering"), objects, Intent(word=word)
 
     def _toast(self) -> tuple[str, list[str], Intent]:
-        breads = self._sample(CAT["bread"], self.rng.randint(1, 3))
+        breads = self._sample(CAT["bread"], self.rng.randint(1, 4))
         objects = [*breads, self.rng.choice(CAT["toaster"])]
         if self.rng.random() > 0.05:
             objects.append(self.rng.choice(CAT["plate"]))
@@ -263,46 +259,47 @@ class Generator:
         named_choices = [b for b in objects if is_a(b, "bread")]
         phrase = self._phrase("toast", want_slot=self.rng.random() < 0.6)
         named = self.rng.choice(named_choices) if "{x}" in phrase else None
-        return self._wrap(phrase.format(x=named)), objects, Intent(named=(named,) if named else ())
+        return self._wrap(phrase.format(x=named), "toast"), objects, Intent(named=(named,) if named else ())
 
     def _cereal(self) -> tuple[str, list[str], Intent]:
         objects = [self.rng.choice(CAT["bowl"])]
-        if self.rng.random() < 0.9:
+        if self.rng.random() < 0.85:
             objects.append(self.rng.choice(CAT["cereal"]))
-        if self.rng.random() < 0.9:
+        if self.rng.random() < 0.85:
             objects.append(self.rng.choice(CAT["milk"]))
         objects = _first_only(self._force_pair("cereal", objects), ("bowl", "cereal", "milk"))
         self.rng.shuffle(objects)
-        return self._wrap(self._phrase("cereal")), objects, Intent()
+        return self._wrap(self._phrase("cereal"), "cereal"), objects, Intent()
 
     def _drinks(self) -> tuple[str, list[str], Intent]:
         pool = [n for c in DRINK_ITEMS for n in CAT[c]]
         items = self._sample(pool, self.rng.randint(1, 3))
-        cups = [n for n in CAT["container"] if kind_of(n) in ("cup", "bottle", "sauce container")]
-        containers = [] if self.rng.random() < 0.05 else self._sample(cups, self.rng.randint(1, 2))
+        containers = [] if self.rng.random() < 0.05 else self._sample(CAT["container"], self.rng.randint(1, 2))
         objects = self._force_pair("drinks", items + containers)
         self.rng.shuffle(objects)
         choices = [o for o in objects if any(is_a(o, c) for c in DRINK_ITEMS)]
         phrase = self._phrase("drinks", want_slot=self.rng.random() < 0.85)
         named = self.rng.choice(choices) if "{x}" in phrase and choices else None
-        return self._wrap(phrase.format(x=named)), objects, Intent(named=(named,) if named else ())
+        return self._wrap(phrase.format(x=named), "drinks"), objects, Intent(named=(named,) if named else ())
 
     def _tidy(self) -> tuple[str, list[str], Intent]:
         xs = self._sample(CAT["cereal"], self.rng.randint(0, 1)) + self._sample(CAT["milk"], self.rng.randint(0, 1))
-        xs += self._sample(CAT["shaker"] + CAT["drink"], self.rng.randint(0, 2))
+        xs += self._sample(_TIDY_OTHERS, self.rng.randint(0, 2))
+        if self.rng.random() < 0.2:  # a second cereal or milk: "the cereals and the milks"
+            xs += self._sample(CAT[self.rng.choice(("cereal", "milk"))], 1)
         if not xs:
             xs = [self.rng.choice(CAT["cereal"])]
         place = "tray" if self.rng.random() < 0.75 else "table"
         objects = self._force_pair("tidy", xs + (["tray"] if place == "tray" or self.rng.random() < 0.3 else []))
-        objects = _first_only(objects, ("cereal", "milk"))
+        objects = list(dict.fromkeys(objects))
         self.rng.shuffle(objects)
         nameable = [o for o in objects if o != "tray"]
         phrase = self._phrase("tidy", want_slot=self.rng.random() < 0.7)
         if "{x}" in phrase:
             named = tuple(self.rng.sample(nameable, min(len(nameable), self.rng.randint(1, 2))))
             words = " and the ".join(named)
-            return self._wrap(phrase.format(x=words, p=place)), objects, Intent(named=named, place=place)
-        return self._wrap(phrase.format(p=place)), objects, Intent(place=place)
+            return self._wrap(phrase.format(x=words, p=place), "tidy"), objects, Intent(named=named, place=place)
+        return self._wrap(phrase.format(p=place), "tidy"), objects, Intent(place=place)
 
     def _drink_on_request(self) -> tuple[str, list[str], Intent]:
         cup = self.rng.choice([n for n in CAT["container"] if kind_of(n) == "cup"])
@@ -316,10 +313,16 @@ class Generator:
         objects = [cups[0]] + [o for o in objects if kind_of(o) != "cup"]
         self.rng.shuffle(objects)
         named = self.rng.choice([o for o in objects if kind_of(o) != "cup"])
-        what = f"what is in the {named}" if kind_of(named) == "bottle" else named
-        return self._wrap(self._phrase("drink on request").format(x=what)), objects, Intent(named=(named,))
+        what = self.rng.choice(_BOTTLE_DRINK).format(named) if kind_of(named) == "bottle" else named
+        return self._wrap(self._phrase("drink on request").format(x=what), "drink on request"), objects, Intent(named=(named,))
 
 
+#: What a tidy may name besides the cereal and the milk: anything on the table.
+_TIDY_OTHERS = [n for c in ("shaker", "squeezer", "drink", "sauce", "container", "bread", "plate") for n in CAT[c]]
+#: How a drink on request names a bottle's drink.
+_BOTTLE_DRINK = ("what is in the {}", "whatever is in the {}", "what's in the {}", "the {}'s drink")
+_PLURALS = {"pots", "flowerpots", "plants", "ones"}
+_CROWD_CATEGORIES = sorted(CAT)
 _CORE: dict[str, tuple[str, ...]] = {
     "toys": ("toy", "toy box"), "watering": ("pot", "sprinkler"), "toast": ("bread", "toaster", "plate"),
     "cereal": ("bowl", "cereal", "milk"), "drinks": (*DRINK_ITEMS, "container"),
@@ -341,12 +344,13 @@ def _first_only(objects: list[str], cats: Sequence[str]) -> list[str]:
     return out
 
 
-def generate(n: int, seed: int, held_out: str | None = None) -> Iterator[Pair]:
-    """`n` pairs, families in proportion to `WEIGHTS`, deterministic from `seed`."""
+def generate(n: int, seed: int, held_out: str | None = None, size: int | None = None) -> Iterator[Pair]:
+    """`n` pairs, families in proportion to `WEIGHTS`, deterministic from
+    `seed`; with `size`, every list crowded to `size` objects."""
     gen = Generator(seed, held_out)
     families = [f for f in FAMILIES for _ in range(WEIGHTS[f])]
     for i in range(n):
-        yield gen.pair(families[i % len(families)])
+        yield gen.pair(families[i % len(families)], size)
 
 
 #: What else a table holds when the user, not a command, starts a drink on
@@ -392,6 +396,10 @@ def user_mode_pairs(n: int, seed: int) -> list[Pair]:
     return out
 
 
+#: The crowded-table splits' list lengths (`crowded20.tsv`, ...).
+CROWDED_SIZES = (20, 40, 60)
+
+
 def write_splits(out: Path, seed: int = 0, size: int = 50_000, held_out_size: int = 2_000) -> dict[str, int]:
     out.mkdir(parents=True, exist_ok=True)
     pairs = list(generate(size, seed))
@@ -400,6 +408,8 @@ def write_splits(out: Path, seed: int = 0, size: int = 50_000, held_out_size: in
     splits = {"train": pairs[n_test:], "test": pairs[:n_test],
               "phrasing": list(generate(held_out_size, seed + 1, "phrasing")),
               "combination": list(generate(held_out_size, seed + 2, "combination"))}
+    for i, n in enumerate(CROWDED_SIZES):
+        splits[f"crowded{n}"] = list(generate(held_out_size // 2, seed + 3 + i, size=n))
     for name, ps in splits.items():
         (out / f"{name}.tsv").write_text("".join(p.line() + "\n" for p in ps), encoding="utf-8")
     return {k: len(v) for k, v in splits.items()}

@@ -1,6 +1,7 @@
 """Evaluating a checkpoint on every split, and the user-mode ablation.
 
-    python -m memory.evaluate [--checkpoint PATH] [--data data] [--splits test,phrasing,combination]
+    python -m memory.evaluate [--checkpoint PATH] [--data data]
+                              [--splits test,phrasing,combination,crowded20,crowded40,crowded60,handwritten]
                               [--out memory/results] [--limit N]
 
 Command mode: EM, token F1, perplexity and well-formedness per split, with
@@ -9,6 +10,11 @@ and without constrained decoding, and EM per family.  User-behaviour mode
 E_hall, each with the user's first part as prefix (scored on the
 continuation) and without (scored on the whole plan).  Writes eval.json,
 and, from the checkpoint's history, the training curves as curves.png.
+
+`handwritten` is not generated: it is the outside set in `memory/testsets/`,
+written by hand from the contract alone and never used for training or
+model selection.  `api_exact_match` scores any set through the contract's
+own interface (`EpisodicMemory.from_commands`), as an outsider would.
 """
 
 from __future__ import annotations
@@ -20,8 +26,10 @@ from pathlib import Path
 from typing import Any
 
 from core.cli_types import OneLineParser, int_in
+from core.language import sequence_text
 from core.paths import writable_folder
 from memory import checkpoint
+from memory.episodic import EpisodicMemory
 from memory.errors import EpisodicMemoryError
 from memory.model import EpisodicNet
 from memory.scoring import Example, evaluate, is_determined, user_examples
@@ -29,6 +37,9 @@ from memory.train import load_examples
 from memory.vocab import Vocab
 
 RESULTS = Path(__file__).resolve().parent / "results"
+#: Sets that are not generated: the split name, then its file.
+OUTSIDE = {"handwritten": Path(__file__).resolve().parent / "testsets" / "handwritten.tsv"}
+SPLITS = ("test", "phrasing", "combination", "crowded20", "crowded40", "crowded60", "handwritten")
 #: Where an evaluation writes unless told: never over the tracked results.
 DEFAULT_OUT = Path("runs") / "memory-eval"
 
@@ -52,19 +63,38 @@ def ablation(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example]) -> lis
 
 def run(path: Path, data: Path, splits: Sequence[str], limit: int | None = None) -> dict[str, Any]:
     net, vocab, payload = checkpoint.load(path)
-    missing = [s for s in splits if not (data / f"{s}.tsv").exists()]
+    files = {s: OUTSIDE.get(s, data / f"{s}.tsv") for s in splits}
+    missing = [s for s, f in files.items() if not f.exists()]
     if missing:
         raise EpisodicMemoryError(f"{data}: no {missing[0]}.tsv; write the dataset with `bt-exec memory generate "
                                   f"--out {data}`")
     out: dict[str, Any] = {"checkpoint": str(path), "splits": {}}
     for split in splits:
-        ex = load_examples(data / f"{split}.tsv", limit)
+        ex = load_examples(files[split], limit)
         out["splits"][split] = {"constrained": evaluate(net, vocab, ex, by_family=True),
                                 "unconstrained": evaluate(net, vocab, ex, constrained=False)}
     if "test" in splits:
         out["user_mode"] = ablation(net, vocab, load_examples(data / "test.tsv", limit))
     out["history"] = payload.get("metrics", {}).get("history", [])
     return out
+
+
+def api_exact_match(memory: EpisodicMemory, rows: Sequence[tuple[str, list[str], str, str]],
+                    batch: int = 256) -> dict[str, Any]:
+    """EM of `memory.from_commands` on (command, objects, plan words, family)
+    rows, overall and per family, and the share of well-typed plans."""
+    from memory.grammar import well_typed
+
+    plans: list[list[Any]] = []
+    for i in range(0, len(rows), batch):
+        plans += memory.from_commands([(c, o) for c, o, _, _ in rows[i:i + batch]])
+    hits: dict[str, list[bool]] = {}
+    for (_, _, want, family), plan in zip(rows, plans, strict=True):
+        hits.setdefault(family, []).append(sequence_text(plan) == want)
+    every = [h for hs in hits.values() for h in hs]
+    return {"n": len(rows), "em": sum(every) / max(1, len(every)),
+            "well_typed": sum(map(well_typed, plans)) / max(1, len(plans)),
+            **{f"em[{f}]": sum(h) / len(h) for f, h in sorted(hits.items())}}
 
 
 def table(result: dict[str, Any]) -> str:
@@ -129,7 +159,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = OneLineParser(prog="bt-exec memory eval", description="Evaluate an episodic memory checkpoint.")
     ap.add_argument("--checkpoint", type=Path, default=checkpoint.DEFAULT_CHECKPOINT)
     ap.add_argument("--data", type=Path, default=Path("data"))
-    ap.add_argument("--splits", default="test,phrasing,combination")
+    ap.add_argument("--splits", default=",".join(SPLITS))
     ap.add_argument("--out", type=Path, default=DEFAULT_OUT,
                     help=f"folder for eval.json and curves.png (default {DEFAULT_OUT}; {RESULTS} only when named)")
     ap.add_argument("--limit", type=int_in(1), default=None)

@@ -8,7 +8,7 @@ biased toward what the episodic memory understands.
 A general English language model hears "make me a cereal" as "make me a
 serial": the memory needs its own words back.  So the decoder's search is
 built at run time from what the memory is trained on: the dataset's phrase
-grammar (`memory.dataset.PHRASES` inside `WRAPPERS`), the catalogue's object
+grammar (`memory.phrases`: `PHRASES` inside `WRAPPERS`), the catalogue's object
 names in its slots, and every word of the memory's vocabulary for anything
 else (those are read each time, never copied, as they grow).  `SETUPS`
 holds the searches compared in bench/speech.py; `DEFAULT_SETUP` is the one
@@ -74,12 +74,12 @@ def object_names() -> list[str]:
 
 
 def phrase_grammar() -> tuple[list[str], list[str]]:
-    """The dataset's wrappers and verb phrases, every slot written `{}`:
-    read from memory.dataset each time (it is being extended)."""
-    from memory import dataset
+    """The command grammar's wrappers (orders and statements) and verb
+    phrases (`memory.phrases`), every slot written `{}`."""
+    from memory import phrases as grammar
 
-    phrases = sorted({_SLOT.sub("{}", p) for ps in dataset.PHRASES.values() for p in ps})
-    return list(dataset.WRAPPERS), phrases
+    phrases = sorted({_SLOT.sub("{}", p) for ps in grammar.PHRASES.values() for p in ps})
+    return list(dict.fromkeys([*grammar.WRAPPERS, *grammar.STATEMENT_WRAPPERS])), phrases
 
 
 def templates() -> list[str]:

@@ -7,17 +7,8 @@ from pathlib import Path
 import pytest
 
 from core.language import parse_sequence, split_parts
-from memory.dataset import (
-    HELD_OUT_PAIRS,
-    HELD_OUT_PHRASES,
-    HELD_OUT_WRAPPERS,
-    PHRASES,
-    WRAPPERS,
-    another_drink,
-    generate,
-    read_pairs,
-    write_splits,
-)
+from memory.dataset import HELD_OUT_PAIRS, another_drink, generate, read_pairs, write_splits
+from memory.phrases import HELD_OUT_PHRASES, HELD_OUT_WRAPPERS, PHRASES, WRAPPERS
 from memory.rules import FAMILIES, Intent, plan_for
 
 
@@ -71,7 +62,11 @@ def test_generation_is_deterministic_and_labels_are_the_rules() -> None:
 
 def test_splits(tmp_path: Path) -> None:
     counts = write_splits(tmp_path, seed=3, size=1400, held_out_size=140)
-    assert counts == {"train": 1260, "test": 140, "phrasing": 140, "combination": 140}
+    assert counts == {"train": 1260, "test": 140, "phrasing": 140, "combination": 140,
+                      "crowded20": 70, "crowded40": 70, "crowded60": 70}
+    for n in (20, 40, 60):  # crowded to the size, and still the rules' plan
+        for _, objects, plan, _family in read_pairs(tmp_path / f"crowded{n}.tsv"):
+            assert len(objects) == n and parse_sequence(plan, objects) is not None
     train = read_pairs(tmp_path / "train.tsv")
     for _command, objects, plan, family in train[:50]:
         assert parse_sequence(plan, objects) is not None and family in FAMILIES
@@ -134,3 +129,31 @@ def test_another_drink_is_what_a_command_could_have_named_instead() -> None:
     assert another_drink("coke", plan) and another_drink("red bottle", plan) and another_drink("soy sauce", plan)
     assert not another_drink("blue bottle", plan)  # the plan's own drink
     assert not another_drink("pepper", plan) and not another_drink("bowl", plan) and not another_drink("cup", plan)
+
+
+def test_the_generator_covers_the_whole_contract() -> None:
+    from core.catalogue import kind_of
+
+    pairs = list(generate(3000, seed=5))
+    drinks = [p for p in pairs if p.family == "drinks" and p.plan]
+    # every container kind receives a drink, a bowl and a sprinkler included
+    assert {kind_of(p.plan[1].object) for p in drinks} >= {"cup", "bottle", "bowl", "sprinkler", "sauce container"}
+    # modifiers on plurals water every pot whose first word is named
+    mods = ("big", "small", "red", "green", "blue", "yellow", "brown")
+    plural = [p for p in pairs if p.family == "watering" and any(f"{m} pots" in p.command.lower() for m in mods)]
+    assert sum(len(p.plan) > 3 for p in plural) > 10
+    assert all(len({b.object.split()[0] for b in p.plan[1:-1]}) <= 1 for p in plural)
+    assert sum(len(p.objects) >= 20 for p in pairs) > 300  # crowded tables in training
+    assert any(p.command.lower().startswith(("oh, and", "also")) for p in pairs)  # follow-ups
+    tidied = {b.subject for p in pairs if p.family == "tidy" for b in p.plan}
+    assert any(kind_of(t) in ("bowl", "cup") for t in tidied)  # a tidy names anything on the table
+
+
+def test_a_statement_gets_no_order_wrapper() -> None:
+    from memory.phrases import STATEMENT_WRAPPERS, is_order
+
+    assert not is_order("the plants look thirsty") and is_order("water the plants")
+    for p in generate(2000, seed=9):
+        text = p.command.lower()
+        assert not any(text.startswith(f"{w} the plants look") for w in ("could you", "please", "can you")), text
+    assert "could you {}" not in STATEMENT_WRAPPERS
