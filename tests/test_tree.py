@@ -86,7 +86,8 @@ def test_ticks_do_not_wait_for_a_planner_job(memory: EpisodicMemory) -> None:
     runner = ScenarioRunner(s, memory=memory)
     try:
         world, behaviour = synthetic(20, 2, 40)
-        job = runner.ctx.worker.submit("repair", RepairPlanner().repair, world, behaviour)  # ~0.5 s of search
+        # 0.5-2 s of search, more beside the ticking tree: the planner's own 2 s budget is not what this tests
+        job = runner.ctx.worker.submit("repair", RepairPlanner(timeout=60).repair, world, behaviour)
         ticks = []
         while not job.done():
             t0 = time.perf_counter()
