@@ -164,13 +164,16 @@ class Generator:
         plan = plan_for(family, objects, intent)
         for _ in range(self.rng.randint(1, 2)):
             name = self.rng.choice(CAT[self.rng.choice(SCENE_CLUTTER[family])])
-            if name in objects:
-                continue
-            trial = list(objects)
-            trial.insert(self.rng.randrange(len(trial) + 1), name)
-            if plan_for(family, trial, intent) == plan:
-                objects = trial
+            if name not in objects:
+                objects = self._insert_if_same(family, objects, intent, plan, name)
         return objects
+
+    def _insert_if_same(self, family: str, objects: list[str], intent: Intent, plan: list[Behaviour],
+                        name: str) -> list[str]:
+        """`objects` with `name` at a random place, where the plan stays `plan`."""
+        trial = list(objects)
+        trial.insert(self.rng.randrange(len(trial) + 1), name)
+        return trial if plan_for(family, trial, intent) == plan else objects
 
     def crowd(self, family: str, objects: Sequence[str], intent: Intent, size: int) -> list[str]:
         """`objects` grown toward `size` with catalogue objects, each kept
@@ -181,12 +184,8 @@ class Generator:
             if len(out) >= size:
                 break
             name = self.rng.choice(CAT[self.rng.choice(_CROWD_CATEGORIES)])
-            if name in out or name == "table":
-                continue
-            trial = list(out)
-            trial.insert(self.rng.randrange(len(trial) + 1), name)
-            if plan_for(family, trial, intent) == plan:
-                out = trial
+            if name not in out and name != "table":
+                out = self._insert_if_same(family, out, intent, plan, name)
         return out
 
     def _sample(self, pool: list[str], k: int) -> list[str]:
