@@ -29,6 +29,7 @@ from core.cli_types import OneLineParser, int_in
 from core.language import sequence_text
 from core.paths import writable_folder
 from memory import checkpoint
+from memory.dataset import CROWDED_SIZES
 from memory.episodic import EpisodicMemory
 from memory.errors import EpisodicMemoryError
 from memory.model import EpisodicNet
@@ -39,7 +40,7 @@ from memory.vocab import Vocab
 RESULTS = Path(__file__).resolve().parent / "results"
 #: Sets that are not generated: the split name, then its file.
 OUTSIDE = {"handwritten": Path(__file__).resolve().parent / "testsets" / "handwritten.tsv"}
-SPLITS = ("test", "phrasing", "combination", "crowded20", "crowded40", "crowded60", "handwritten")
+SPLITS = ("test", "phrasing", "combination", *(f"crowded{n}" for n in CROWDED_SIZES), *OUTSIDE)
 #: Where an evaluation writes unless told: never over the tracked results.
 DEFAULT_OUT = Path("runs") / "memory-eval"
 
