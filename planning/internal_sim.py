@@ -53,6 +53,9 @@ class InternalSimulator:
             if verdict.executable:
                 return verdict
             tried.append(verdict)
+        blocked = _blocked_approach(world, b.subject, tried)
+        if blocked is not None:
+            return Verdict(b, False, action=ga, reason=blocked)
         if len({v.reason.message if v.reason else "" for v in tried}) == 1:
             return first
         why = "; ".join(f"{v.action.hand if v.action else '?'} hand: {v.reason.message if v.reason else '?'}"
@@ -70,6 +73,25 @@ class InternalSimulator:
         if geometric is not None:
             return Verdict(b, False, action=ga, reason=geometric)
         return Verdict(b, True, action=ga)
+
+
+def _blocked_approach(world: World, target: str, tried: list[Verdict]) -> Reason | None:
+    """Every hand's grasp of `target` ran into objects standing beside it at
+    its table: a geometric obstruction, which repair can fix by setting
+    them aside (the corridor rule sees only what stands in front)."""
+    blockers: dict[str, None] = {}
+    for v in tried:
+        r = v.reason
+        if r is None or r.kind is not ReasonKind.NO_PATH or not r.objects:
+            return None
+        for name in r.objects:
+            if name == target or name not in world or world.hand_holding(name) is not None \
+                    or world.table_of(name) != world.table_of(target):
+                return None
+            blockers[name] = None
+    why = "; ".join(f"{v.action.hand if v.action else '?'} hand: {v.reason.message if v.reason else '?'}" for v in tried)
+    return Reason(ReasonKind.OBSTRUCTED, f"'{target}' is obstructed by {', '.join(map(repr, blockers))} ({why})",
+                  objects=tuple(blockers))
 
 
 def unsatisfied(built: BuiltProblem, ga: GroundAction) -> list[Literal]:

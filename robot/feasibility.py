@@ -23,7 +23,7 @@ from robot.scene import Scene, Snapshot
 from robot.skills import SET_DOWNS, Grab, Home, LetGo, Line, Reach, Turn, primitives, set_down_spot
 
 #: Set-down spots tried before a locate's geometric failure is final.
-SPOT_TRIES = 6
+SPOT_TRIES = 10
 
 
 class ArmFeasibility:
@@ -96,11 +96,12 @@ class ArmFeasibility:
 
 @contextmanager
 def _what_if(scene: Scene) -> Iterator[None]:
-    """Poses, joints and what the hands hold all restored on exit: a check
-    grabs and lets go kinematically."""
-    held = dict(scene.held)
+    """Poses, joints, what the hands hold and which hand passes through what
+    all restored on exit: a check grabs and lets go kinematically."""
+    held, ghosts = dict(scene.held), frozenset(scene.ghosts)
     try:
         with scene.saved():
             yield
     finally:
         scene.held = held
+        scene.set_ghosts(ghosts)

@@ -137,9 +137,13 @@ def supports_of(scene: Scene, name: str) -> set[str]:
 
 
 def in_corridor_of_any(scene: Scene, xy: tuple[float, float], r: float, ignore: tuple[str, ...] = ()) -> bool:
-    """Would something standing at `xy` block the approach to an object?"""
-    for _, (ox, oy, _), s in scene.standing(ignore):
+    """Would something standing at `xy` block the approach to an object?
+    For one taken from the side the corridor is as wide as the hand, which
+    sticks out 11 cm to either side of its fingers at the object's height
+    (for the others, as wide as the fingers)."""
+    for name, (ox, oy, _), s in scene.standing(ignore):
         near_x = ox - s.half[0]
-        if near_x - APPROACH - 0.06 - r <= xy[0] <= near_x and abs(xy[1] - oy) <= CORRIDOR_HALF_WIDTH + r + 0.01:
+        half = HAND_HALF[1] if side_grasped(scene, name) else CORRIDOR_HALF_WIDTH
+        if near_x - APPROACH - 0.06 - r <= xy[0] <= near_x and abs(xy[1] - oy) <= half + r + 0.01:
             return True
     return False

@@ -11,7 +11,7 @@ live state into it), so planning never moves what the live world shows.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Set
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 
@@ -29,6 +29,8 @@ TABLE_X = 0.70  # table centre ahead of the base at its stand pose
 TABLE_HALF = (0.32, 0.6)
 TABLE_SPACING = 3.0  # tables stand along the world's y axis
 DT = 1.0 / 240.0
+#: How far a hand must be from what it let go of before the two collide again.
+GHOST_CLEAR = 0.01
 
 
 @dataclass(frozen=True)
@@ -90,6 +92,8 @@ class Snapshot:
     poses: dict[str, tuple[tuple[float, ...], tuple[float, ...]]]
     held: dict[Hand, Held]
     attrs: dict[str, Attrs]
+    #: (hand, object) pairs whose collisions are off (`Scene.ghosts`).
+    ghosts: frozenset[tuple[Hand, str]] = frozenset()
 
 
 class Scene:
@@ -127,6 +131,12 @@ class Scene:
         #: (shared the same way): the execution puts it down there, not at a
         #: spot it would pick again from a scene a few millimetres different.
         self.spot_chosen: dict[str, tuple[float, float]] = {}
+        #: (hand, object) pairs that do not collide: what a hand holds, and
+        #: what it let go of until the hand is clear of it (`step`).  A
+        #: planning copy mirrors the live scene's pairs (`apply`): a hand
+        #: that would pass through an object live must not be planned to,
+        #: and one that would push it must not be planned through it.
+        self.ghosts: set[tuple[Hand, str]] = set()
         self._positions: dict[str, tuple[float, float, float]] = {}
         try:
             self._build(world)
@@ -280,6 +290,7 @@ class Scene:
         return min(self.tables.values(), key=lambda t: math.dist(t.offset, (x, y)))
 
     def step(self, n: int = 1) -> None:
+        self._unghost_clear()
         for _ in range(n):
             self._follow_held()
             p.stepSimulation(physicsClientId=self.client)
@@ -327,6 +338,7 @@ class Scene:
             {n: self.pose(n) for n in self.bodies},
             {h: Held(v.name, v.rel_pos, v.rel_orn, None, v.grasp_orn) for h, v in self.held.items()},
             {n: replace(a, contains=list(a.contains)) for n, a in self.attrs.items()},
+            frozenset(self.ghosts),
         )
 
     def apply(self, snap: Snapshot) -> None:
@@ -339,6 +351,7 @@ class Scene:
             if name in self.bodies:  # an object taken away since the snapshot is gone here already
                 self.set_pose(name, pos, orn)
         self.held = {h: v for h, v in snap.held.items() if v.name in self.bodies}
+        self.set_ghosts(snap.ghosts)
         self.time = snap.time
         # an object added since the snapshot keeps the attributes it was added with
         self.attrs = {n: replace(snap.attrs[n], contains=list(snap.attrs[n].contains)) if n in snap.attrs
@@ -354,12 +367,10 @@ class Scene:
         pos, orn = self.pose(name)
         inv_pos, inv_orn = p.invertTransform(list(ee_pos), list(ee_orn))
         rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
-        body = self.bodies[name]
-        for link in range(-1, 12):
-            p.setCollisionFilterPair(arm.body, body, link, -1, 0, physicsClientId=self.client)
+        self._ghost(hand, name)
         cid = None
         if not self.planning:
-            cid = p.createConstraint(arm.body, EE_LINK, body, -1, p.JOINT_FIXED, [0, 0, 0], list(rel_pos), [0, 0, 0],
+            cid = p.createConstraint(arm.body, EE_LINK, self.bodies[name], -1, p.JOINT_FIXED, [0, 0, 0], list(rel_pos), [0, 0, 0],
                                      list(rel_orn), physicsClientId=self.client)
             p.changeConstraint(cid, maxForce=500, physicsClientId=self.client)
         self.held[hand] = Held(name, tuple(rel_pos), tuple(rel_orn), cid, tuple(ee_orn))
@@ -374,10 +385,44 @@ class Scene:
             p.removeConstraint(held.constraint, physicsClientId=self.client)
         return held.name
 
+    def set_ghosts(self, pairs: Set[tuple[Hand, str]]) -> None:
+        """Exactly `pairs` pass through each other (a planning copy takes the live scene's)."""
+        for hand, name in self.ghosts - pairs:
+            self.restore_collisions(hand, name)
+        for hand, name in pairs - self.ghosts:
+            self._ghost(hand, name)
+
+    def _ghost(self, hand: Hand, name: str) -> None:
+        """`hand` passes through `name` (it holds it, or is letting go of it)."""
+        self._collide(hand, name, False)
+
     def restore_collisions(self, hand: Hand, name: str) -> None:
+        self._collide(hand, name, True)
+
+    def _collide(self, hand: Hand, name: str, on: bool) -> None:
+        if name not in self.bodies:
+            self.ghosts.discard((hand, name))
+            return
         for link in range(-1, 12):
-            p.setCollisionFilterPair(self.robot.arms[hand].body, self.bodies[name], link, -1, 1,
+            p.setCollisionFilterPair(self.robot.arms[hand].body, self.bodies[name], link, -1, int(on),
                                      physicsClientId=self.client)
+        if on:
+            self.ghosts.discard((hand, name))
+        else:
+            self.ghosts.add((hand, name))
+
+    def _unghost_clear(self) -> None:
+        """Live: a hand collides again with what it let go of once it is
+        GHOST_CLEAR away (restored at once it would kick the object from
+        between the opening fingers)."""
+        if self.planning:
+            return
+        for hand, name in list(self.ghosts):
+            if (held := self.held.get(hand)) is not None and held.name == name:
+                continue
+            if name not in self.bodies or not p.getClosestPoints(self.robot.arms[hand].body, self.bodies[name],
+                                                                 GHOST_CLEAR, physicsClientId=self.client):
+                self.restore_collisions(hand, name)
 
     def held_pose(self, hand: Hand) -> tuple[tuple[float, ...], tuple[float, ...]]:
         held = self.held[hand]
@@ -442,6 +487,7 @@ class Scene:
 
     def remove(self, name: str) -> None:
         self._positions.pop(name, None)
+        self.ghosts = {(h, n) for h, n in self.ghosts if n != name}
         body = self.bodies.pop(name)
         self.names.pop(body, None)
         self.shapes.pop(name, None)

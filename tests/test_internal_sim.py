@@ -90,6 +90,41 @@ def test_geometric_failure_is_reported_after_the_symbolic_check() -> None:
     assert InternalSimulator(geometry=_Blocked()).check(w, ("pepper", "grasp", "pepper")).executable
 
 
+class _Beside:
+    """A geometric check whose grasp approaches run into `blockers` (hand -> object)."""
+
+    def __init__(self, blockers: dict[str, str]) -> None:
+        self.blockers = blockers
+
+    def check(self, world: World, action: GroundAction) -> Reason | None:
+        hand = action.hand or ""
+        if action.action == "grasp" and hand in self.blockers:
+            return Reason(ReasonKind.NO_PATH, f"the {hand} hand's straight move is blocked by {self.blockers[hand]}",
+                          objects=(self.blockers[hand],), hand=action.hand)
+        return None
+
+
+def test_every_hand_blocked_by_objects_beside_it_is_an_obstruction_repair_can_fix() -> None:
+    w = world([{"name": "ketchup", "category": "squeezer", "on": "table", "position": [0.48, -0.3, 0.8]},
+               {"name": "salt", "category": "shaker", "on": "table", "position": [0.6, -0.05, 0.8]},
+               {"name": "soy sauce", "category": "sauce", "on": "table", "position": [0.6, -0.2, 0.8]}])
+    v = InternalSimulator(geometry=_Beside({"right": "ketchup", "left": "salt"})).check(
+        w, ("soy sauce", "grasp", "soy sauce"))
+    assert not v.executable and v.reason is not None
+    assert v.reason.kind is ReasonKind.OBSTRUCTED and v.reason.objects == ("ketchup", "salt")
+    assert "right hand: the right hand's straight move is blocked by ketchup" in v.reason.message
+    # one hand free of it: that hand takes it
+    v = InternalSimulator(geometry=_Beside({"right": "ketchup"})).check(w, ("soy sauce", "grasp", "soy sauce"))
+    assert v.executable and v.action is not None and v.action.hand == "left"
+
+
+def test_a_hand_blocked_by_what_the_other_holds_is_not_an_obstruction() -> None:
+    w = world([{"name": "ketchup", "category": "squeezer", "hand": "left"},
+               {"name": "soy sauce", "category": "sauce", "on": "table", "position": [0.6, -0.2, 0.8]}])
+    v = InternalSimulator(geometry=_Beside({"right": "ketchup"})).check(w, ("soy sauce", "grasp", "soy sauce"))
+    assert not v.executable and v.reason is not None and v.reason.kind is ReasonKind.NO_PATH
+
+
 # The contract's plans, replayed action by action in unified-planning's
 # simulator: the domain must let every one of them run.
 PLANS = {

@@ -9,15 +9,17 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 
+from core.actions import GroundAction
 from core.catalogue import categories
 from core.language import Behaviour as B
 from core.ports import ExecStatus
 from core.reasons import ReasonKind
 from core.world import World
+from planning.grounding import ground
 from planning.internal_sim import InternalSimulator
 from robot.controller import Outcome, RobotController
 from robot.errors import SceneError
-from robot.motion import MotionPlanner, MotionStatus
+from robot.motion import MotionPlanner, MotionStatus, get_collision_fn
 from robot.scene import Scene
 from robot.shapes import has_model
 from tests.conftest import example, world
@@ -194,6 +196,31 @@ def test_motion_query_from_a_start_in_collision_returns_a_reason() -> None:
         assert planner.plan("right", arm.rest).ok
     finally:
         s.close()
+
+
+def test_the_planning_copy_collides_with_what_the_live_hand_let_go_of() -> None:
+    """A hand passes through what it holds; once it has let go and drawn
+    clear, the object is solid again, in the live scene and in the planning
+    copy, so a path is never planned through it (the arm would shove it)."""
+    w = world([{"name": "orange juice", "category": "drink", "on": "table", "position": [0.55, -0.3, 0.8]}])
+    for c in controller(w):
+        live, plan = c.live, c.planning.scene
+        live.attach("right", "orange juice")
+        plan.apply(live.snapshot())
+        assert live.ghosts == plan.ghosts == {("right", "orange juice")}
+        live.detach("right")
+        live.step()  # the hand at rest is far from it: solid again
+        plan.apply(live.snapshot())
+        assert live.ghosts == plan.ghosts == set()
+        ee, _ = plan.robot.ee_pose("right")
+        plan.set_pose("orange juice", ee, (0.0, 0.0, 0.0, 1.0))
+        assert get_collision_fn(plan, "right")(plan.robot.q("right"))
+        # a what-if grasp in the planning copy (the internal simulator's) leaves no pair behind
+        live.set_pose("orange juice", (0.55, -0.3, 0.8), (0.0, 0.0, 0.0, 1.0))
+        c.step()
+        ga = ground(w, B("orange juice", "grasp", "orange juice"))
+        assert isinstance(ga, GroundAction) and c.feasibility.check(w, ga) is None
+        assert plan.ghosts == set()
 
 
 @pytest.mark.slow
