@@ -116,12 +116,17 @@ def learn(world: World, b: Behaviour, reason: Reason | None) -> World:
     if reason is None:
         return world
     target = b.subject if b.verb == "grasp" else b.object
+    beside = [o for o in reason.objects if o in world and o != target and world.hand_holding(o) is None
+              and world.table_of(o) == world.table_of(target)] if target in world else []
     if reason.kind is ReasonKind.OBSTRUCTED and target in world:
         hands = (reason.hand,) if reason.hand in HANDS else HANDS
-        for blocker in reason.objects:
-            if blocker in world and blocker != target and world.hand_holding(blocker) is None \
-                    and world.table_of(blocker) == world.table_of(target):
-                world = world.with_obstruction(blocker, target, hands)
+        for blocker in beside:
+            world = world.with_obstruction(blocker, target, hands)
+    if reason.kind is ReasonKind.NO_PATH and b.verb == "grasp" and beside and len(beside) == len(reason.objects):
+        # the hand's way to it runs into objects standing at its table: set them aside, as a blocker in front
+        for blocker in beside:
+            world = world.with_obstruction(blocker, target, HANDS)
+        return world
     if reason.kind in (ReasonKind.UNREACHABLE, ReasonKind.NO_PATH) and reason.hand in HANDS and target in world:
         world = world.with_unreachable(target, reason.hand)
     return world

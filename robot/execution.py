@@ -209,6 +209,7 @@ class Execution:
         self._submitted_at = live.disturbances
         #: Where the objects a grasp's motion may touch stood when it started (a push moves them).
         self._watch: dict[str, tuple[float, ...]] = {}
+        self._watch_faults = live.disturbances
 
     # -- control -------------------------------------------------------------
     def pause(self) -> None:
@@ -375,8 +376,13 @@ class Execution:
                 else ()
             self._watch = {n: self.live.position(n)[:2] for n in watched
                            if n in self.live.bodies and n not in {h.name for h in self.live.held.values()}}
+            self._watch_faults = self.live.disturbances
         pushed = next((n for n, xy in self._watch.items()
                        if n in self.live.bodies and math.dist(xy, self.live.position(n)[:2]) > PUSH_LIMIT), None)
+        if pushed is not None and self.live.disturbances != self._watch_faults:
+            # not the hand: someone moved it (the executive looks, then checks the behaviour again)
+            return self._fail(Reason(ReasonKind.DISTURBED, f"'{pushed}' was moved while the {prim.hand} hand "
+                                     "went for it", objects=(pushed,), hand=prim.hand))
         if pushed is not None and not any(h.name == pushed for h in self.live.held.values()):
             # the hand is shoving what it goes for (the approach is off): stop before it falls, and let
             # repair (not a blind retry of the same motion) decide what comes next

@@ -20,7 +20,7 @@ from core.world import World
 from robot.execution import Planned, Planning, plan_primitive, plan_turn
 from robot.geometry import corridor_blockers
 from robot.scene import Scene, Snapshot
-from robot.skills import SET_DOWNS, Grab, Home, LetGo, Line, Reach, Turn, primitives, set_down_spot
+from robot.skills import SET_DOWNS, Grab, Home, LetGo, Line, Reach, Turn, carry_spot, primitives, set_down_spot
 
 #: Set-down spots tried before a locate's geometric failure is final.
 SPOT_TRIES = 10
@@ -64,8 +64,10 @@ class ArmFeasibility:
                     x = action.args[0]
                     reason = self._run(scene, GroundAction(Behaviour(x, "release", x), "release", (x, action.hand),
                                                            action.hand))
-            spot = set_down_spot(scene, action, np.random.default_rng(self.seed))
-            if spot is not None and reason is None:
+            rng = np.random.default_rng(self.seed)
+            spot = carry_spot(scene, action, rng) if action.action == "move-to-table" \
+                else set_down_spot(scene, action, rng)
+            if spot is not None and reason is None and action.action in SET_DOWNS:
                 scene.spot_chosen[action.args[0]] = spot  # the execution puts it down here
             if reason is None or spot is None or reason.kind not in (ReasonKind.NO_PATH, ReasonKind.UNREACHABLE):
                 return reason

@@ -130,7 +130,7 @@ def primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) -> 
     if name == "move-to-item":
         return [Reach(hand, _next_to(scene, args[1], x, held_now), _orn(scene, hand))]
     if name == "move-to-table":
-        spot = _table_spot(scene, x, args[2], rng, hand=hand)
+        spot = carry_spot(scene, action, rng)
         return [Reach(hand, _above(scene, x, spot, TABLE_TOP + HOVER, held_now), _orn(scene, hand))]
     if name in ("pour", "water", "sprinkle", "squeeze"):
         y = args[1]
@@ -306,6 +306,12 @@ def set_down_spot(scene: Scene, action: GroundAction, rng: np.random.Generator) 
         return _table_spot(scene, x, a.origin_table, rng, a.origin_xy, hand=hand)
     held_pos = scene.position(x)
     return _table_spot(scene, x, args[2], rng, (held_pos[0], held_pos[1]))
+
+
+def carry_spot(scene: Scene, action: GroundAction, rng: np.random.Generator) -> tuple[float, float]:
+    """Where `move-to-table` carries the held object: above a free spot in
+    easy reach on the hand's side, never one the arm already failed at."""
+    return _table_spot(scene, action.args[0], action.args[2], rng, hand=action.hand)
 
 
 #: A spot this close to a vetoed one is vetoed too (what blocked the arm there blocks it nearby).

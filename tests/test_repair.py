@@ -73,6 +73,19 @@ def test_geometric_obstruction_is_learned_and_repaired() -> None:
     assert list(r.plan or ()) == SET_PEPPER_ASIDE
 
 
+def test_a_hand_blocked_on_its_way_by_an_object_beside_is_repaired_by_setting_it_aside() -> None:
+    w = world([{"name": "pepper", "category": "shaker", "on": "table"},
+               {"name": "milk carton", "category": "milk", "on": "table"}])
+    reason = Reason(ReasonKind.NO_PATH, "the right hand's straight move is blocked by pepper", objects=("pepper",),
+                    hand="right")
+    r = RepairPlanner().repair(w, ("milk carton", "grasp", "milk carton"), reason)
+    assert list(r.plan or ()) == SET_PEPPER_ASIDE
+    # blocked by nothing the robot can set aside: no repair, with the reason
+    blocked = Reason(ReasonKind.NO_PATH, "the right hand's straight move is blocked by the other arm", hand="right")
+    r = RepairPlanner().repair(w, ("milk carton", "grasp", "milk carton"), blocked)
+    assert r.status is RepairStatus.FAILED and "the other arm" in r.reason
+
+
 def test_located_object_is_released_before_the_hand_is_needed() -> None:
     w = world([{"name": "red sprinkler", "category": "sprinkler", "hand": "right", "set_down": True},
                {"name": "cup", "category": "container", "hand": "left", "set_down": True},
