@@ -76,8 +76,11 @@ MENTION_SHARE = 0.15
 #: whole catalogue, each kept only where the plan stays the same (the same
 #: category as the task's own objects included: a second bowl after the
 #: first, a pot of another colour than the one named).
-CROWD_SHARE = 0.2
-CROWD = (4, 36)
+CROWD_SHARE = 0.3
+CROWD = (4, 56)
+#: The longest object list the memory takes (`memory.episodic` refuses
+#: longer ones); a crowded list never grows past it.
+MAX_OBJECTS = 64
 #: The experiments' tables: what stood beside the task's own objects there
 #: (Experiment 2: a bottle and the pepper beside the breakfast and the tray;
 #: Experiment 3: a bowl and the pepper beside the cup and the bottle).  These
@@ -180,6 +183,7 @@ class Generator:
         only where the plan stays the same (a few tries per object)."""
         out = list(objects)
         plan = plan_for(family, out, intent)
+        size = min(size, MAX_OBJECTS)
         for _ in range(4 * max(0, size - len(out))):
             if len(out) >= size:
                 break

@@ -22,6 +22,7 @@ import torch
 from core.errors import BehaviourError
 from core.language import ALWAYS_KNOWN, Behaviour, as_sequence
 from memory import checkpoint
+from memory.dataset import MAX_OBJECTS
 from memory.errors import EpisodicMemoryError
 from memory.model import EpisodicNet
 from memory.scoring import Example, predict
@@ -40,10 +41,9 @@ class PrefixError(EpisodicMemoryError, ValueError):
     """User behaviours that cannot start a plan over the given objects."""
 
 
-#: The longest object list the memory takes: past it the shipped network's
-#: plans fall apart (an outside measurement: EM 0.02 at 60 listed objects,
-#: nonsense at 100), so a longer list is refused, not answered with a wrong plan.
-MAX_OBJECTS = 64
+# A longer list than `MAX_OBJECTS` (the dataset's cap, read from there) is
+# refused, not answered with a wrong plan: an earlier network's plans fell
+# apart past the lists it was trained on (EM 0.02 at 60 objects, nonsense at 100).
 
 
 class TooManyObjectsError(EpisodicMemoryError, ValueError):

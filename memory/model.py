@@ -97,7 +97,7 @@ CELLS = ("gru", "lstm", "sru")
 #: the lexical-match level of a one-word name's modifiers: it has none
 NO_MODIFIER = 4
 #: `order_rank`: ranks saturate here, and served objects rank one past it
-MAX_RANK = 63  # memory.episodic.MAX_OBJECTS - 1: a crowded table still orders its targets
+MAX_RANK = 63  # memory.dataset.MAX_OBJECTS - 1: a crowded table still orders its targets
 #: `occ_pos` past an object's last occurrence (and for padding)
 NO_POSITION = 1 << 20
 

@@ -172,7 +172,13 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
                 why = "every arm pose for it collides" if plain is not None else "no arm pose reaches it"
                 return Planned([], Reason(kind, f"the {hand} hand cannot get there: {why}", hand=hand))
             goal = goal_or_none
-        result = planning.motion.plan(hand, goal, allow=prim.allow)
+        allow = prim.allow
+        for _ in range(3):  # the arm starts against objects (a fault or a slip left it there): it may move off them
+            if not collision(q0) or not counter.last or counter.last[0] not in scene.bodies:
+                break
+            allow = (*allow, counter.last[0])
+            collision = get_collision_fn(scene, hand, allow=allow, counter=counter, clearance=clearance)
+        result = planning.motion.plan(hand, goal, allow=allow)
         if not result.ok:
             return Planned([], Reason(ReasonKind.NO_PATH, f"the {hand} arm: {result.reason}", hand=hand),
                            result.planning_time)

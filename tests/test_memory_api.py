@@ -102,9 +102,8 @@ def test_shipped_checkpoint_is_small() -> None:
 def test_shipped_checkpoint_on_the_iid_test_split(mem: EpisodicMemory, data: Path) -> None:
     result = evaluate(mem.net, mem.vocab, load_examples(data / "test.tsv"))
     assert result["well_formed"] == 1.0
-    # the shipped checkpoint measures EM 0.9740 on the first 1,000 (0.997 on the previous generator's
-    # split, where the previous checkpoint measured 0.9984); the issue asks 0.995
-    assert result["em"] >= 0.96 and result["f1"] >= 0.99, result
+    # the shipped checkpoint measures EM 0.986 on the first 1,000 (the one before it 0.945); the issue asks 0.995
+    assert result["em"] >= 0.97 and result["f1"] >= 0.99, result
 
 
 @pytest.mark.slow

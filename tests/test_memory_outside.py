@@ -41,9 +41,9 @@ def test_shipped_checkpoint_on_the_handwritten_set(mem: EpisodicMemory) -> None:
 
 
 @pytest.mark.slow
-# the shipped checkpoint measures 0.932 and 0.619 on the crowded splits (the previous one 0.467 and 0.020);
-# the issue asks 0.98 and 0.95
-@pytest.mark.parametrize(("size", "at_least"), [(20, 0.90), (60, 0.55)])
+# the shipped checkpoint measures 0.977 and 0.887 on these pairs (0.962 and 0.892 on the crowded splits;
+# the checkpoints before it 0.932 / 0.619 and 0.467 / 0.020); the issue asks 0.98 and 0.95
+@pytest.mark.parametrize(("size", "at_least"), [(20, 0.95), (60, 0.85)])
 def test_shipped_checkpoint_on_crowded_tables(mem: EpisodicMemory, size: int, at_least: float) -> None:
     # the crowded splits' generator with another seed: every list padded to `size` objects that leave
     # the plan as it is
