@@ -23,7 +23,8 @@ from robot.feasibility import ArmFeasibility
 from robot.geometry import top
 from robot.perception import Perception, in_view, read_world
 from robot.render import render, save_png
-from robot.scene import Scene, Snapshot
+from robot.scene import Scene
+from robot.scene_state import Snapshot
 from robot.user import SimulatedUser, UserRecognizer
 
 LOOK_EVERY = 3.0  # seconds of sim time between camera renders, besides gaze changes

@@ -25,7 +25,8 @@ from core.world import Hand
 from robot.body import ARM_JOINTS
 from robot.kinematics import line_ik, orn_error, solve_ik
 from robot.motion import CollisionCounter, MotionPlanner, get_collision_fn, get_extend_fn, time_parameterize
-from robot.scene import DT, Scene, Snapshot
+from robot.scene import DT, Scene
+from robot.scene_state import Snapshot
 from robot.skills import Drive, Effect, Fingers, Grab, Home, LetGo, Line, Primitive, Reach, Turn, WaitFor, primitives
 
 SUBSTEPS = 4

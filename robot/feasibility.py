@@ -19,7 +19,8 @@ from core.reasons import Reason, ReasonKind
 from core.world import World
 from robot.execution import Planned, Planning, plan_primitive, plan_turn
 from robot.geometry import corridor_blockers
-from robot.scene import Scene, Snapshot
+from robot.scene import Scene
+from robot.scene_state import Snapshot
 from robot.skills import SET_DOWNS, Grab, Home, LetGo, Line, Reach, Turn, carry_spot, primitives, set_down_spot
 
 #: Set-down spots tried before a locate's geometric failure is final.

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterator, Set
 from contextlib import contextmanager
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pybullet as p
@@ -22,6 +22,7 @@ from core.catalogue import affordances_of
 from core.world import HANDS, Hand, World, WorldObject
 from robot.body import EE_LINK, Robot
 from robot.errors import RobotError, SceneError
+from robot.scene_state import Attrs, Held, Snapshot
 from robot.shapes import Shape, has_model, shape_of
 
 TABLE_TOP = 0.72
@@ -54,46 +55,6 @@ class Table:
     def contains_xy(self, x: float, y: float, margin: float = 0.0) -> bool:
         lx, ly = self.to_local(x, y)
         return abs(lx - TABLE_X) <= TABLE_HALF[0] - margin and abs(ly) <= TABLE_HALF[1] - margin
-
-
-@dataclass
-class Attrs:
-    """What an object is beyond its pose (the effects of pour, wait, push)."""
-
-    category: str
-    contains: list[str] = field(default_factory=list)
-    watered: bool = False
-    toasted: bool = False
-    running_until: float | None = None
-    origin_table: str = ""
-    #: Where `X locate X` puts it back; None for things held from the start
-    #: (a free spot is chosen when it is first set down).
-    origin_xy: tuple[float, float] | None = None
-
-
-@dataclass
-class Held:
-    name: str
-    #: Object pose in the end-effector frame.
-    rel_pos: tuple[float, float, float]
-    rel_orn: tuple[float, float, float, float]
-    constraint: int | None = None
-    #: The hand's orientation when it took the object (carrying keeps it).
-    grasp_orn: tuple[float, ...] | None = None
-
-
-@dataclass(frozen=True)
-class Snapshot:
-    time: float
-    base: tuple[float, float, float]
-    torso_yaw: float
-    q: dict[Hand, np.ndarray]
-    fingers: dict[Hand, float]
-    poses: dict[str, tuple[tuple[float, ...], tuple[float, ...]]]
-    held: dict[Hand, Held]
-    attrs: dict[str, Attrs]
-    #: (hand, object) pairs whose collisions are off (`Scene.ghosts`).
-    ghosts: frozenset[tuple[Hand, str]] = frozenset()
 
 
 class Scene:
