@@ -58,9 +58,7 @@ class InternalSimulator:
             return Verdict(b, False, action=ga, reason=blocked)
         if len({v.reason.message if v.reason else "" for v in tried}) == 1:
             return first
-        why = "; ".join(f"{v.action.hand if v.action else '?'} hand: {v.reason.message if v.reason else '?'}"
-                        for v in tried)
-        return Verdict(b, False, action=ga, reason=replace(first.reason, message=f"no hand can: {why}"))
+        return Verdict(b, False, action=ga, reason=replace(first.reason, message=f"no hand can: {_each_hand(tried)}"))
 
     def _check(self, world: World, ga: GroundAction) -> Verdict:
         b = ga.behaviour
@@ -89,9 +87,15 @@ def _blocked_approach(world: World, target: str, tried: list[Verdict]) -> Reason
                     or world.table_of(name) != world.table_of(target):
                 return None
             blockers[name] = None
-    why = "; ".join(f"{v.action.hand if v.action else '?'} hand: {v.reason.message if v.reason else '?'}" for v in tried)
-    return Reason(ReasonKind.OBSTRUCTED, f"'{target}' is obstructed by {', '.join(map(repr, blockers))} ({why})",
+    return Reason(ReasonKind.OBSTRUCTED,
+                  f"'{target}' is obstructed by {', '.join(map(repr, blockers))} ({_each_hand(tried)})",
                   objects=tuple(blockers))
+
+
+def _each_hand(tried: list[Verdict]) -> str:
+    """Each hand's reason: "left hand: ...; right hand: ..."."""
+    return "; ".join(f"{v.action.hand if v.action else '?'} hand: {v.reason.message if v.reason else '?'}"
+                     for v in tried)
 
 
 def unsatisfied(built: BuiltProblem, ga: GroundAction) -> list[Literal]:
