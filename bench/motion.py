@@ -33,7 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from core.jobs import SWITCH_INTERVAL_S  # noqa: E402
-from core.world import World  # noqa: E402
+from core.world import Hand, World  # noqa: E402
 from robot.execution import TURNS, turned  # noqa: E402
 from robot.geometry import grasp_for  # noqa: E402
 from robot.kinematics import solve_ik  # noqa: E402
@@ -119,7 +119,7 @@ def plain_rrt_connect(start: np.ndarray, goal: np.ndarray, distance_fn: Callable
 
 def baseline() -> tuple[str, Callable[..., Path_ | None]]:
     try:
-        from pybullet_planning.motion_planners import birrt  # type: ignore[import-not-found]
+        from pybullet_planning.motion_planners import birrt  # type: ignore[import-not-found,import-untyped,unused-ignore]
     except ImportError:
         return "plain RRT-Connect (bench)", plain_rrt_connect
 
@@ -135,20 +135,22 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--queries", type=int, default=100)
     ap.add_argument("--timeout", type=float, default=1.0)
-    ap.add_argument("--planners", default="RRTConnect,BKPIECE1,RRT")
+    ap.add_argument("--planners", default="RRTConnect,BKPIECE1,RRT",
+                    help="OMPL planners, each straight line first with the rope shortcut (the defaults); "
+                         "RRTConnect also as it was before (no straight line, full simplifier) and with each smoothing")
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "motion.json")
     args = ap.parse_args()
     sys.setswitchinterval(SWITCH_INTERVAL_S)  # what bt-exec sets for its process (the library never does)
-    names = args.planners.split(",")
     base_name, base_fn = baseline()
-    rows: dict[str, list[dict[str, Any]]] = {n: [] for n in [*names, base_name]}
+    variants = planners(args.planners.split(","))
+    rows: dict[str, list[dict[str, Any]]] = {n: [] for n in [*variants, base_name]}
     infeasible = 0
     check_rate: list[float] = []
     for qi in range(args.queries):
         w, target = scene_for(qi, qi % 9)
         scene = Scene(w, planning=True)
         try:
-            hand = "right" if scene.position(target)[1] < 0 else "left"
+            hand: Hand = "right" if scene.position(target)[1] < 0 else "left"
             arm = scene.robot.arms[hand]
             start = arm.rest.copy()
             free = get_collision_fn(scene, hand)
@@ -171,7 +173,8 @@ def main() -> None:
             for _ in range(300):
                 probe_fn(sample())
             check_rate.append(300 / (time.perf_counter() - t0))
-            for name in [*names, base_name]:
+            blocked = any(free(q) for q in get_extend_fn(0.05)(start, goal))  # the straight line is not free
+            for name in [*variants, base_name]:
                 counter = CollisionCounter()
                 collision_fn = get_collision_fn(scene, hand, counter=counter)
                 t0 = time.perf_counter()
@@ -179,12 +182,13 @@ def main() -> None:
                     path = base_fn(start, goal, get_distance_fn(), get_sample_fn(scene, hand, rng), get_extend_fn(0.05),
                                    collision_fn, args.timeout)
                 else:
-                    path, _ = OmplPlanner(name).plan(start, goal, arm.lower, arm.upper, collision_fn,
-                                                     timeout=args.timeout, seed=qi + 1)
+                    path, _ = variants[name].plan(start, goal, arm.lower, arm.upper, collision_fn,
+                                                  timeout=args.timeout, seed=qi + 1)
                     path = path or None
                 elapsed = time.perf_counter() - t0
                 length = float(sum(np.linalg.norm(b - a) for a, b in itertools.pairwise(path))) if path else 0.0
-                rows[name].append({"query": qi, "clutter": qi % 9, "solved": path is not None, "time_s": elapsed,
+                rows[name].append({"query": qi, "clutter": qi % 9, "blocked_line": blocked,
+                                   "solved": path is not None, "time_s": elapsed,
                                    "length_rad": length, "checks": counter.checks})
         finally:
             scene.close()
@@ -199,7 +203,23 @@ def main() -> None:
     print(f"wrote {args.out.relative_to(ROOT) if args.out.is_relative_to(ROOT) else args.out}")
 
 
-def summarise(rows: list[dict[str, Any]]) -> dict[str, float]:
+def planners(names: list[str]) -> dict[str, OmplPlanner]:
+    """The OMPL rows: RRTConnect before and with each smoothing, then each planner as shipped."""
+    out = {"RRTConnect, before (no straight line, full simplifier)":
+           OmplPlanner("RRTConnect", direct_first=False, smoothing="simplify"),
+           "RRTConnect, straight line, full simplifier": OmplPlanner("RRTConnect", smoothing="simplify"),
+           "RRTConnect, straight line, no smoothing": OmplPlanner("RRTConnect", smoothing="none")}
+    for name in names:
+        out[f"{name} (shipped: straight line, rope shortcut)"] = OmplPlanner(name)
+    return out
+
+
+def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """Over every feasible query, and over those whose straight line is blocked (where the planner plans)."""
+    return {**stats(rows), "blocked_line": stats([r for r in rows if r["blocked_line"]])}
+
+
+def stats(rows: list[dict[str, Any]]) -> dict[str, float]:
     solved = [r for r in rows if r["solved"]]
     times = sorted(r["time_s"] for r in solved) or [float("nan")]
     checks = sum(r["checks"] for r in rows)
@@ -214,15 +234,21 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, float]:
     }
 
 
-def print_table(summary: dict[str, dict[str, float]], infeasible: int, queries: int, rate: float) -> None:
-    print(f"{queries} pick queries ({infeasible} without a collision-free IK goal, left out); "
+def print_table(summary: dict[str, dict[str, Any]], infeasible: int, queries: int, rate: float) -> None:
+    some = next(iter(summary.values()))
+    print(f"{queries} pick queries ({infeasible} without a collision-free IK goal, left out; "
+          f"{some['blocked_line']['feasible_queries']} of {some['feasible_queries']} with the straight line blocked); "
           f"raw collision checks: {rate:,.0f}/s")
-    head = f"| {'planner':<28} | success | median ms | p95 ms | path rad | checks/s |"
+    head = (f"| {'planner':<56} | success | median ms | p95 ms | path rad | checks/s "
+            f"| blocked: success | median ms | p95 ms | path rad |")
     print(head)
     print("|" + "|".join("-" * (len(c)) for c in head.split("|")[1:-1]) + "|")
     for name, s in summary.items():
-        print(f"| {name:<28} | {100 * s['success_rate']:6.1f}% | {s['median_time_ms']:9.1f} | {s['p95_time_ms']:6.1f} "
-              f"| {s['median_length_rad']:8.2f} | {s['checks_per_s_in_planner']:8,.0f} |")
+        k = s["blocked_line"]
+        print(f"| {name:<56} | {100 * s['success_rate']:6.1f}% | {s['median_time_ms']:9.1f} | {s['p95_time_ms']:6.1f} "
+              f"| {s['median_length_rad']:8.2f} | {s['checks_per_s_in_planner']:8,.0f} "
+              f"| {100 * k['success_rate']:15.1f}% | {k['median_time_ms']:9.1f} | {k['p95_time_ms']:6.1f} "
+              f"| {k['median_length_rad']:8.2f} |")
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ import pybullet as p
 
 from core.world import Hand
 from robot.body import ARM_JOINTS
-from robot.errors import PlannerNotFoundError
+from robot.errors import PlannerNotFoundError, RobotError
 from robot.scene import Scene
 
 SampleFn = Callable[[], np.ndarray]
@@ -161,16 +161,32 @@ def _silence_ompl() -> None:
 
 
 class OmplPlanner:
-    """Any OMPL geometric planner by name, in the arm's joint space."""
+    """Any OMPL geometric planner by name, in the arm's joint space.
 
-    def __init__(self, name: str = "RRTConnect", resolution: float = 0.004) -> None:
+    `direct_first` tries the straight line at the planner's own resolution
+    before growing any tree (most pick queries allow it; pybullet-planning's
+    `birrt` does the same).  `smoothing` shortens a planned path:
+    "rope" (OMPL's rope shortcut: about a fifth of "simplify"'s time at the
+    same length, `bench/motion.py`), "simplify" (OMPL's full simplifier,
+    which runs at least one whole round whatever its time budget) or
+    "none"."""
+
+    SMOOTHING = ("rope", "simplify", "none")
+
+    def __init__(self, name: str = "RRTConnect", resolution: float = 0.004, *, direct_first: bool = True,
+                 smoothing: str = "rope") -> None:
         if name not in OMPL_PLANNERS:
             raise PlannerNotFoundError(f"unknown OMPL planner '{name}'; available: {', '.join(OMPL_PLANNERS)}")
+        if smoothing not in self.SMOOTHING:
+            raise RobotError(f"unknown smoothing '{smoothing}'; available: {', '.join(self.SMOOTHING)}")
         self.name, self.resolution = name, resolution
+        self.direct_first, self.smoothing = direct_first, smoothing
 
     def plan(self, start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-             collision_fn: CollisionFn, *, timeout: float = 1.0, simplify: bool = True,
-             seed: int | None = None) -> tuple[list[np.ndarray], bool]:
+             collision_fn: CollisionFn, *, timeout: float = 1.0, seed: int | None = None,
+             ) -> tuple[list[np.ndarray], bool]:
+        """A path from `start` to `goal` (empty when none was found) and
+        whether the time ran out."""
         _silence_ompl()
         from ompl import base as ob
         from ompl import geometric as og
@@ -193,12 +209,18 @@ class OmplPlanner:
             s0[i], s1[i] = float(start[i]), float(goal[i])
         ss.setStartAndGoalStates(s0, s1)
         ss.setPlanner(getattr(og, self.name)(si))
+        if self.direct_first:
+            ss.setup()
+            if si.isValid(s0) and si.checkMotion(s0, s1):
+                return [np.array(start, dtype=float), np.array(goal, dtype=float)], False
         status = ss.solve(timeout)
         if not ss.haveExactSolutionPath():
             return [], "Timeout" in str(status) or "timeout" in str(status).lower()
-        if simplify:
+        if self.smoothing == "simplify":
             ss.simplifySolution(min(0.05, timeout))
         path = ss.getSolutionPath()
+        if self.smoothing == "rope":
+            og.PathSimplifier(si).ropeShortcutPath(path)
         return [np.array([path.getState(k)[i] for i in range(dim)]) for k in range(path.getStateCount())], False
 
 
@@ -207,7 +229,7 @@ class MotionPlanner:
 
     def __init__(self, scene: Scene, backend: str = "RRTConnect", *, timeout: float = 1.0, seed: int = 0) -> None:
         self.scene, self.timeout = scene, timeout
-        self.backend = OmplPlanner(backend)
+        self.backend = OmplPlanner(backend, direct_first=False)  # plan() tries the straight line itself
         self.rng = np.random.default_rng(seed)
         self.seed = seed
 
