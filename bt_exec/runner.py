@@ -350,7 +350,9 @@ class ScenarioRunner:
             out.append({"expectation": f"never: {text}", "ok": text not in executed, "detail": ""})
         flags = {"repaired": ("a repair happened", bool(self.log.of("repair"))),
                  "paused": ("the robot paused while the user acted", bool(self.log.of("pause"))),
-                 "stopped": ('"no executable behaviour"', bool(self.log.of("stopped")))}
+                 "stopped": ('"no executable behaviour"', bool(self.log.of("stopped"))),
+                 "base_moved": ("the base moved at a table for a behaviour",
+                                any(e.get("executable") and e.get("detail") for e in self.log.of("verdict")))}
         for key, (text, happened) in flags.items():
             want_flag = getattr(run, key)
             if want_flag is not None:

@@ -206,6 +206,8 @@ class RunExpectations(_Strict):
     repaired: bool | None = Field(default=None, description="a repair happened (true) or none did (false)")
     paused: bool | None = Field(default=None, description="the robot paused while the user acted")
     stopped: bool | None = Field(default=None, description='"no executable behaviour" happened')
+    base_moved: bool | None = Field(default=None, description="the base moved at a table so that an arm could do "
+                                                              "a behaviour (true) or never did (false)")
     user: list[str] | None = Field(default=None, description="the user behaviours the robot recognised")
 
     @model_validator(mode="after")

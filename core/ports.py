@@ -36,6 +36,8 @@ class Verdict:
     executable: bool
     action: GroundAction | None = None
     reason: Reason | None = None
+    #: What the geometric check chose beyond the hand ("the base 0.12 m toward the table first"), if anything.
+    detail: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -44,6 +46,7 @@ class Verdict:
             "action": str(self.action) if self.action else None,
             "hand": self.action.hand if self.action else None,
             "reason": self.reason.to_dict() if self.reason else None,
+            "detail": self.detail,
         }
 
 
@@ -91,6 +94,14 @@ class GeometricCheck(Protocol):
     `unreachable`, ...).  Must not change `world` or the simulation."""
 
     def check(self, world: World, action: GroundAction) -> Reason | None: ...
+
+
+@runtime_checkable
+class ExplainsChoice(Protocol):
+    """A geometric check that can say what it chose for an action it passed
+    (a base pose, say), for the verdict and the event log."""
+
+    def chosen(self, action: GroundAction) -> str: ...
 
 
 class SymbolicOnly:

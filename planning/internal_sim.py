@@ -15,7 +15,7 @@ from core.actions import GroundAction
 from core.catalogue import AFFORDANCES
 from core.errors import InputError
 from core.language import Behaviour, as_behaviour
-from core.ports import GeometricCheck, SymbolicOnly, Verdict
+from core.ports import ExplainsChoice, GeometricCheck, SymbolicOnly, Verdict
 from core.reasons import Reason, ReasonKind
 from core.world import HANDS, Hand, World, as_world
 from planning.conditions import Literal, action_instance, holds, precondition_literals
@@ -70,7 +70,8 @@ class InternalSimulator:
         geometric = self.geometry.check(world, ga)
         if geometric is not None:
             return Verdict(b, False, action=ga, reason=geometric)
-        return Verdict(b, True, action=ga)
+        return Verdict(b, True, action=ga,
+                       detail=self.geometry.chosen(ga) if isinstance(self.geometry, ExplainsChoice) else "")
 
 
 def _blocked_approach(world: World, target: str, tried: list[Verdict]) -> Reason | None:

@@ -17,7 +17,7 @@ from core.language import Behaviour
 from core.ports import ExecStatus, SimulatorPort
 from core.reasons import Reason, ReasonKind
 from core.world import HANDS, Hand, World
-from robot.disturb import REACH_X, Disturber
+from robot.disturb import Disturber
 from robot.execution import CONTROL_DT, SUBSTEPS, Execution, Planning
 from robot.feasibility import ArmFeasibility
 from robot.geometry import top
@@ -25,6 +25,7 @@ from robot.perception import Perception, in_view, read_world
 from robot.render import render, save_png
 from robot.scene import Scene
 from robot.scene_state import Snapshot
+from robot.skills import BASE_SHIFTS, SHIFT_REACH_X
 from robot.user import SimulatedUser, UserRecognizer
 
 LOOK_EVERY = 3.0  # seconds of sim time between camera renders, besides gaze changes
@@ -62,6 +63,7 @@ class RobotController:
         # what the check rules out the execution skips too, and what it chose the execution does
         self.planning.scene.spot_vetoes = self.live.spot_vetoes
         self.planning.scene.spot_chosen = self.live.spot_chosen
+        self.planning.scene.base_chosen = self.live.base_chosen
         self.perception = Perception(self.live)
         self.perception.look_around()
         self.user = SimulatedUser(self.live, user_table)
@@ -203,8 +205,11 @@ class RobotController:
             reasons = [self.feasibility.check(world, GroundAction(b, "grasp", (obj.name, h, here), h)) for h in HANDS]
             if all(r is not None and r.kind is ReasonKind.UNREACHABLE for r in reasons):  # no arm pose, not a blocked path
                 x, y, _ = obj.position or (0.0, 0.0, 0.0)
+                lo = min(s[0] for s in BASE_SHIFTS) + SHIFT_REACH_X[0]
+                hi = max(s[0] for s in BASE_SHIFTS) + SHIFT_REACH_X[1]
                 out.append(f"'{obj.name}' at ({x:.2f}, {y:.2f}) on {here} is out of both arms' reach ({reasons[0]}); "
-                           f"they reach about x {REACH_X[0]:.2f}-{REACH_X[1]:.2f} m ahead of the stand pose")
+                           f"from the base poses at a table they reach about x {lo:.2f}-{hi:.2f} m ahead of its "
+                           f"stand pose")
         return out
 
     def holding(self) -> dict[Hand, str]:

@@ -27,8 +27,6 @@ from robot.shapes import Shape, has_model, shape_of
 from robot.user import SimulatedUser, UserRecognizer
 
 FLOOR_GAP = 0.2  # metres beside the table's end where a dropped object lands on the floor
-#: Where, ahead of the base at a table (its frame's x, metres), both arms reach an object on it.
-REACH_X = (0.45, 0.62)
 #: Where a fault sets an object down for the robot when no spot is given:
 #: inside that band, clear of its corners (the arms are at their limits there).
 SET_DOWN_X, SET_DOWN_Y = (0.47, 0.60), 0.42

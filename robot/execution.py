@@ -406,7 +406,7 @@ class Execution:
 
     def _drive(self, prim: Drive) -> bool:
         robot = self.live.robot
-        goal = self.live.tables[prim.table].offset
+        goal = self.live.tables[prim.table].to_world(*prim.shift)
         x, y, yaw = robot.pose
         d = float(np.hypot(goal[0] - x, goal[1] - y))
         step = DRIVE_SPEED * CONTROL_DT

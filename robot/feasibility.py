@@ -10,21 +10,41 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from dataclasses import replace
 
 import numpy as np
+import pybullet as p
 
 from core.actions import GroundAction
 from core.language import Behaviour
 from core.reasons import Reason, ReasonKind
-from core.world import World
+from core.world import HANDS, World
 from robot.execution import Planned, Planning, plan_primitive, plan_turn
 from robot.geometry import corridor_blockers
+from robot.motion import CollisionCounter, get_collision_fn
 from robot.scene import Scene
 from robot.scene_state import Snapshot
-from robot.skills import SET_DOWNS, Grab, Home, LetGo, Line, Reach, Turn, carry_spot, primitives, set_down_spot
+from robot.skills import (
+    SET_DOWNS,
+    SHIFTABLE,
+    Drive,
+    Grab,
+    Home,
+    LetGo,
+    Line,
+    Reach,
+    Turn,
+    base_key,
+    carry_spot,
+    primitives,
+    set_down_spot,
+    shifts_from,
+)
 
 #: Set-down spots tried before a locate's geometric failure is final.
 SPOT_TRIES = 10
+#: ... and from each other base pose (where nearly every spot is new).
+SHIFT_SPOT_TRIES = 2
 
 
 class ArmFeasibility:
@@ -44,7 +64,13 @@ class ArmFeasibility:
         with _what_if(scene):
             return Planned([], self._reason(scene, action))
 
+    def chosen(self, action: GroundAction) -> str:
+        """What the last check of `action` chose beyond its hand: a base pose."""
+        shift = self.planning.scene.base_chosen.get(base_key(action))
+        return "" if shift is None else f"the base {describe_shift(shift)} first"
+
     def _reason(self, scene: Scene, action: GroundAction) -> Reason | None:
+        scene.base_chosen.pop(base_key(action), None)  # a fresh choice at every check
         missing = [n for n in action.items if n not in scene.bodies and n not in scene.tables and n != "button"]
         if missing:
             return Reason(ReasonKind.NOT_FOUND, f"'{missing[0]}' is not in the scene", objects=(missing[0],))
@@ -56,8 +82,40 @@ class ArmFeasibility:
                               objects=blockers, hand=action.hand)
         if action.hand is not None and action.hand not in scene.held and action.action not in ("grasp", "push"):
             return None  # the symbolic check owns "not held"
+        reason = self._spots(scene, action, SPOT_TRIES)
+        if reason is None or reason.kind not in (ReasonKind.NO_PATH, ReasonKind.UNREACHABLE) or \
+                action.action not in SHIFTABLE or action.hand is None or self._other_hand_can(scene, action):
+            return reason
+        # the arm cannot do it from here: from another base pose along the table, cheapest first
+        tried: dict[str, list[str]] = {}
+        for shift in shifts_from(scene, action):
+            scene.base_chosen[base_key(action)] = shift
+            alt = self._spots(scene, action, SHIFT_SPOT_TRIES)
+            if alt is None:
+                return None
+            tried.setdefault(alt.message, []).append(describe_shift(shift))
+        scene.base_chosen.pop(base_key(action), None)
+        if not tried:
+            return replace(reason, message=f"{reason.message}, and no base pose at the table brings it within reach")
+        others = "; ".join(f"{', '.join(where)}: {why}" for why, where in tried.items())
+        return replace(reason, message=f"{reason.message} (nor from another base pose: {others})")
+
+    def _other_hand_can(self, scene: Scene, action: GroundAction) -> bool:
+        """A grasp the other, free hand can do from here: the internal
+        simulator tries that hand before any base move (the cheaper alternative)."""
+        if action.action != "grasp":
+            return False
+        x, hand, table = action.args
+        other = next(h for h in HANDS if h != hand)
+        if other in scene.held:
+            return False
+        return self._spots(scene, GroundAction(action.behaviour, "grasp", (x, other, table), other), 1) is None
+
+    def _spots(self, scene: Scene, action: GroundAction, tries: int) -> Reason | None:
+        """The action from the base pose chosen (or where it stands), set-downs
+        and carries at up to `tries` spots."""
         reason = None
-        for _ in range(SPOT_TRIES):
+        for _ in range(tries):
             with _what_if(scene):
                 reason = self._run(scene, action)
                 if reason is None and action.action in SET_DOWNS and action.hand is not None:
@@ -94,17 +152,56 @@ class ArmFeasibility:
                 scene.attach(prim.hand, prim.name)
             elif isinstance(prim, LetGo):
                 scene.held.pop(prim.hand, None)
+            elif isinstance(prim, Drive):
+                blocked = drive_blocked(scene, prim)
+                if blocked is not None:
+                    return blocked
         return None
+
+
+def describe_shift(shift: tuple[float, float]) -> str:
+    """A base shift in words: "0.12 m toward the table and 0.20 m to its right"."""
+    dx, dy = shift
+    parts = [f"{abs(dx):.2f} m {'toward' if dx > 0 else 'away from'} the table"] if abs(dx) > 1e-3 else []
+    if abs(dy) > 1e-3:
+        parts.append(f"{abs(dy):.2f} m to the {'left' if dy > 0 else 'right'}")
+    return " and ".join(parts) if parts else "at the stand pose"
+
+
+def drive_blocked(scene: Scene, prim: Drive) -> Reason | None:
+    """The base driven to `prim`'s pose in the planning scene, checked at
+    four poses on the way: the arms (and what they hold) touch nothing, nor
+    does the base.  The base stays there (a check's `_what_if` restores it)."""
+    x0, y0, yaw = scene.robot.pose
+    gx, gy = scene.tables[prim.table].to_world(*prim.shift)
+    robot_bodies = {scene.robot.base, *(a.body for a in scene.robot.arms.values())}
+    held = {scene.bodies[v.name] for v in scene.held.values() if v.name in scene.bodies}
+    for k in range(1, 5):
+        scene.robot.place((x0 + (gx - x0) * k / 4, y0 + (gy - y0) * k / 4, yaw))
+        scene.follow_held()
+        for hand in HANDS:
+            counter = CollisionCounter()
+            if get_collision_fn(scene, hand, counter=counter)(scene.robot.q(hand)):
+                return Reason(ReasonKind.NO_PATH, f"the base cannot move {describe_shift(prim.shift)}: the {hand} "
+                              f"arm would touch {counter.last[0]}", hand=hand)
+        for pt in p.getContactPoints(bodyA=scene.robot.base, physicsClientId=scene.client):
+            if pt[2] not in robot_bodies and pt[2] not in held and pt[8] < 0.0:
+                what = scene.names.get(pt[2], "the table")
+                return Reason(ReasonKind.NO_PATH, f"the base cannot move {describe_shift(prim.shift)}: it would "
+                              f"touch {what}")
+    return None
 
 
 @contextmanager
 def _what_if(scene: Scene) -> Iterator[None]:
     """Poses, joints, what the hands hold and which hand passes through what
     all restored on exit: a check grabs and lets go kinematically."""
-    held, ghosts = dict(scene.held), frozenset(scene.ghosts)
+    held, ghosts, pose = dict(scene.held), frozenset(scene.ghosts), scene.robot.pose
     try:
         with scene.saved():
             yield
     finally:
         scene.held = held
         scene.set_ghosts(ghosts)
+        if scene.robot.pose != pose:  # a base move: the body's own record of where it stands
+            scene.robot.place(pose)

@@ -92,6 +92,10 @@ class Scene:
         #: (shared the same way): the execution puts it down there, not at a
         #: spot it would pick again from a scene a few millimetres different.
         self.spot_chosen: dict[str, tuple[float, float]] = {}
+        #: The base pose (a shift from the table's stand pose) the geometric
+        #: check last accepted per action (`robot.skills.base_key`), shared
+        #: the same way: the execution drives there first.
+        self.base_chosen: dict[str, tuple[float, float]] = {}
         #: (hand, object) pairs that do not collide: what a hand holds, and
         #: what it let go of until the hand is clear of it (`step`).  A
         #: planning copy mirrors the live scene's pairs (`apply`): a hand
@@ -249,6 +253,12 @@ class Scene:
     def current_table(self) -> Table:
         x, y, _ = self.robot.pose
         return min(self.tables.values(), key=lambda t: math.dist(t.offset, (x, y)))
+
+    def base_shift(self) -> tuple[float, float]:
+        """Where the base stands now, from its table's stand pose (x toward the table, y along it)."""
+        x, y, _ = self.robot.pose
+        t = self.current_table()
+        return (round(x - t.offset[0], 3), round(y - t.offset[1], 3))
 
     def step(self, n: int = 1) -> None:
         self._unghost_clear()

@@ -98,7 +98,10 @@ class WaitFor:
 
 @dataclass(frozen=True)
 class Drive:
+    """The base to `table`'s stand pose, shifted by `shift` (x toward the table, y along it)."""
+
     table: str
+    shift: tuple[float, float] = (0.0, 0.0)
 
 
 Primitive = Reach | Line | Home | Turn | Fingers | Grab | LetGo | Effect | WaitFor | Drive
@@ -106,8 +109,67 @@ HOVER = 0.07
 POUR_HEIGHT = 0.12
 
 
+#: Where, ahead of the base at a table (its frame's x, metres), both arms reach an object on it.
+REACH_X = (0.45, 0.62)
+#: A base move is worth trying only when it brings the action's target
+#: within this band ahead of the base (a hand stretched further tracks its
+#: approach too loosely and pushes what it goes for).
+SHIFT_REACH_X = (REACH_X[0] - 0.05, REACH_X[1] + 0.08)
+#: Base poses at a table, as shifts (m) from its stand pose (x toward the
+#: table, y along it), cheapest first.  The base's front stays 0.12 m or more
+#: off the table's edge; the arms reach about 0.45-0.62 m ahead of the base,
+#: so the shifts reach about 0.45-0.86 m ahead of the stand pose and 0.2 m
+#: further along the table on either side.
+BASE_SHIFTS: tuple[tuple[float, float], ...] = (
+    (0.0, 0.0), (0.12, 0.0), (0.0, -0.2), (0.0, 0.2), (0.12, -0.2), (0.12, 0.2), (0.24, 0.0), (0.24, -0.2),
+    (0.24, 0.2), (-0.06, 0.0))
+#: The actions a base move may come before (a release lets go where its locate put the object).
+SHIFTABLE = ("grasp", "push", "move-to-item", "move-to-table", "pour", "water", "sprinkle", "squeeze", "put", "throw",
+             "locate-back", "locate-table", "locate-on", "locate-at-place")
+
+
+def base_key(action: GroundAction) -> str:
+    """`Scene.base_chosen`'s key for an action."""
+    return f"{action.action}({', '.join(action.args)})"
+
+
+def shifts_from(scene: Scene, action: GroundAction) -> list[tuple[float, float]]:
+    """`BASE_SHIFTS` but where the base stands, the shortest drive first,
+    each bringing the action's target (what it grasps, pours into, puts
+    into, sets on) within `SHIFT_REACH_X` ahead of the base."""
+    here = scene.base_shift()
+    target = _target(action)
+    table = scene.current_table()
+    lx = table.to_local(*scene.position(target)[:2])[0] if target in scene.bodies else None
+    return sorted((s for s in BASE_SHIFTS if math.dist(s, here) > 1e-3 and
+                   (lx is None or SHIFT_REACH_X[0] <= lx - s[0] <= SHIFT_REACH_X[1])),
+                  key=lambda s: math.dist(s, here))
+
+
+def _target(action: GroundAction) -> str:
+    """Where an action's hand goes: the object for a grasp or a push, the
+    receiver or support otherwise (none for a set-down or a carry, whose
+    spots are chosen ahead of the base wherever it stands)."""
+    if action.action in ("grasp", "push"):
+        return action.args[0]
+    if action.action in SET_DOWNS or action.action == "move-to-table":
+        return ""
+    return action.args[1]
+
+
 def primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) -> list[Primitive]:
-    """The primitives of `action` in the scene as it is now."""
+    """The primitives of `action` in the scene as it is now, after a base
+    move when the geometric check chose one (`Scene.base_chosen`): both arms
+    home first, so nothing sweeps over the table."""
+    chosen = scene.base_chosen.get(base_key(action)) if action.action in SHIFTABLE else None
+    if chosen is None or math.dist(chosen, scene.base_shift()) < 1e-3:
+        return _primitives(scene, action, rng)
+    homes: list[Primitive] = [Home(h) for h, arm in scene.robot.arms.items()
+                              if float(np.max(np.abs(scene.robot.q(h) - arm.rest))) > 0.05]
+    return [*homes, Drive(scene.current_table().name, chosen), *_primitives(scene, action, rng)]
+
+
+def _primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) -> list[Primitive]:
     name, args, hand = action.action, action.args, action.hand
     if name == "go":
         return [Home("left"), Home("right"), Drive(args[1])]
@@ -330,13 +392,16 @@ def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
     shape = scene.shapes[x]
     r = math.hypot(shape.half[0], shape.half[1])
     t = scene.tables[table]
+    bx, by = scene.base_shift() if scene.current_table().name == table else (0.0, 0.0)
     if near is None:
         side = -0.3 if hand == "right" else 0.3
-        near = t.to_world(0.5, side)
+        near = t.to_world(bx + 0.5, by + side)
     best: tuple[float, tuple[float, float]] | None = None
-    for lx in np.arange(0.48, 0.63, 0.03):  # the arms' comfortable band
+    for lx in np.arange(0.48, 0.63, 0.03):  # the arms' comfortable band, ahead of the base where it stands
         for ly in np.arange(-0.48, 0.49, 0.03):
-            xy = t.to_world(float(lx), float(ly))
+            xy = t.to_world(float(lx) + bx, float(ly) + by)
+            if not t.contains_xy(*xy, margin=r):
+                continue
             if not scene.is_free(xy, r, (x,)) or in_corridor_of_any(scene, xy, r, (x,)) or \
                     not _hand_room(scene, xy, x) or _vetoed(scene, x, xy):
                 continue

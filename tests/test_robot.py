@@ -239,3 +239,33 @@ def test_the_perceived_world_is_read_again_only_when_something_moved() -> None:
         moved = c.world()
         assert moved is not first and c.perception.reads == reads + 1
         assert moved == read_world(c.live, c.perception.known()) != first
+
+
+@pytest.mark.slow
+def test_a_toy_box_beyond_the_arms_is_reached_by_moving_the_base() -> None:
+    """The arms reach about 0.62 m ahead of the stand pose; a box at 0.84 m
+    is thrown into after the base moves toward the table (the verdict says
+    where), and the next check starts from there."""
+    w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+        {"name": "red arc toy", "category": "toy", "on": "table", "position": [0.5, -0.2, 0.75]},
+        {"name": "toy box a", "category": "toy box", "on": "table", "position": [0.84, -0.2, 0.75]}]})
+    for c in controller(w):
+        sim = InternalSimulator(c.feasibility)
+        run(c, ("red arc toy", "grasp", "red arc toy"))
+        verdict = sim.check(c.world(), ("red arc toy", "throw", "toy box a"))
+        assert verdict.executable and verdict.detail.startswith("the base 0."), verdict
+        assert "toward the table" in verdict.detail, verdict.detail
+        run(c, ("red arc toy", "throw", "toy box a"))
+        assert c.live.base_shift()[0] > 0.1 and c.holding() == {}
+        assert c.truth().get("red arc toy").in_ == "toy box a"
+
+
+@pytest.mark.slow
+def test_an_object_no_base_pose_brings_within_reach_says_so() -> None:
+    w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+        {"name": "soda", "category": "drink", "on": "table", "position": [0.98, 0.0, 0.8]}]})
+    for c in controller(w):
+        verdict = InternalSimulator(c.feasibility).check(c.world(), ("soda", "grasp", "soda"))
+        assert not verdict.executable and verdict.reason is not None
+        assert "no base pose at the table brings it within reach" in verdict.reason.message, verdict.reason
+        assert c.live.base_shift() == (0.0, 0.0)

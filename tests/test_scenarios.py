@@ -98,4 +98,4 @@ def test_validate_builds_the_scene_and_names_what_the_arms_cannot_reach(capsys: 
     out = capsys.readouterr().out.splitlines()
     warnings = [line for line in out if "warning:" in line]
     assert len(warnings) == 1 and "'soda' at (0.98, 0.00) on table is out of both arms' reach" in warnings[0], out
-    assert "x 0.45-0.62 m" in warnings[0], out
+    assert "x 0.34-0.94 m ahead of its stand pose" in warnings[0], out

@@ -94,8 +94,9 @@ class CheckNext(JobBehaviour[Verdict]):
 
     def on_success(self, result: Verdict) -> Status:
         verdict = result
-        self.ctx.log.add("verdict", f"{verdict.behaviour}: " + ("executable" if verdict.executable else
-                                                                 f"not executable, {verdict.reason}"),
+        self.ctx.log.add("verdict", f"{verdict.behaviour}: " + (
+                             ("executable" + (f", {verdict.detail}" if verdict.detail else "")) if verdict.executable
+                             else f"not executable, {verdict.reason}"),
                          **verdict.to_dict())
         if verdict.executable:
             self.bb.set(keys.VERDICT, verdict)
