@@ -35,9 +35,12 @@ def run(name: str, memory: EpisodicMemory) -> dict[str, Any]:
     runner = ScenarioRunner(load_scenario(path), str(path), memory=memory)
     try:
         report = runner.run()
+        checks = sorted(runner.ctx.worker.durations.get("internal simulation", []))
     finally:
         runner.close()
-    return {"scenario": report.scenario, "success": report.success, "wall_s": report.wall_time_s,
+    check_ms = {"checks": len(checks), "p50": 1000 * checks[len(checks) // 2] if checks else 0.0,
+                "p95": 1000 * checks[min(len(checks) - 1, int(0.95 * len(checks)))] if checks else 0.0}
+    return {"check_ms": check_ms, "scenario": report.scenario, "success": report.success, "wall_s": report.wall_time_s,
             "sim_s": report.sim_time_s, "ticks": report.ticks, "tick_rate_hz": report.ticks / report.wall_time_s,
             "tick_ms": report.tick_ms, "time_share": report.time_share,
             "behaviours": len(report.behaviours_executed), "repairs": len(report.repairs)}
@@ -51,14 +54,15 @@ def main() -> None:
     memory = EpisodicMemory.load()
     rows = {name: run(name, memory) for name in EXPERIMENTS}
     print("| experiment | ok | wall s | sim s | ticks/s | p50 ms | p99 ms | p50 ms (job) | p99 ms (job) | "
-          + " | ".join(SHARES) + " |")
-    print("|---" * (9 + len(SHARES)) + "|")
+          "checks | check p50 ms | check p95 ms | " + " | ".join(SHARES) + " |")
+    print("|---" * (12 + len(SHARES)) + "|")
     for name, r in rows.items():
         t = r["tick_ms"]
         shares = " | ".join(f"{100 * r['time_share'].get(k, 0.0):.1f}%" for k in SHARES)
         print(f"| {name} | {'yes' if r['success'] else 'NO'} | {r['wall_s']:.1f} | {r['sim_s']:.1f} | "
               f"{r['tick_rate_hz']:.0f} | {t['p50_idle']:.2f} | {t['p99_idle']:.2f} | {t['p50_job_in_flight']:.2f} | "
-              f"{t['p99_job_in_flight']:.2f} | {shares} |")
+              f"{t['p99_job_in_flight']:.2f} | {r['check_ms']['checks']} | {r['check_ms']['p50']:.1f} | "
+              f"{r['check_ms']['p95']:.1f} | {shares} |")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({"machine": platform.platform(), "python": platform.python_version(),
                                     "experiments": rows}, indent=1))

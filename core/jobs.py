@@ -61,8 +61,9 @@ class SimTimeExecutor:
         self.pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix=name)
         self.clock = clock
         self.latency = dict(latency)
-        #: Wall seconds spent per job kind.
+        #: Wall seconds spent per job kind, in all and job by job.
         self.busy: dict[str, float] = defaultdict(float)
+        self.durations: dict[str, list[float]] = defaultdict(list)
         self._jobs: list[Job[Any]] = []
 
     def submit(self, kind: str, fn: Callable[..., T], *args: Any) -> Job[T]:
@@ -71,7 +72,9 @@ class SimTimeExecutor:
             try:
                 return fn(*args)
             finally:
-                self.busy[kind] += time.perf_counter() - t0
+                took = time.perf_counter() - t0
+                self.busy[kind] += took
+                self.durations[kind].append(took)
         job = Job(kind, self.pool.submit(run), self.clock() + self.latency.get(kind, DEFAULT_LATENCY_S), self.clock)
         self._jobs.append(job)
         return job

@@ -104,6 +104,16 @@ class ExplainsChoice(Protocol):
     def chosen(self, action: GroundAction) -> str: ...
 
 
+@runtime_checkable
+class ChecksFollowUp(Protocol):
+    """A geometric check that can check an action as it would be after
+    another: what a hand does with an object right after grasping it."""
+
+    def check_then(self, world: World, first: GroundAction, then: GroundAction, *,
+                   move_base: bool = True) -> Reason | None:
+        """`move_base`: other base poses may be tried for `then`."""
+
+
 class SymbolicOnly:
     """The geometric check before the robot exists: defers to the symbolic result."""
 
@@ -247,7 +257,9 @@ class SimulatorPort(Protocol):
     """The internal simulator: can `behaviour` run next in `world`?"""
 
     def check(self, world: World, behaviour: Behaviour | tuple[str, str, str],
-              prefer: Hand | None = None) -> Verdict: ...
+              prefer: Hand | None = None, then: Behaviour | None = None) -> Verdict:
+        """`then`: the behaviour after it in its part (a grasp is checked
+        together with what the hand does next with the object)."""
 
 
 @runtime_checkable

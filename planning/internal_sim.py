@@ -8,14 +8,14 @@ comes back with a structured `Reason`, which the repair planner reads.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import replace
 
 from core.actions import GroundAction
 from core.catalogue import AFFORDANCES
 from core.errors import InputError
 from core.language import Behaviour, as_behaviour
-from core.ports import ExplainsChoice, GeometricCheck, SymbolicOnly, Verdict
+from core.ports import ChecksFollowUp, ExplainsChoice, GeometricCheck, SymbolicOnly, Verdict
 from core.reasons import Reason, ReasonKind
 from core.world import HANDS, Hand, World, as_world
 from planning.conditions import Literal, action_instance, holds, precondition_literals
@@ -29,10 +29,14 @@ class InternalSimulator:
         self.geometry: GeometricCheck = geometry or SymbolicOnly()
         self.domain = domain or load_domain()
 
-    def check(self, world: World, behaviour: Behaviour | tuple[str, str, str], prefer: Hand | None = None) -> Verdict:
+    def check(self, world: World, behaviour: Behaviour | tuple[str, str, str], prefer: Hand | None = None,
+              then: Behaviour | None = None) -> Verdict:
         """The verdict on `behaviour` as the next thing the robot does in
-        `world` (`prefer`: the hand a grasp should take if it can)."""
+        `world` (`prefer`: the hand a grasp should take if it can; `then`:
+        the behaviour after it in its part, which a grasp's hand must be
+        able to reach too)."""
         b = as_behaviour(behaviour)
+        follow = as_behaviour(then) if then is not None else None
         world = as_world(world, "InternalSimulator.check")
         if prefer is not None and prefer not in HANDS:
             raise InputError("InternalSimulator.check", "prefer", f"expected one of {', '.join(HANDS)}, got {prefer!r}")
@@ -40,25 +44,69 @@ class InternalSimulator:
         if isinstance(ga, Reason):
             return Verdict(b, False, reason=ga)
         first = self._check(world, ga)
-        if first.executable or first.reason is None or ga.action != "grasp" or ga.hand is None \
-                or first.reason.kind is ReasonKind.OBSTRUCTED:  # what stands in front blocks both hands
+        if ga.action != "grasp" or ga.hand is None or (not first.executable and (
+                first.reason is None or first.reason.kind is ReasonKind.OBSTRUCTED)):  # what stands in front blocks both hands
             return first
-        # a grasp the chosen hand cannot do geometrically: the other free hand may
-        tried = [first]
-        for other in (h for h in world.free_hands() if h != ga.hand):
-            alt = ground(world, b, other)
-            if isinstance(alt, Reason) or alt.hand != other:
-                continue
-            verdict = self._check(world, alt)
+        # a grasp the chosen hand cannot do geometrically, or after which it
+        # cannot do the part's next behaviour: the other free hand may
+        tried: list[Verdict] = []
+        able: list[Verdict] = []  # hands that can grasp it, but not then do `follow` from where the base stands
+        for verdict in self._grasps(world, b, first):
             if verdict.executable:
+                if self._follow_up(world, verdict, follow, move_base=False) is None:
+                    return verdict
+                able.append(verdict)
+            else:
+                tried.append(verdict)
+        for verdict in able:  # the dearer alternative: `follow` after a base move
+            after = self._follow_up(world, verdict, follow)
+            if after is None:
                 return verdict
-            tried.append(verdict)
+            tried.insert(0, Verdict(b, False, action=verdict.action, reason=after))
+        if able:
+            reason = tried[0].reason
+            assert reason is not None and follow is not None
+            return Verdict(b, False, action=ga, reason=Reason(
+                ReasonKind.UNREACHABLE, f"no hand can take '{b.subject}' and then {follow}: {_each_hand(tried)}",
+                objects=(b.subject,), conditions=reason.conditions, hand=reason.hand))
         blocked = _blocked_approach(world, b.subject, tried)
         if blocked is not None:
             return Verdict(b, False, action=ga, reason=blocked)
         if len({v.reason.message if v.reason else "" for v in tried}) == 1:
             return first
+        assert first.reason is not None
         return Verdict(b, False, action=ga, reason=replace(first.reason, message=f"no hand can: {_each_hand(tried)}"))
+
+    def _grasps(self, world: World, b: Behaviour, first: Verdict) -> Iterator[Verdict]:
+        """The first hand's verdict, then each other free hand's."""
+        yield first
+        hand = first.action.hand if first.action else None
+        for other in (h for h in world.free_hands() if h != hand):
+            alt = ground(world, b, other)
+            if not isinstance(alt, Reason) and alt.hand == other:
+                yield self._check(world, alt)
+
+    def _follow_up(self, world: World, grasp: Verdict, then: Behaviour | None, *,
+                   move_base: bool = True) -> Reason | None:
+        """Why the grasp's hand could not do `then` right after it (only an
+        arm that cannot get there counts: a path blocked by something a
+        repair can move is the later check's to repair), or None."""
+        ga = grasp.action
+        if then is None or ga is None or ga.hand is None or then.subject != ga.behaviour.subject or \
+                not isinstance(self.geometry, ChecksFollowUp):
+            return None
+        after = held_after(world, then.subject, ga.hand)
+        nxt = ground(after, then, ga.hand) if after is not None else None
+        if after is None or nxt is None or isinstance(nxt, Reason) or nxt.hand != ga.hand or nxt.action == "release":
+            return None
+        with UP_LOCK:  # only what could run next symbolically (not at another table, say)
+            built = build_problem(self.domain, after, relevant_items(after, nxt.items), name="follow-up")
+            if unsatisfied(built, nxt):
+                return None
+        why = self.geometry.check_then(world, ga, nxt, move_base=move_base)
+        if why is None or why.kind is not ReasonKind.UNREACHABLE:
+            return None
+        return replace(why, message=f"then {then}: {why.message}")
 
     def _check(self, world: World, ga: GroundAction) -> Verdict:
         b = ga.behaviour
@@ -72,6 +120,24 @@ class InternalSimulator:
             return Verdict(b, False, action=ga, reason=geometric)
         return Verdict(b, True, action=ga,
                        detail=self.geometry.chosen(ga) if isinstance(self.geometry, ExplainsChoice) else "")
+
+
+def held_after(world: World, name: str, hand: Hand) -> World | None:
+    """`world` with `name` taken up by `hand` (its place remembered as its
+    origin), or None when that world would not be valid (something stands
+    on it)."""
+    data = world.to_dict()
+    table = world.table_of(name)
+    for obj in data["objects"]:
+        if obj["name"] == name:
+            for key in ("on", "in", "position"):
+                obj.pop(key, None)
+            obj["hand"] = hand
+            obj.setdefault("origin", table)
+    try:
+        return World.from_dict(data)
+    except InputError:
+        return None
 
 
 def _blocked_approach(world: World, target: str, tried: list[Verdict]) -> Reason | None:

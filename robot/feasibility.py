@@ -64,12 +64,33 @@ class ArmFeasibility:
         with _what_if(scene):
             return Planned([], self._reason(scene, action))
 
+    def check_then(self, world: World, first: GroundAction, then: GroundAction, *,
+                   move_base: bool = True) -> Reason | None:
+        """`then` checked as it would be right after `first` (a grasp):
+        `first`'s primitives run kinematically, then `then`'s check (other
+        base poses only with `move_base`), all undone after."""
+        self.checks += 1
+
+        def job(scene: Scene) -> Planned:
+            with _what_if(scene):
+                before = self._run(scene, first)
+                if before is not None:
+                    return Planned([], None)  # `first` itself is the other check's to judge
+                key = base_key(then)
+                chosen = scene.base_chosen.get(key)
+                reason = self._reason(scene, then, move_base=move_base)
+                scene.base_chosen.pop(key, None)  # chosen again when `then` itself is checked
+                if chosen is not None:
+                    scene.base_chosen[key] = chosen
+                return Planned([], reason)
+        return self.planning.run_now(self.snapshot(), job).reason
+
     def chosen(self, action: GroundAction) -> str:
         """What the last check of `action` chose beyond its hand: a base pose."""
         shift = self.planning.scene.base_chosen.get(base_key(action))
         return "" if shift is None else f"the base {describe_shift(shift)} first"
 
-    def _reason(self, scene: Scene, action: GroundAction) -> Reason | None:
+    def _reason(self, scene: Scene, action: GroundAction, *, move_base: bool = True) -> Reason | None:
         scene.base_chosen.pop(base_key(action), None)  # a fresh choice at every check
         missing = [n for n in action.items if n not in scene.bodies and n not in scene.tables and n != "button"]
         if missing:
@@ -83,7 +104,7 @@ class ArmFeasibility:
         if action.hand is not None and action.hand not in scene.held and action.action not in ("grasp", "push"):
             return None  # the symbolic check owns "not held"
         reason = self._spots(scene, action, SPOT_TRIES)
-        if reason is None or reason.kind not in (ReasonKind.NO_PATH, ReasonKind.UNREACHABLE) or \
+        if reason is None or reason.kind not in (ReasonKind.NO_PATH, ReasonKind.UNREACHABLE) or not move_base or \
                 action.action not in SHIFTABLE or action.hand is None or self._other_hand_can(scene, action):
             return reason
         # the arm cannot do it from here: from another base pose along the table, cheapest first

@@ -115,6 +115,8 @@ REACH_X = (0.45, 0.62)
 #: within this band ahead of the base (a hand stretched further tracks its
 #: approach too loosely and pushes what it goes for).
 SHIFT_REACH_X = (REACH_X[0] - 0.05, REACH_X[1] + 0.08)
+#: ... and at most this far to either side of it.
+SHIFT_REACH_Y = 0.5
 #: Base poses at a table, as shifts (m) from its stand pose (x toward the
 #: table, y along it), cheapest first.  The base's front stays 0.12 m or more
 #: off the table's edge; the arms reach about 0.45-0.62 m ahead of the base,
@@ -136,13 +138,14 @@ def base_key(action: GroundAction) -> str:
 def shifts_from(scene: Scene, action: GroundAction) -> list[tuple[float, float]]:
     """`BASE_SHIFTS` but where the base stands, the shortest drive first,
     each bringing the action's target (what it grasps, pours into, puts
-    into, sets on) within `SHIFT_REACH_X` ahead of the base."""
+    into, sets on) within `SHIFT_REACH_X` ahead of the base and
+    `SHIFT_REACH_Y` to its side."""
     here = scene.base_shift()
     target = _target(action)
     table = scene.current_table()
-    lx = table.to_local(*scene.position(target)[:2])[0] if target in scene.bodies else None
-    return sorted((s for s in BASE_SHIFTS if math.dist(s, here) > 1e-3 and
-                   (lx is None or SHIFT_REACH_X[0] <= lx - s[0] <= SHIFT_REACH_X[1])),
+    at = table.to_local(*scene.position(target)[:2]) if target in scene.bodies else None
+    return sorted((s for s in BASE_SHIFTS if math.dist(s, here) > 1e-3 and (at is None or (
+                   SHIFT_REACH_X[0] <= at[0] - s[0] <= SHIFT_REACH_X[1] and abs(at[1] - s[1]) <= SHIFT_REACH_Y))),
                   key=lambda s: math.dist(s, here))
 
 

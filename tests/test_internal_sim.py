@@ -125,6 +125,56 @@ def test_a_hand_blocked_by_what_the_other_holds_is_not_an_obstruction() -> None:
     assert not v.executable and v.reason is not None and v.reason.kind is ReasonKind.NO_PATH
 
 
+class _ThrowsFrom:
+    """A geometric check after whose grasp only `hands` reach the toy box;
+    `via_base` also from another base pose.  Records every follow-up asked."""
+
+    def __init__(self, hands: tuple[str, ...], via_base: tuple[str, ...] = ()) -> None:
+        self.hands, self.via_base = hands, via_base
+        self.asked: list[tuple[str, str, bool]] = []
+
+    def check(self, world: World, action: GroundAction) -> Reason | None:
+        return None
+
+    def check_then(self, world: World, first: GroundAction, then: GroundAction, *,
+                   move_base: bool = True) -> Reason | None:
+        hand = first.hand or ""
+        self.asked.append((hand, then.action, move_base))
+        if hand in self.hands or (move_base and hand in self.via_base):
+            return None
+        return Reason(ReasonKind.UNREACHABLE, f"the {hand} hand cannot get there", hand=first.hand)
+
+
+TOYS = [{"name": "red arc toy", "category": "toy", "on": "table", "position": [0.5, 0.1, 0.75]},
+        {"name": "toy box a", "category": "toy box", "on": "table", "position": [0.6, -0.5, 0.75]}]
+GRASP, THROW = Behaviour("red arc toy", "grasp", "red arc toy"), Behaviour("red arc toy", "throw", "toy box a")
+
+
+def test_a_grasp_takes_the_hand_that_can_do_the_parts_next_behaviour() -> None:
+    geometry = _ThrowsFrom(("right",))
+    v = InternalSimulator(geometry=geometry).check(world(TOYS), GRASP, "left", then=THROW)
+    assert v.executable and v.action is not None and v.action.hand == "right"
+    assert geometry.asked == [("left", "throw", False), ("right", "throw", False)]
+    # without the part's next behaviour, the preferred hand takes it as before
+    v = InternalSimulator(geometry=_ThrowsFrom(("right",))).check(world(TOYS), GRASP, "left")
+    assert v.executable and v.action is not None and v.action.hand == "left"
+
+
+def test_a_base_move_for_the_next_behaviour_comes_after_every_hand_from_here() -> None:
+    geometry = _ThrowsFrom((), via_base=("right",))
+    v = InternalSimulator(geometry=geometry).check(world(TOYS), GRASP, "left", then=THROW)
+    assert v.executable and v.action is not None and v.action.hand == "right"
+    assert geometry.asked == [("left", "throw", False), ("right", "throw", False), ("left", "throw", True),
+                              ("right", "throw", True)]
+
+
+def test_no_hand_that_can_do_the_whole_part_is_a_reason_before_anything_is_taken() -> None:
+    v = InternalSimulator(geometry=_ThrowsFrom(())).check(world(TOYS), GRASP, "left", then=THROW)
+    assert not v.executable and v.reason is not None and v.reason.kind is ReasonKind.UNREACHABLE
+    assert v.reason.message.startswith("no hand can take 'red arc toy' and then red arc toy throw toy box a: ")
+    assert "left hand: then red arc toy throw toy box a: the left hand cannot get there" in v.reason.message
+
+
 # The contract's plans, replayed action by action in unified-planning's
 # simulator: the domain must let every one of them run.
 PLANS = {

@@ -269,3 +269,18 @@ def test_an_object_no_base_pose_brings_within_reach_says_so() -> None:
         assert not verdict.executable and verdict.reason is not None
         assert "no base pose at the table brings it within reach" in verdict.reason.message, verdict.reason
         assert c.live.base_shift() == (0.0, 0.0)
+
+
+@pytest.mark.slow
+def test_a_grasp_takes_the_hand_that_can_also_throw() -> None:
+    """The left hand is preferred, but from it the box at the right front
+    corner is out of reach: the right hand takes the toy."""
+    w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+        {"name": "red arc toy", "category": "toy", "on": "table", "position": [0.5, 0.1, 0.75]},
+        {"name": "toy box a", "category": "toy box", "on": "table", "position": [0.6, -0.5, 0.75]}]})
+    for c in controller(w):
+        sim = InternalSimulator(c.feasibility)
+        grasp, throw = B("red arc toy", "grasp", "red arc toy"), B("red arc toy", "throw", "toy box a")
+        assert sim.check(c.world(), grasp, "left").action.hand == "left"  # type: ignore[union-attr]
+        v = sim.check(c.world(), grasp, "left", then=throw)
+        assert v.executable and v.action is not None and v.action.hand == "right", v

@@ -206,7 +206,8 @@ class FakeSimulator:
     checks: list[Behaviour] = field(default_factory=list)
     raises: Exception | None = None
 
-    def check(self, world: World, behaviour: Behaviour | tuple[str, str, str], prefer: Hand | None = None) -> Verdict:
+    def check(self, world: World, behaviour: Behaviour | tuple[str, str, str], prefer: Hand | None = None,
+              then: Behaviour | None = None) -> Verdict:
         b = Behaviour(*behaviour)
         self.checks.append(b)
         if self.raises is not None:

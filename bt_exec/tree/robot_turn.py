@@ -78,7 +78,9 @@ class CheckNext(JobBehaviour[Verdict]):
                 self.ctx.scheduler.performed(d)
             return Status.FAILURE  # nothing to execute; the next tick takes the next one
         self._b = b
-        return self.ctx.simulator.check, (world, b, hand_for_part(world, head))
+        at = head.index(b) if b in head else -1
+        then = head[at + 1] if 0 <= at < len(head) - 1 else None  # a grasp's hand must manage that too
+        return self.ctx.simulator.check, (world, b, hand_for_part(world, head), then)
 
     def on_wait_for_result(self) -> str:
         return f"checking {self._b}"
