@@ -127,7 +127,12 @@ def baseline() -> tuple[str, Callable[..., Path_ | None]]:
             collision_fn: Any, max_time: float) -> Path_ | None:
         path = birrt(start, goal, distance_fn, sample_fn, extend_fn, lambda q, **_: collision_fn(q),
                      max_time=max_time, restarts=2, smooth=50)
-        return None if path is None else [np.asarray(q) for q in path]
+        if path is None:
+            return None
+        out = [np.asarray(q) for q in path]
+        # its straight line leaves the start out (extend_fn's first point is one step on): put it back, so
+        # that path lengths compare
+        return out if np.allclose(out[0], start) else [np.asarray(start), *out]
     return "pybullet-planning birrt", run
 
 
