@@ -64,6 +64,7 @@ class RobotController:
         self.planning.scene.spot_vetoes = self.live.spot_vetoes
         self.planning.scene.spot_chosen = self.live.spot_chosen
         self.planning.scene.base_chosen = self.live.base_chosen
+        self.planning.scene.grasp_chosen = self.live.grasp_chosen
         self.perception = Perception(self.live)
         self.perception.look_around()
         self.user = SimulatedUser(self.live, user_table)

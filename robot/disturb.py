@@ -268,14 +268,15 @@ class Disturber:
         """What fails the checks now: a hand not empty; something on the floor
         the scenario did not put there; an object the robot handled that
         stands on no surface (a table, on or in another object), or lies
-        tipped over."""
+        tipped over outside a box."""
         s = self.live
         floor = self.on_floor()
         held = sorted(v.name for v in s.held.values())
         standing = [n for n in sorted(s.handled) if n in s.bodies and n not in held and n not in floor]
         return {"held": held, "on floor": sorted(n for n in floor if n not in self.floored),
                 "off a surface": [n for n in standing if s.tilt(n) <= TIPPED and not self._supported(n)],
-                "tipped over": [n for n in standing if s.tilt(n) > TIPPED],
+                # what lies in a box (a thrown toy) may lie any way up
+                "tipped over": [n for n in standing if s.tilt(n) > TIPPED and s.inside_of(n) is None],
                 "put on the floor by the scenario": sorted(n for n in floor if n in self.floored)}
 
     def on_floor(self) -> list[str]:

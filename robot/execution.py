@@ -169,9 +169,18 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
                     break
             if goal_or_none is None:
                 plain = solve_ik(robot, hand, prim.pos, prim.orn, seeds=8, seed_q=q0)
-                kind = ReasonKind.NO_PATH if plain is not None else ReasonKind.UNREACHABLE
-                why = "every arm pose for it collides" if plain is not None else "no arm pose reaches it"
-                return Planned([], Reason(kind, f"the {hand} hand cannot get there: {why}", hand=hand))
+                if plain is None:
+                    return Planned([], Reason(ReasonKind.UNREACHABLE, f"the {hand} hand cannot get there: no arm pose "
+                                              "reaches it", hand=hand))
+                # what a pose that reaches it runs into: an object repair may set aside, or the robot itself
+                counter.last = ()
+                collision(plain)
+                robot.set_q(hand, q0)
+                scene.follow_held()
+                what = counter.last[0] if counter.last else ""
+                return Planned([], Reason(ReasonKind.NO_PATH, f"the {hand} hand cannot get there: every arm pose for "
+                                          f"it collides" + (f" (with {what})" if what else ""),
+                                          objects=(what,) if what in scene.bodies else (), hand=hand))
             goal = goal_or_none
         allow = prim.allow
         for _ in range(3):  # the arm starts against objects (a fault or a slip left it there): it may move off them

@@ -20,7 +20,7 @@ from core.language import Behaviour
 from core.reasons import Reason, ReasonKind
 from core.world import HANDS, World
 from robot.execution import Planned, Planning, plan_primitive, plan_turn
-from robot.geometry import corridor_blockers
+from robot.geometry import corridor_blockers, grasp_variants
 from robot.motion import CollisionCounter, get_collision_fn
 from robot.scene import Scene
 from robot.scene_state import Snapshot
@@ -92,6 +92,8 @@ class ArmFeasibility:
 
     def _reason(self, scene: Scene, action: GroundAction, *, move_base: bool = True) -> Reason | None:
         scene.base_chosen.pop(base_key(action), None)  # a fresh choice at every check
+        if action.action == "grasp":
+            scene.grasp_chosen.pop(action.args[0], None)
         missing = [n for n in action.items if n not in scene.bodies and n not in scene.tables and n != "button"]
         if missing:
             return Reason(ReasonKind.NOT_FOUND, f"'{missing[0]}' is not in the scene", objects=(missing[0],))
@@ -104,6 +106,9 @@ class ArmFeasibility:
         if action.hand is not None and action.hand not in scene.held and action.action not in ("grasp", "push"):
             return None  # the symbolic check owns "not held"
         reason = self._spots(scene, action, SPOT_TRIES)
+        if reason is not None and action.action == "grasp" and \
+                reason.kind in (ReasonKind.NO_PATH, ReasonKind.UNREACHABLE) and self._other_grasp(scene, action):
+            return None
         if reason is None or reason.kind not in (ReasonKind.NO_PATH, ReasonKind.UNREACHABLE) or not move_base or \
                 action.action not in SHIFTABLE or action.hand is None or self._other_hand_can(scene, action):
             return reason
@@ -120,6 +125,17 @@ class ArmFeasibility:
             return replace(reason, message=f"{reason.message}, and no base pose at the table brings it within reach")
         others = "; ".join(f"{', '.join(where)}: {why}" for why, where in tried.items())
         return replace(reason, message=f"{reason.message} (nor from another base pose: {others})")
+
+    def _other_grasp(self, scene: Scene, action: GroundAction) -> bool:
+        """Another grasp of the object that this hand can do from here (the
+        execution takes the one chosen, `Scene.grasp_chosen`)."""
+        x = action.args[0]
+        for variant in range(1, len(grasp_variants(scene, x))):
+            scene.grasp_chosen[x] = variant
+            if self._spots(scene, action, 1) is None:
+                return True
+        scene.grasp_chosen.pop(x, None)
+        return False
 
     def _other_hand_can(self, scene: Scene, action: GroundAction) -> bool:
         """A grasp the other, free hand can do from here: the internal

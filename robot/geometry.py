@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from robot.kinematics import side_grasp_orn, top_grasp_orn
+from robot.kinematics import orn_error, side_grasp_orn, top_grasp_orn
 from robot.scene import TABLE_TOP, Scene
 
 APPROACH = 0.09  # pre-grasp distance behind the grasp point
@@ -54,7 +54,27 @@ def side_grasped(scene: Scene, name: str) -> bool:
     return not s.wide and s.height >= 0.09 and scene.inside_of(name) is None
 
 
-def grasp_for(scene: Scene, name: str) -> Grasp:
+def grasp_for(scene: Scene, name: str, variant: int = 0) -> Grasp:
+    """Grasp `variant` of `name` (`grasp_variants`; 0, the default, when
+    there is no such variant)."""
+    variants = grasp_variants(scene, name)
+    return variants[variant] if 0 <= variant < len(variants) else variants[0]
+
+
+def grasp_variants(scene: Scene, name: str) -> tuple[Grasp, ...]:
+    """The grasps an object affords, the default first: a top grasp also
+    turned a quarter about the vertical (the hand is 22 cm long along its
+    fingers: turned, it may clear a box wall the other way runs into)."""
+    g = _default_grasp(scene, name)
+    if g.side or scene.shapes[name].wide:
+        return (g,)
+    s = scene.shapes[name]
+    turned_yaw = math.pi / 2 if orn_error(g.orn, top_grasp_orn(0.0)) < 0.1 else 0.0
+    width = s.width if turned_yaw == 0.0 else 2 * s.half[0]
+    return (g, Grasp(g.pos, top_grasp_orn(turned_yaw), max(MIN_WIDTH, width - 0.004), side=False))
+
+
+def _default_grasp(scene: Scene, name: str) -> Grasp:
     """Side grasp near the top for tall narrow things; from above for short
     ones, and at the near rim (fingers across the wall) for wide ones."""
     x, y, z = scene.position(name)

@@ -96,6 +96,8 @@ class Scene:
         #: check last accepted per action (`robot.skills.base_key`), shared
         #: the same way: the execution drives there first.
         self.base_chosen: dict[str, tuple[float, float]] = {}
+        #: The grasp variant (`robot.geometry.grasp_variants`) the check last accepted per object, shared the same way.
+        self.grasp_chosen: dict[str, int] = {}
         #: (hand, object) pairs that do not collide: what a hand holds, and
         #: what it let go of until the hand is clear of it (`step`).  A
         #: planning copy mirrors the live scene's pairs (`apply`): a hand

@@ -212,7 +212,7 @@ def _primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) ->
                                                             (x, y)), Home(hand, (x,))]
     if name == "throw":
         y = args[1]
-        above = (scene.position(y)[0], scene.position(y)[1])
+        above = _drop_point(scene, y, x)
         return [Reach(hand, _above(scene, x, above, top(scene, y) + 0.06, held_now), _orn(scene, hand)),
                 Fingers(hand, 0.08), LetGo(hand, 0.8), Home(hand, (x,))]
     if name.startswith("locate"):
@@ -232,8 +232,22 @@ def _primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) ->
     raise AssertionError(f"no skill for {name}")
 
 
+def _drop_point(scene: Scene, box: str, x: str) -> tuple[float, float]:
+    """Where above `box` to let `x` fall: its centre when empty, else the
+    spot of five (the centre, and four on the robot's side of it and to
+    either side: no further to reach than the centre) farthest from what
+    lies in it already (a toy dropped onto another rolls out)."""
+    bx, by, _ = scene.position(box)
+    inside = [scene.position(n)[:2] for n in scene.bodies if n not in (box, x) and scene.inside_of(n) == box]
+    if not inside:
+        return (bx, by)
+    q = 0.45 * (min(scene.shapes[box].half[:2]) - max(scene.shapes[x].half[:2]))
+    spots = [(bx, by), (bx - q, by - q), (bx - q, by + q), (bx, by - q), (bx, by + q)]
+    return max(spots, key=lambda s: min(math.dist(s, o) for o in inside))
+
+
 def _grasp(scene: Scene, hand: Hand, x: str) -> list[Primitive]:
-    g: Grasp = grasp_for(scene, x)
+    g: Grasp = grasp_for(scene, x, scene.grasp_chosen.get(x, 0))
     support = tuple(n for n in scene.bodies if n != x and abs(bottom(scene, x) - top(scene, n)) < 0.01)
     allow_table = (scene.attrs[x].origin_table,) if scene.shapes[x].wide else ()
     inside = scene.inside_of(x)

@@ -284,3 +284,22 @@ def test_a_grasp_takes_the_hand_that_can_also_throw() -> None:
         assert sim.check(c.world(), grasp, "left").action.hand == "left"  # type: ignore[union-attr]
         v = sim.check(c.world(), grasp, "left", then=throw)
         assert v.executable and v.action is not None and v.action.hand == "right", v
+
+
+@pytest.mark.slow
+def test_a_top_grasp_turned_a_quarter_clears_a_box_wall() -> None:
+    """The default top grasp of the toy runs into the toy box beside it;
+    the same grasp turned about the vertical does not, and the execution
+    takes the turned one the check chose."""
+    w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+        {"name": "green cylinder toy", "category": "toy", "on": "table", "position": [0.562, 0.236, 0.745]},
+        {"name": "toy box c", "category": "toy box", "on": "table", "position": [0.629, 0.402, 0.78]},
+        {"name": "blue cylinder toy", "category": "toy", "on": "table", "position": [0.453, 0.19, 0.745]}]})
+    for c in controller(w):
+        from robot.geometry import grasp_variants
+        assert len(grasp_variants(c.live, "green cylinder toy")) == 2 and len(grasp_variants(c.live, "toy box c")) == 1
+        v = InternalSimulator(c.feasibility).check(c.world(), ("green cylinder toy", "grasp", "green cylinder toy"))
+        assert v.executable, v
+        assert c.live.grasp_chosen == {"green cylinder toy": 1}
+        run(c, ("green cylinder toy", "grasp", "green cylinder toy"))
+        assert "green cylinder toy" in c.holding().values()
