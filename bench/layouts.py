@@ -4,7 +4,7 @@ headless with the expectations of that family's task, and each failed run
 gets one class.
 
     python bench/layouts.py [--families toys,watering,...] [--per-family 50] [--workers 2]
-                            [--wall-limit 300] [--runs DIR] [--out bench/results/layouts.json]
+                            [--wall-limit 300] [--budget S] [--runs DIR] [--out bench/results/layouts.json]
     python bench/layouts.py --family toys --index 7 --write /tmp/toys_7.yaml   (one layout as a scenario file)
     bt-exec run /tmp/toys_7.yaml                                               (which reruns it alone)
     python bench/layouts.py --family toys --index 7                            (or run it here: its row)
@@ -281,6 +281,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--per-family", type=int, default=50)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--wall-limit", type=float, default=WALL_S, help="wall seconds per run")
+    ap.add_argument("--budget", type=float, default=0.0,
+                    help="wall seconds for the whole benchmark: no run starts after it (default 0: no limit); "
+                         "runs go index by index across the families, so a cut keeps them even")
     ap.add_argument("--runs", type=Path, help="keep each run's folder as DIR/<family>/<index>")
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "layouts.json")
     ap.add_argument("--family", help="one layout (with --index): written with --write, else run here")
@@ -306,7 +309,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0 if row["success"] else 1
     if args.per_family < 1 or args.workers < 1:
         ap.error("expected --per-family and --workers of 1 or more")
-    tasks, t0, rows = [(f, i) for f in names for i in range(args.per_family)], time.perf_counter(), []
+    tasks, t0, rows = [(f, i) for i in range(args.per_family) for f in names], time.perf_counter(), []
     args.out.parent.mkdir(parents=True, exist_ok=True)
     partial = args.out.with_suffix(".partial.jsonl")  # each row as it comes: an interrupted run keeps them
     with partial.open("w", encoding="utf-8") as sink:
@@ -316,6 +319,9 @@ def main(argv: list[str] | None = None) -> int:
             sink.flush()
             ok = "ok" if row["success"] else f"{row['failure_class']}: {row['reason']}"
             print(f"[{len(rows)}/{len(tasks)}] {row['family']} {row['index']} ({row['wall_s']:.0f} s): {ok}", file=sys.stderr)
+            if args.budget and time.perf_counter() - t0 > args.budget:
+                print(f"the budget of {args.budget:.0f} s is spent: {len(rows)} of {len(tasks)} runs", file=sys.stderr)
+                break
     partial.unlink()
     rows.sort(key=lambda r: (names.index(r["family"]), r["index"]))
     families = summarize(rows)
@@ -324,7 +330,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"- {r['family']} {r['index']}: {r['failure_class']}: {r['reason']}\n  {rerun(r['family'], r['index'])}")
     args.out.write_text(json.dumps({
         "machine": platform.platform(), "python": platform.python_version(), "cpus": multiprocessing.cpu_count(),
-        "workers": args.workers, "per_family": args.per_family, "wall_limit_s": args.wall_limit,
+        "workers": args.workers, "per_family": args.per_family, "runs_done": len(rows), "runs_asked": len(tasks),
+        "wall_limit_s": args.wall_limit,
         "wall_s": round(time.perf_counter() - t0, 1), "target": TARGET, "rerun": rerun("FAMILY", "INDEX"),
         "families": families, "runs": rows}, indent=1), encoding="utf-8")
     return 0 if all(f["success"] >= TARGET * f["runs"] for f in families.values()) else 1
