@@ -118,10 +118,10 @@ SHIFT_REACH_X = (REACH_X[0] - 0.05, REACH_X[1] + 0.08)
 #: ... and at most this far to either side of it.
 SHIFT_REACH_Y = 0.5
 #: Base poses at a table, as shifts (m) from its stand pose (x toward the
-#: table, y along it), cheapest first.  The base's front stays 0.12 m or more
-#: off the table's edge; the arms reach about 0.45-0.62 m ahead of the base,
-#: so the shifts reach about 0.45-0.86 m ahead of the stand pose and 0.2 m
-#: further along the table on either side.
+#: table, y along it); `shifts_from` orders them by the drive from where the
+#: base stands.  The base's front stays 0.12 m or more off the table's edge.
+#: With `SHIFT_REACH_X`, they bring targets from about 0.34 to 0.94 m ahead
+#: of the stand pose within reach, and 0.2 m further along the table.
 BASE_SHIFTS: tuple[tuple[float, float], ...] = (
     (0.0, 0.0), (0.12, 0.0), (0.0, -0.2), (0.0, 0.2), (0.12, -0.2), (0.12, 0.2), (0.24, 0.0), (0.24, -0.2),
     (0.24, 0.2), (-0.06, 0.0))
