@@ -23,7 +23,7 @@ from core.world import HANDS, Hand, World, WorldObject
 from robot.body import EE_LINK, Robot
 from robot.errors import RobotError, SceneError
 from robot.scene_state import Attrs, Held, Snapshot
-from robot.shapes import Shape, has_model, shape_of
+from robot.shapes import Shape, has_model, make_shape, shape_of
 
 TABLE_TOP = 0.72
 TABLE_X = 0.70  # table centre ahead of the base at its stand pose
@@ -207,7 +207,7 @@ class Scene:
     def _spawn(self, obj: WorldObject, shape: Shape, pos: tuple[float, float, float]) -> None:
         c = self.client
         dynamic = "graspable" in obj.affordances
-        col, vis = _make_shape(c, shape)
+        col, vis = make_shape(c, shape)
         body = p.createMultiBody(shape.mass if dynamic else 0.0, col, vis, list(pos), physicsClientId=c)
         p.changeDynamics(body, -1, lateralFriction=0.9, spinningFriction=0.01, physicsClientId=c)
         self.bodies[obj.name], self.names[body] = body, obj.name
@@ -446,9 +446,19 @@ class Scene:
                 yield name, self.position(name), self.shapes[name]
 
     def is_free(self, xy: tuple[float, float], r: float, ignore: tuple[str, ...]) -> bool:
-        """No footprint within `r` (plus 1.5 cm) of `xy`."""
-        return all(math.dist(xy, pos[:2]) >= r + math.hypot(s.half[0], s.half[1]) + 0.015
-                   for _, pos, s in self.standing(ignore))
+        """No footprint within `r` (plus 1.5 cm) of `xy`.  A footprint is
+        the object's rectangle as it stands turned, not the circle around
+        it: a tray's circle would cover half the table."""
+        for name, pos, s in self.standing(ignore):
+            dx, dy = abs(xy[0] - pos[0]), abs(xy[1] - pos[1])
+            if dx >= r + 0.015 + s.half[0] + s.half[1] or dy >= r + 0.015 + s.half[0] + s.half[1]:
+                continue  # far off whichever way it is turned
+            yaw = p.getEulerFromQuaternion(self.pose(name)[1])[2]
+            c, n = abs(math.cos(yaw)), abs(math.sin(yaw))
+            hx, hy = c * s.half[0] + n * s.half[1], n * s.half[0] + c * s.half[1]
+            if math.hypot(max(dx - hx, 0.0), max(dy - hy, 0.0)) < r + 0.015:
+                return False
+        return True
 
     def add(self, obj: WorldObject, pos: tuple[float, float, float], origin_table: str) -> None:
         """A new object at `pos` (world frame), standing upright."""
@@ -475,24 +485,3 @@ class Scene:
             p.disconnect(self.client)
         self.client = -1
 
-
-def _make_shape(c: int, shape: Shape) -> tuple[int, int]:
-    if shape.kind == "box":
-        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(shape.half), physicsClientId=c)
-        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=list(shape.half), rgbaColor=list(shape.rgba),
-                                  physicsClientId=c)
-        return col, vis
-    if shape.kind == "cylinder":
-        col = p.createCollisionShape(p.GEOM_CYLINDER, radius=shape.half[0], height=shape.height, physicsClientId=c)
-        vis = p.createVisualShape(p.GEOM_CYLINDER, radius=shape.half[0], length=shape.height,
-                                  rgbaColor=list(shape.rgba), physicsClientId=c)
-        return col, vis
-    hx, hy, hz = shape.half
-    w = shape.wall
-    halves = [[hx, hy, w / 2], [w / 2, hy, hz], [w / 2, hy, hz], [hx, w / 2, hz], [hx, w / 2, hz]]
-    offsets = [[0, 0, -hz + w / 2], [hx - w / 2, 0, 0], [-hx + w / 2, 0, 0], [0, hy - w / 2, 0], [0, -hy + w / 2, 0]]
-    col = p.createCollisionShapeArray([p.GEOM_BOX] * 5, halfExtents=halves, collisionFramePositions=offsets,
-                                      physicsClientId=c)
-    vis = p.createVisualShapeArray([p.GEOM_BOX] * 5, halfExtents=halves, visualFramePositions=offsets,
-                                   rgbaColors=[list(shape.rgba)] * 5, physicsClientId=c)
-    return col, vis

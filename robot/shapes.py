@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import pybullet as p
+
 from core.catalogue import Shape, categories, category
 
 _COLOURS: dict[str, tuple[float, float, float, float]] = {
@@ -29,3 +31,26 @@ def shape_of(name: str, category_name: str) -> Shape:
 
 
 __all__ = ["Shape", "has_model", "shape_of"]
+
+
+def make_shape(c: int, shape: Shape) -> tuple[int, int]:
+    """The collision and visual shapes of `shape` in PyBullet client `c` (an open box of five walls)."""
+    if shape.kind == "box":
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(shape.half), physicsClientId=c)
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=list(shape.half), rgbaColor=list(shape.rgba),
+                                  physicsClientId=c)
+        return col, vis
+    if shape.kind == "cylinder":
+        col = p.createCollisionShape(p.GEOM_CYLINDER, radius=shape.half[0], height=shape.height, physicsClientId=c)
+        vis = p.createVisualShape(p.GEOM_CYLINDER, radius=shape.half[0], length=shape.height,
+                                  rgbaColor=list(shape.rgba), physicsClientId=c)
+        return col, vis
+    hx, hy, hz = shape.half
+    w = shape.wall
+    halves = [[hx, hy, w / 2], [w / 2, hy, hz], [w / 2, hy, hz], [hx, w / 2, hz], [hx, w / 2, hz]]
+    offsets = [[0, 0, -hz + w / 2], [hx - w / 2, 0, 0], [-hx + w / 2, 0, 0], [0, hy - w / 2, 0], [0, -hy + w / 2, 0]]
+    col = p.createCollisionShapeArray([p.GEOM_BOX] * 5, halfExtents=halves, collisionFramePositions=offsets,
+                                      physicsClientId=c)
+    vis = p.createVisualShapeArray([p.GEOM_BOX] * 5, halfExtents=halves, visualFramePositions=offsets,
+                                   rgbaColors=[list(shape.rgba)] * 5, physicsClientId=c)
+    return col, vis

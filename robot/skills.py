@@ -260,7 +260,7 @@ def _grasp(scene: Scene, hand: Hand, x: str) -> list[Primitive]:
     return [*back, Fingers(hand, opening), Reach(hand, g.pre, g.orn, allow_table),
             Line(hand, g.pos, g.orn, (x, *allow_table)),
             Fingers(hand, g.width), Grab(hand, x),
-            Line(hand, g.lifted, g.orn, (x, *support, *scene.tables))]
+            Line(hand, g.lifted, g.orn, (x, *support, *scene.tables, *((inside,) if inside else ())))]
 
 
 def _push(scene: Scene, hand: Hand, appliance: str) -> list[Primitive]:
