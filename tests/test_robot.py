@@ -303,3 +303,19 @@ def test_a_top_grasp_turned_a_quarter_clears_a_box_wall() -> None:
         assert c.live.grasp_chosen == {"green cylinder toy": 1}
         run(c, ("green cylinder toy", "grasp", "green cylinder toy"))
         assert "green cylinder toy" in c.holding().values()
+
+
+def test_a_footprint_is_the_objects_rectangle_not_its_circle() -> None:
+    """A tray is 28 x 44 cm: a pepper fits 6 cm beside its short side,
+    well inside the circle around it, but not on its corner."""
+    w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+        {"name": "tray", "category": "place", "on": "table", "position": [0.55, 0.0, 0.73]}]})
+    s = Scene(w, planning=True)
+    try:
+        half = s.shapes["tray"].half
+        assert s.is_free((0.55, half[1] + 0.06), 0.03, ())  # beside it: 3 cm of room and the 1.5 cm margin
+        assert not s.is_free((0.55, half[1] + 0.03), 0.03, ())
+        assert not s.is_free((0.55 + half[0], half[1]), 0.03, ())  # on its corner
+        assert s.is_free((0.55, half[1] + 0.03), 0.03, ("tray",))  # what is ignored takes no room
+    finally:
+        s.close()
