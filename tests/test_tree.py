@@ -103,11 +103,12 @@ def test_ticks_do_not_wait_for_a_planner_job(memory: EpisodicMemory) -> None:
 
 @pytest.mark.slow
 def test_no_executable_behaviour_sends_the_robot_home_setting_down_what_it_holds(memory: EpisodicMemory) -> None:
-    # the toaster stands out of reach: the bagel is already in hand when that shows
+    # the toaster is taken away once the bagel is in hand: the put has nowhere to go
     s = scenario([{"name": "bagel", "category": "bread", "on": "table", "position": [0.45, -0.2, 0.8]},
-                  {"name": "toaster", "category": "toaster", "on": "table", "position": [0.9, 0.1, 0.8]},
+                  {"name": "toaster", "category": "toaster", "on": "table", "position": [0.6, 0.1, 0.8]},
                   {"name": "white plate", "category": "plate", "on": "table", "position": [0.5, 0.35, 0.75]}],
-                 [{"at": 0.5, "command": "toast the bagel please"}],
+                 [{"at": 0.5, "command": "toast the bagel please"},
+                  {"after": {"finished": "bagel grasp bagel"}, "disturbance": {"remove": "toaster"}}],
                  expect={"end": ["hands empty", "nothing on the floor", "every object on a surface"],
                          "run": {"stopped": True}})
     runner = ScenarioRunner(s, memory=memory)
