@@ -44,12 +44,37 @@ class HomeDomain:
     template: object  # unified_planning.model.Problem; typed loosely, UP has no stubs
     #: Predicates that no action changes: their truth is fixed by the world.
     static: frozenset[str]
+    #: The template's problem kind (what an engine checks it supports).
+    #: Objects and true boolean facts never change it, goals may.
+    kind: object = None
 
     def new_problem(self, name: str) -> object:
         with UP_LOCK:  # clone walks shared expression trees
             problem = self.template.clone()  # type: ignore[attr-defined]
         problem.name = name
         return problem
+
+    def known_kind(self, problem: object) -> object:
+        """`problem` (a goal-less clone of the template) answering `kind`
+        with the template's: unified-planning walks every action's
+        expressions to compute it, twice per `SequentialSimulator`, which
+        was most of an internal-simulator check's symbolic cost."""
+        if self.kind is None or getattr(problem, "goals", None):
+            return problem
+        problem.__class__ = _known_kind_class(type(problem))  # type: ignore[arg-type]
+        problem._known_kind = self.kind  # type: ignore[attr-defined]
+        return problem
+
+
+@cache
+def _known_kind_class(base: type) -> type:
+    class KnownKind(base):  # type: ignore[misc]
+        @property
+        def kind(self) -> object:
+            return self._known_kind
+
+    KnownKind.__name__ = KnownKind.__qualname__ = base.__name__  # reads as a Problem in messages
+    return KnownKind
 
 
 def domain_path() -> Path:
@@ -75,4 +100,6 @@ def load_domain(path: Path | None = None) -> HomeDomain:
     if missing:
         raise DomainError(f"{path}: expected predicates/actions {', '.join(missing)}")
     changed = {e.fluent.fluent().name for a in template.actions for e in a.effects}
-    return HomeDomain(path=path, template=template, static=frozenset(fluents - changed))
+    with UP_LOCK:
+        kind = template.kind
+    return HomeDomain(path=path, template=template, static=frozenset(fluents - changed), kind=kind)

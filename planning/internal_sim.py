@@ -101,7 +101,7 @@ class InternalSimulator:
             return None
         with UP_LOCK:  # only what could run next symbolically (not at another table, say)
             built = build_problem(self.domain, after, relevant_items(after, nxt.items), name="follow-up")
-            if unsatisfied(built, nxt):
+            if unsatisfied(built, nxt, self.domain):
                 return None
         why = self.geometry.check_then(world, ga, nxt, move_base=move_base)
         if why is None or why.kind is not ReasonKind.UNREACHABLE:
@@ -112,7 +112,7 @@ class InternalSimulator:
         b = ga.behaviour
         with UP_LOCK:
             built = build_problem(self.domain, world, relevant_items(world, ga.items), name="check")
-            failed = unsatisfied(built, ga)
+            failed = unsatisfied(built, ga, self.domain)
         if failed:
             return Verdict(b, False, action=ga, reason=explain(built, ga, failed))
         geometric = self.geometry.check(world, ga)
@@ -165,14 +165,15 @@ def _each_hand(tried: list[Verdict]) -> str:
                      for v in tried)
 
 
-def unsatisfied(built: BuiltProblem, ga: GroundAction) -> list[Literal]:
+def unsatisfied(built: BuiltProblem, ga: GroundAction, domain: HomeDomain | None = None) -> list[Literal]:
     """The precondition literals of `ga` that are false, or [] when
-    unified-planning's SequentialSimulator finds the action applicable."""
+    unified-planning's SequentialSimulator finds the action applicable
+    (`domain`: the one `built` was built from, whose kind it has)."""
     from unified_planning.engines.sequential_simulator import UPSequentialSimulator
     from unified_planning.exceptions import UPInvalidActionError
 
     with UP_LOCK:
-        sim = UPSequentialSimulator(built.problem)
+        sim = UPSequentialSimulator(built.problem if domain is None else domain.known_kind(built.problem))
         try:
             conditions, _ = sim.get_unsatisfied_conditions(sim.get_initial_state(), action_instance(built, ga))
             applicable = not conditions

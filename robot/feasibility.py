@@ -54,10 +54,19 @@ class ArmFeasibility:
     def __init__(self, planning: Planning, snapshot: Callable[[], Snapshot], *, seed: int = 0) -> None:
         self.planning, self.snapshot, self.seed = planning, snapshot, seed
         self.checks = 0
+        #: The snapshot the last checks started from, and the planning scene
+        #: after each grasp they found possible (keyed by the grasp, its
+        #: base pose and its grasp variant): `check_then` starts from there
+        #: instead of planning the same grasp again.
+        self._from: Snapshot | None = None
+        self._grasped: dict[tuple[object, ...], Snapshot] = {}
 
     def check(self, world: World, action: GroundAction) -> Reason | None:
         self.checks += 1
-        planned = self.planning.run_now(self.snapshot(), lambda scene: self._check(scene, action))
+        snap = self.snapshot()
+        if snap is not self._from:
+            self._from, self._grasped = snap, {}
+        planned = self.planning.run_now(snap, lambda scene: self._check(scene, action))
         return planned.reason
 
     def _check(self, scene: Scene, action: GroundAction) -> Planned:
@@ -70,11 +79,16 @@ class ArmFeasibility:
         `first`'s primitives run kinematically, then `then`'s check (other
         base poses only with `move_base`), all undone after."""
         self.checks += 1
+        # the world `first` was checked in, if that check found it possible
+        snap = self._from if self._from is not None and any(k[0] == first for k in self._grasped) \
+            else self.snapshot()
 
         def job(scene: Scene) -> Planned:
             with _what_if(scene):
-                before = self._run(scene, first)
-                if before is not None:
+                after = self._grasped.get(_grasp_key(scene, first)) if snap is self._from else None
+                if after is not None:
+                    scene.apply(after)
+                elif self._run(scene, first) is not None:
                     return Planned([], None)  # `first` itself is the other check's to judge
                 key = base_key(then)
                 chosen = scene.base_chosen.get(key)
@@ -105,6 +119,8 @@ class ArmFeasibility:
                               objects=blockers, hand=action.hand)
         if action.hand is not None and action.hand not in scene.held and action.action not in ("grasp", "push"):
             return None  # the symbolic check owns "not held"
+        if action.action == "grasp" and _grasp_key(scene, action) in self._grasped:
+            return None  # found possible from this snapshot already (the other hand's `_other_hand_can`)
         reason = self._spots(scene, action, SPOT_TRIES)
         if reason is not None and action.action == "grasp" and \
                 reason.kind in (ReasonKind.NO_PATH, ReasonKind.UNREACHABLE) and self._other_grasp(scene, action):
@@ -155,6 +171,8 @@ class ArmFeasibility:
         for _ in range(tries):
             with _what_if(scene):
                 reason = self._run(scene, action)
+                if reason is None and action.action == "grasp":
+                    self._grasped[_grasp_key(scene, action)] = scene.snapshot()
                 if reason is None and action.action in SET_DOWNS and action.hand is not None:
                     # the whole set-down: the hand must also let go there and draw back
                     x = action.args[0]
@@ -194,6 +212,11 @@ class ArmFeasibility:
                 if blocked is not None:
                     return blocked
         return None
+
+
+def _grasp_key(scene: Scene, action: GroundAction) -> tuple[object, ...]:
+    """A grasp as the execution would do it: the action, the base pose and the grasp variant chosen."""
+    return action, scene.base_chosen.get(base_key(action)), scene.grasp_chosen.get(action.args[0])
 
 
 def describe_shift(shift: tuple[float, float]) -> str:

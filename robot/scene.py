@@ -290,17 +290,16 @@ class Scene:
 
     @contextmanager
     def saved(self) -> Iterator[None]:
-        """Restore poses, joints and velocities on exit (a what-if)."""
-        state = p.saveState(physicsClientId=self.client)
-        q = {h: self.robot.q(h) for h in HANDS}
+        """Restore what `snapshot` holds on exit (a what-if in a planning
+        scene, which is never stepped: poses and joints are its whole
+        state).  PyBullet's `saveState` copies the whole world, 6 ms a time,
+        several times per internal-simulator check."""
+        snap = self.snapshot()
         try:
             yield
         finally:
             self._positions.clear()
-            p.restoreState(stateId=state, physicsClientId=self.client)
-            p.removeState(state, physicsClientId=self.client)
-            for h in HANDS:
-                self.robot.set_q(h, q[h])
+            self.apply(snap)
 
     def snapshot(self) -> Snapshot:
         """What the scene shows now, cheap to take (about 50 us) and safe to

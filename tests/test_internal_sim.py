@@ -227,3 +227,18 @@ def test_contract_plans_run_in_the_domain(name: str) -> None:
         ai = action_instance(built, ga)
         assert sim.is_applicable(state, ai), f"{name}: {b} ({ga}) is not applicable"
         state = sim.apply(state, ai)
+
+
+@pytest.mark.parametrize("name", list(PLANS), ids=list(PLANS))
+def test_a_checks_problem_has_the_kind_the_domain_keeps(name: str) -> None:
+    """A check's problem answers `kind` from the domain (computing it was
+    most of a check's symbolic cost); that is right only while objects and
+    facts leave unified-planning's kind as the template's."""
+    objects, _ = PLANS[name]
+    w = world([{"name": n, "category": c, "on": t} for n, c, t in objects])
+    domain = load_domain()
+    problem = build_problem(domain, w, w.names).problem
+    computed = problem.kind  # type: ignore[attr-defined]
+    known = domain.known_kind(problem)
+    assert known.kind is domain.kind and computed == domain.kind  # type: ignore[attr-defined]
+    assert type(known).__name__ == "Problem"

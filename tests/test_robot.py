@@ -16,7 +16,7 @@ from core.ports import ExecStatus
 from core.reasons import ReasonKind
 from core.world import World
 from planning.grounding import ground
-from planning.internal_sim import InternalSimulator
+from planning.internal_sim import InternalSimulator, held_after
 from robot.controller import Outcome, RobotController
 from robot.errors import SceneError
 from robot.motion import MotionPlanner, MotionStatus, get_collision_fn
@@ -284,6 +284,31 @@ def test_a_grasp_takes_the_hand_that_can_also_throw() -> None:
         assert sim.check(c.world(), grasp, "left").action.hand == "left"  # type: ignore[union-attr]
         v = sim.check(c.world(), grasp, "left", then=throw)
         assert v.executable and v.action is not None and v.action.hand == "right", v
+
+
+@pytest.mark.slow
+def test_the_follow_up_check_starts_from_the_grasp_its_check_planned() -> None:
+    """A grasp's check keeps the planning scene it reached; checking what
+    the hand does next starts from there (the grasp is planned once) and
+    judges as a fresh plan of the grasp would: the left hand cannot throw
+    into the box at the right front corner, the right hand can."""
+    w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+        {"name": "red arc toy", "category": "toy", "on": "table", "position": [0.5, 0.1, 0.75]},
+        {"name": "toy box a", "category": "toy box", "on": "table", "position": [0.6, -0.5, 0.75]}]})
+    for c in controller(w):
+        now = c.world()
+        for hand in ("left", "right"):
+            grasp = ground(now, B("red arc toy", "grasp", "red arc toy"), hand)
+            after = held_after(now, "red arc toy", hand)
+            assert isinstance(grasp, GroundAction) and after is not None
+            throw = ground(after, B("red arc toy", "throw", "toy box a"), hand)
+            assert isinstance(throw, GroundAction)
+            assert c.feasibility.check(now, grasp) is None
+            kept = c.feasibility.check_then(now, grasp, throw, move_base=False)
+            c.feasibility._grasped.clear()  # what a check on another snapshot finds
+            fresh = c.feasibility.check_then(now, grasp, throw, move_base=False)
+            assert (kept and kept.message) == (fresh and fresh.message), (hand, kept, fresh)
+            assert (fresh is None) == (hand == "right"), (hand, fresh)
 
 
 @pytest.mark.slow
