@@ -289,6 +289,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--family", help="one layout (with --index): written with --write, else run here")
     ap.add_argument("--index", type=int)
     ap.add_argument("--write", type=Path, help="write the layout as a scenario file; run nothing")
+    ap.add_argument("--again", type=Path, metavar="RESULTS",
+                    help="run only the layouts that failed in RESULTS (a results file of this benchmark)")
     args = ap.parse_args(argv)
     names = [f.strip() for f in (args.family or args.families).split(",") if f.strip()]
     if unknown := [f for f in names if f not in FAMILIES]:
@@ -310,6 +312,12 @@ def main(argv: list[str] | None = None) -> int:
     if args.per_family < 1 or args.workers < 1:
         ap.error("expected --per-family and --workers of 1 or more")
     tasks, t0, rows = [(f, i) for i in range(args.per_family) for f in names], time.perf_counter(), []
+    if args.again is not None:
+        try:
+            before = json.loads(args.again.read_text(encoding="utf-8"))["runs"]
+            tasks = [(r["family"], int(r["index"])) for r in before if not r["success"] and r["family"] in names]
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            ap.error(f"--again {args.again}: expected a results file of this benchmark ({exc})")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     partial = args.out.with_suffix(".partial.jsonl")  # each row as it comes: an interrupted run keeps them
     with partial.open("w", encoding="utf-8") as sink:
@@ -333,6 +341,7 @@ def main(argv: list[str] | None = None) -> int:
         "workers": args.workers, "per_family": args.per_family, "runs_done": len(rows), "runs_asked": len(tasks),
         "wall_limit_s": args.wall_limit,
         "wall_s": round(time.perf_counter() - t0, 1), "target": TARGET, "rerun": rerun("FAMILY", "INDEX"),
+        "again": str(args.again) if args.again else None,
         "families": families, "runs": rows}, indent=1), encoding="utf-8")
     return 0 if all(f["success"] >= TARGET * f["runs"] for f in families.values()) else 1
 

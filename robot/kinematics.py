@@ -15,6 +15,9 @@ from core.world import Hand
 from robot.body import ARM_JOINTS, EE_LINK, Robot
 
 POS_TOL = 0.01  # metres
+#: A solution further off than this is finished by the plain solver: a
+#: side grasp leaves the fingers 5 mm either side of a carton.
+FINE_TOL = 0.001
 ORN_TOL = 0.12  # radians
 
 
@@ -56,8 +59,18 @@ def _ik(robot: Robot, hand: Hand, pos: tuple[float, ...] | np.ndarray, orn: tupl
     q: np.ndarray = np.clip(np.array(sol[: len(ARM_JOINTS)]), arm.lower, arm.upper)  # FK judges the clipped pose
     robot.set_q(hand, q)
     got_pos, got_orn = robot.ee_pose(hand)
-    if np.linalg.norm(got_pos - np.asarray(pos)) > POS_TOL or orn_error(got_orn, orn) > ORN_TOL:
+    err = float(np.linalg.norm(got_pos - np.asarray(pos)))
+    if err > POS_TOL or orn_error(got_orn, orn) > ORN_TOL:
         return None
+    if err > FINE_TOL:  # the null-space pull stalls millimetres short: the plain solver finishes from here
+        fine = p.calculateInverseKinematics(arm.body, EE_LINK, list(pos), list(orn), maxNumIterations=iterations,
+                                            residualThreshold=1e-5, physicsClientId=c)
+        q_fine: np.ndarray = np.clip(np.array(fine[: len(ARM_JOINTS)]), arm.lower, arm.upper)
+        robot.set_q(hand, q_fine)
+        fine_pos, fine_orn = robot.ee_pose(hand)
+        if float(np.linalg.norm(fine_pos - np.asarray(pos))) < err and orn_error(fine_orn, orn) <= ORN_TOL:
+            return q_fine
+        robot.set_q(hand, q)
     return q
 
 

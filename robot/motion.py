@@ -32,6 +32,14 @@ OMPL_PLANNERS = ("RRTConnect", "RRT", "RRTstar", "PRM", "KPIECE1", "BKPIECE1", "
                  "InformedRRTstar", "AORRTC", "FMT", "BFMT", "PRMstar", "SORRTstar")
 HELD_CLEARANCE = 0.015  # metres
 MAX_SPEED = 1.5  # rad/s, per joint
+#: Joint-space step (radians, the largest joint's) at which a path is
+#: checked before it is accepted: OMPL checks its edges at a fraction of the
+#: joint box's diagonal (about 0.05 rad), between which a finger sweeps
+#: centimetres, past the clearance objects keep.
+DENSE = 0.01
+#: OMPL's checking resolution (that fraction) for a second try when the
+#: first path grazes something between its checks.
+FINE_RESOLUTION = 0.0008
 
 
 class MotionStatus(StrEnum):
@@ -230,6 +238,7 @@ class MotionPlanner:
     def __init__(self, scene: Scene, backend: str = "RRTConnect", *, timeout: float = 1.0, seed: int = 0) -> None:
         self.scene, self.timeout = scene, timeout
         self.backend = OmplPlanner(backend, direct_first=False)  # plan() tries the straight line itself
+        self.fine = OmplPlanner(backend, FINE_RESOLUTION, direct_first=False)
         self.rng = np.random.default_rng(seed)
         self.seed = seed
 
@@ -250,13 +259,19 @@ class MotionPlanner:
             if collision_fn(goal):
                 return MotionResult(MotionStatus.INVALID_GOAL, reason=f"the goal is in collision with {counter.last[0]}",
                                     checks=counter.checks)
-            if not any(collision_fn(q) for q in get_extend_fn(0.03)(q0, goal)):
+            if not any(collision_fn(q) for q in get_extend_fn(DENSE)(q0, goal)):
                 path = [q0, goal]
                 return MotionResult(MotionStatus.SOLVED, path, planning_time=time.perf_counter() - t0,
                                     checks=counter.checks, planner="direct")
-            self.seed += 1
-            path, timed_out = self.backend.plan(np.clip(q0, arm.lower, arm.upper), goal, arm.lower, arm.upper,
-                                                collision_fn, timeout=timeout or self.timeout, seed=self.seed)
+            path, timed_out = [], False
+            for backend in (self.backend, self.fine):  # the finer one when the path grazes something between checks
+                self.seed += 1
+                path, timed_out = backend.plan(np.clip(q0, arm.lower, arm.upper), goal, arm.lower, arm.upper,
+                                               collision_fn, timeout=timeout or self.timeout, seed=self.seed)
+                if path and not any(collision_fn(q) for a, b in itertools.pairwise(path)
+                                    for q in get_extend_fn(DENSE)(a, b)):
+                    break
+                path = []
             elapsed = time.perf_counter() - t0
             if not path:
                 return MotionResult(MotionStatus.TIMEOUT if timed_out else MotionStatus.NO_PATH,

@@ -4,6 +4,7 @@ user's behaviours recognised from poses, pausing and resuming."""
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterator
 
 import numpy as np
@@ -19,7 +20,9 @@ from planning.grounding import ground
 from planning.internal_sim import InternalSimulator, held_after
 from robot.controller import Outcome, RobotController
 from robot.errors import SceneError
-from robot.motion import MotionPlanner, MotionStatus, get_collision_fn
+from robot.geometry import grasp_for
+from robot.kinematics import solve_ik
+from robot.motion import MotionPlanner, MotionStatus, get_collision_fn, get_extend_fn
 from robot.scene import Scene
 from robot.shapes import has_model
 from tests.conftest import example, world
@@ -196,6 +199,54 @@ def test_motion_query_from_a_start_in_collision_returns_a_reason() -> None:
         assert planner.plan("right", arm.rest).ok
     finally:
         s.close()
+
+
+def test_an_arm_pose_puts_the_hand_within_a_millimetre_or_two() -> None:
+    """A side grasp leaves 5 mm between each finger and a carton; the pose
+    IK accepts may be 1 cm off (PyBullet's null-space solver stalls short
+    of it), so an accepted one is finished by the plain solver."""
+    from robot.kinematics import side_grasp_orn
+
+    scene = Scene(World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": []}), planning=True)
+    try:
+        errors = []
+        for hand, y0 in (("left", 0.0), ("right", -0.3)):
+            for x in (0.45, 0.52, 0.6):
+                for y in (y0, y0 + 0.15, y0 + 0.3):
+                    target = (x, y, 0.89)
+                    q = solve_ik(scene.robot, hand, target, side_grasp_orn(0.0), seeds=8)
+                    if q is None:
+                        continue
+                    scene.robot.set_q(hand, q)
+                    errors.append(float(np.linalg.norm(scene.robot.ee_pose(hand)[0] - np.asarray(target))))
+        assert len(errors) >= 12 and max(errors) < 0.002, errors
+    finally:
+        scene.close()
+
+
+def test_a_planned_path_keeps_clear_between_its_checked_states() -> None:
+    """The right hand from rest to a carton on the left: the straight line
+    is free at its 0.03 rad checks and OMPL's paths at their own, but a
+    finger sweeps into the carton between them (the execution then shoves
+    it).  The path the planner returns is free at every step the arm
+    takes."""
+    w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+        {"name": "tray", "category": "place", "on": "table", "position": [0.577, -0.271, 0.73]},
+        {"name": "strawberry milk", "category": "milk", "on": "table", "position": [0.55, 0.236, 0.82]}]})
+    scene = Scene(w, planning=True)
+    try:
+        arm = scene.robot.arms["right"]
+        scene.robot.set_fingers("right", 0.08)  # open for the grasp, as the execution opens them
+        g = grasp_for(scene, "strawberry milk")
+        free = get_collision_fn(scene, "right")
+        goal = solve_ik(scene.robot, "right", g.pre, g.orn, seeds=8, collision_fn=free, seed_q=arm.rest)
+        assert goal is not None
+        result = MotionPlanner(scene).plan("right", goal)
+        assert result.ok, result.reason
+        steps = [q for a, b in itertools.pairwise(result.path) for q in get_extend_fn(0.005)(a, b)]
+        assert not any(free(q) for q in steps)
+    finally:
+        scene.close()
 
 
 def test_the_planning_copy_collides_with_what_the_live_hand_let_go_of() -> None:
