@@ -24,7 +24,14 @@ from core.reasons import Reason, ReasonKind
 from core.world import Hand
 from robot.body import ARM_JOINTS
 from robot.kinematics import line_ik, orn_error, solve_ik
-from robot.motion import CollisionCounter, MotionPlanner, get_collision_fn, get_extend_fn, time_parameterize
+from robot.motion import (
+    TOUCH_CLEARANCE,
+    CollisionCounter,
+    MotionPlanner,
+    get_collision_fn,
+    get_extend_fn,
+    time_parameterize,
+)
 from robot.scene import DT, Scene
 from robot.scene_state import Snapshot
 from robot.skills import Drive, Effect, Fingers, Grab, Home, LetGo, Line, Primitive, Reach, Turn, WaitFor, primitives
@@ -131,7 +138,8 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
         counter = CollisionCounter()
         # short straight moves (approach, lift, retreat) go close to things on purpose
         clearance = 0.0 if isinstance(prim, Line) else 0.008
-        collision = get_collision_fn(scene, hand, allow=prim.allow, counter=counter, clearance=clearance)
+        touch = prim.touch if isinstance(prim, Line) else ()
+        collision = get_collision_fn(scene, hand, allow=prim.allow, counter=counter, clearance=clearance, touch=touch)
         q0 = robot.q(hand)
         if isinstance(prim, Line):
             # keep the turn about the vertical that the motion before it chose
@@ -149,8 +157,15 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
             counter.last = ()
             if touching:
                 collision = get_collision_fn(scene, hand, allow=prim.allow, counter=counter, ignore_labels=touching,
-                                             clearance=clearance)
-            bad = next((q for q in path[1:] if collision(q)), None)
+                                             clearance=clearance, touch=touch)
+            # on the way the fingers keep clear of what they go around (a finger sliding along it shoves
+            # it); only where the move ends may they touch it
+            on_the_way = collision if not touch else get_collision_fn(
+                scene, hand, allow=prim.allow, counter=counter, ignore_labels=touching or None, clearance=clearance,
+                touch=touch, touch_depth=-TOUCH_CLEARANCE)
+            bad = next((q for q in path[1:-1] if on_the_way(q)), None)
+            if bad is None and len(path) > 1 and collision(path[-1]):
+                bad = path[-1]
             robot.set_q(hand, q0)
             scene.follow_held()
             if bad is not None:
@@ -162,9 +177,10 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
             goal = robot.arms[hand].rest
         else:
             goal_or_none = None
-            for turn in TURNS:  # the approach may turn about the vertical
+            for turn in TURNS:  # the approach may turn about the vertical (about the grasp point, for a side grasp)
                 orn = prim.orn if turn == 0.0 else turned(prim.orn, turn)
-                goal_or_none = solve_ik(robot, hand, prim.pos, orn, seeds=8, collision_fn=collision, seed_q=q0)
+                pos = prim.pos if turn == 0.0 or prim.pivot is None else turned_about(prim.pos, prim.pivot, turn)
+                goal_or_none = solve_ik(robot, hand, pos, orn, seeds=8, collision_fn=collision, seed_q=q0)
                 if goal_or_none is not None:
                     break
             if goal_or_none is None:
@@ -194,6 +210,13 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
                            result.planning_time)
         return Planned(time_parameterize(result.path, CONTROL_DT), planning_time=result.planning_time)
     return job
+
+
+def turned_about(pos: tuple[float, ...], pivot: tuple[float, ...], yaw: float) -> tuple[float, float, float]:
+    """`pos` turned by `yaw` about the vertical through `pivot`."""
+    dx, dy = pos[0] - pivot[0], pos[1] - pivot[1]
+    c, s = math.cos(yaw), math.sin(yaw)
+    return (pivot[0] + c * dx - s * dy, pivot[1] + s * dx + c * dy, pos[2])
 
 
 def turned(orn: tuple[float, ...], yaw: float) -> tuple[float, ...]:
@@ -388,8 +411,8 @@ class Execution:
             if planned.reason is not None:
                 return self._fail(planned.reason)
             self._traj, self._i = planned.trajectory, 0
-            watched = (self.action.args[0], *prim.allow) if self.action.action == "grasp" and not isinstance(prim, Turn) \
-                else ()
+            watched = (self.action.args[0], *prim.allow, *(prim.touch if isinstance(prim, Line) else ())) \
+                if self.action.action == "grasp" and not isinstance(prim, Turn) else ()
             self._watch = {n: self.live.position(n)[:2] for n in watched
                            if n in self.live.bodies and n not in {h.name for h in self.live.held.values()}}
             self._watch_faults = self.live.disturbances

@@ -31,6 +31,8 @@ CollisionFn = Callable[[np.ndarray], bool]
 OMPL_PLANNERS = ("RRTConnect", "RRT", "RRTstar", "PRM", "KPIECE1", "BKPIECE1", "LBKPIECE1", "BITstar",
                  "InformedRRTstar", "AORRTC", "FMT", "BFMT", "PRMstar", "SORRTstar")
 HELD_CLEARANCE = 0.015  # metres
+TOUCH_DEPTH = 0.001  # metres an arm may press into what it may touch (`get_collision_fn`'s `touch`)
+TOUCH_CLEARANCE = 0.002  # metres it keeps from it on the way there (`robot.execution`'s approach line)
 MAX_SPEED = 1.5  # rad/s, per joint
 #: Joint-space step (radians, the largest joint's) at which a path is
 #: checked before it is accepted: OMPL checks its edges at a fraction of the
@@ -99,13 +101,18 @@ class CollisionCounter:
 
 def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
                      counter: CollisionCounter | None = None, margin: float = 0.001,
-                     ignore_labels: set[str] | None = None, clearance: float = 0.008) -> CollisionFn:
+                     ignore_labels: set[str] | None = None, clearance: float = 0.008,
+                     touch: Sequence[str] = (), touch_depth: float = TOUCH_DEPTH) -> CollisionFn:
     """True when the arm at `q` touches anything but itself's neighbours: the
     world's bodies, the other arm, its own links, with the held object
     carried along (and checked too).  `allow` names objects it may touch
-    (the one it is about to grasp, the surface it sets something on)."""
+    (the surface it sets something on), `touch` those it may touch but not
+    press into by more than `TOUCH_DEPTH` (what the open fingers go
+    around: a finger through it would shove it; a negative depth is a
+    clearance to keep from them)."""
     c = scene.client
     arm = scene.robot.arms[hand]
+    touchable = {scene.bodies[n] for n in touch if n in scene.bodies}
     allowed = {scene.bodies[n] for n in allow if n in scene.bodies}
     allowed |= {scene.tables[n].body for n in allow if n in scene.tables}
     allowed |= {scene.buttons[n] for n in allow if n in scene.buttons}  # an appliance's button goes with it
@@ -133,9 +140,12 @@ def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
             other = pt[2]
             if other in allowed or (other == held_body):
                 continue
+            if other in touchable:
+                if pt[8] > -touch_depth:
+                    continue
             # objects keep `clearance` from the arm in free-space motions (execution tracks the
             # plan to millimetres, not exactly); the table, the robot and the other arm may touch
-            if pt[8] > (clearance if other in names else -margin):
+            elif pt[8] > (clearance if other in names else -margin):
                 continue
             counter.last = (names.get(other, labels.get(other, "itself" if other == arm.body else "the table")),)
             return True

@@ -33,6 +33,10 @@ class Reach:
     pos: Point
     orn: tuple[float, ...]
     allow: tuple[str, ...] = ()
+    #: A side grasp's grasp point: when the pose turns about the vertical
+    #: (`execution.TURNS`), it turns about this point, so that the approach
+    #: that follows still points the fingers at it.
+    pivot: Point | None = None
 
 
 @dataclass(frozen=True)
@@ -43,6 +47,8 @@ class Line:
     pos: Point
     orn: tuple[float, ...]
     allow: tuple[str, ...] = ()
+    #: What it may touch but not press into (what the open fingers close around).
+    touch: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -257,8 +263,10 @@ def _grasp(scene: Scene, hand: Hand, x: str) -> list[Primitive]:
     arm = scene.robot.arms[hand]
     # an arm a failure left low over the table (someone took what it was setting down) draws back first
     back: list[Primitive] = [Home(hand)] if float(np.max(np.abs(scene.robot.q(hand) - arm.rest))) > 0.5 else []
-    return [*back, Fingers(hand, opening), Reach(hand, g.pre, g.orn, allow_table),
-            Line(hand, g.pos, g.orn, (x, *allow_table)),
+    return [*back, Fingers(hand, opening), Reach(hand, g.pre, g.orn, allow_table, pivot=g.pos if g.side else None),
+            # the fingers go around the object, not through it: a push (a wide thing's rim or wall is
+            # pinched where its collision shape is solid)
+            Line(hand, g.pos, g.orn, (x, *allow_table) if scene.shapes[x].wide else allow_table, touch=(x,)),
             Fingers(hand, g.width), Grab(hand, x),
             Line(hand, g.lifted, g.orn, (x, *support, *scene.tables, *((inside,) if inside else ())))]
 

@@ -224,6 +224,36 @@ def test_an_arm_pose_puts_the_hand_within_a_millimetre_or_two() -> None:
         scene.close()
 
 
+@pytest.mark.parametrize("turn", [0.45, -0.45, 0.7])
+def test_a_turned_side_approach_points_the_fingers_at_the_object(turn: float) -> None:
+    """A side grasp's pre-grasp turned about the vertical turns about the
+    grasp point, so the approach runs along the hand and the fingers go
+    either side of the can; from the unturned pre-grasp the same turned
+    hand slides a finger along the can, which the check refuses (the
+    execution would shove it)."""
+    from robot.execution import Planning, plan_primitive, turned, turned_about
+    from robot.skills import Line
+
+    w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+        {"name": "cocacola", "category": "drink", "on": "table", "position": [0.5, 0.25, 0.82]}]})
+    scene = Scene(w, planning=True)
+    planning = Planning(scene, lambda: 0.0)
+    try:
+        scene.robot.set_fingers("left", 0.08)
+        g = grasp_for(scene, "cocacola")
+        orn = turned(g.orn, turn)
+        verdicts = []
+        for pre in (turned_about(g.pre, g.pos, turn), g.pre):
+            q = solve_ik(scene.robot, "left", pre, orn, seeds=8)
+            assert q is not None
+            scene.robot.set_q("left", q)
+            verdicts.append(plan_primitive(planning, Line("left", g.pos, g.orn, touch=("cocacola",)))(scene).reason)
+        assert verdicts[0] is None, verdicts[0]
+        assert verdicts[1] is not None and "blocked by cocacola" in verdicts[1].message
+    finally:
+        planning.close()
+
+
 def test_a_planned_path_keeps_clear_between_its_checked_states() -> None:
     """The right hand from rest to a carton on the left: the straight line
     is free at its 0.03 rad checks and OMPL's paths at their own, but a
