@@ -8,6 +8,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import pybullet as p
+
 from robot.kinematics import orn_error, side_grasp_orn, top_grasp_orn
 from robot.scene import TABLE_TOP, Scene
 
@@ -25,11 +27,14 @@ class Grasp:
     orn: tuple[float, ...]
     width: float  # finger opening when closed on the object
     side: bool = True  # approached horizontally (else from above)
+    #: The side approach's direction about the vertical (0: along +x, ahead of the robot).
+    yaw: float = 0.0
 
     @property
     def pre(self) -> tuple[float, float, float]:
         if self.side:
-            return (self.pos[0] - APPROACH, self.pos[1], self.pos[2])
+            return (self.pos[0] - APPROACH * math.cos(self.yaw), self.pos[1] - APPROACH * math.sin(self.yaw),
+                    self.pos[2])
         return (self.pos[0], self.pos[1], self.pos[2] + APPROACH)
 
     @property
@@ -82,9 +87,11 @@ def _default_grasp(scene: Scene, name: str) -> Grasp:
     if side_grasped(scene, name):
         # near the top of tall things; low things high enough that the hand clears the surface below
         gz = max(z, z + s.half[2] - 0.03, z - s.half[2] + SIDE_CLEARANCE)
+        yaw, depth, across = _near_face(scene, name)
         # the finger pads 3.5 cm past the near face: deep objects are held by their front, the palm off them
-        gx = min(x, x - s.half[0] + FINGER_DEPTH)
-        return Grasp((gx, y, gz), side_grasp_orn(0.0), max(MIN_WIDTH, s.width - 0.004))
+        d = min(0.0, FINGER_DEPTH - depth)
+        return Grasp((x + d * math.cos(yaw), y + d * math.sin(yaw), gz), side_grasp_orn(yaw),
+                     max(MIN_WIDTH, 2 * across - 0.004), yaw=yaw)
     t = z + s.half[2]
     if s.wide:
         rim_x = x - s.half[0] + (s.wall / 2 if s.kind == "open box" else 0.015)
@@ -94,6 +101,24 @@ def _default_grasp(scene: Scene, name: str) -> Grasp:
         not _hand_clear(scene, name, (x, y, gz), along_y=False) else math.pi / 2
     width = s.width if yaw == 0.0 else 2 * s.half[0]
     return Grasp((x, y, gz), top_grasp_orn(yaw), max(MIN_WIDTH, width - 0.004), side=False)
+
+
+def _near_face(scene: Scene, name: str) -> tuple[float, float, float]:
+    """The side approach to a box square to the face nearest facing the
+    robot (a box turned by a set-down or a bump is gripped across its
+    faces, not its corners): the approach's yaw, the box's half depth along
+    it and half width across it.  A cylinder, or a box turned by under a
+    degree, is approached straight ahead."""
+    s = scene.shapes[name]
+    if s.kind != "box":
+        return 0.0, s.half[0], s.half[1]
+    turn = p.getEulerFromQuaternion(scene.pose(name)[1])[2]
+    quarter = round(turn / (math.pi / 2))
+    yaw = turn - quarter * math.pi / 2  # in [-pi/4, pi/4]
+    if abs(yaw) < math.radians(1.0):
+        yaw = 0.0
+    depth, across = (s.half[0], s.half[1]) if quarter % 2 == 0 else (s.half[1], s.half[0])
+    return yaw, depth, across
 
 
 HAND_HALF = (0.035, 0.11)  # the Panda hand's footprint seen from above: thin across, long along the fingers

@@ -18,6 +18,8 @@ POS_TOL = 0.01  # metres
 #: A solution further off than this is finished by the plain solver: a
 #: side grasp leaves the fingers 5 mm either side of a carton.
 FINE_TOL = 0.001
+#: ... and one turned further than this (radians; 0.05 tilts 10 cm long fingers by 5 mm).
+FINE_ORN_TOL = 0.02
 ORN_TOL = 0.12  # radians
 
 
@@ -59,16 +61,17 @@ def _ik(robot: Robot, hand: Hand, pos: tuple[float, ...] | np.ndarray, orn: tupl
     q: np.ndarray = np.clip(np.array(sol[: len(ARM_JOINTS)]), arm.lower, arm.upper)  # FK judges the clipped pose
     robot.set_q(hand, q)
     got_pos, got_orn = robot.ee_pose(hand)
-    err = float(np.linalg.norm(got_pos - np.asarray(pos)))
-    if err > POS_TOL or orn_error(got_orn, orn) > ORN_TOL:
+    err, turn = float(np.linalg.norm(got_pos - np.asarray(pos))), orn_error(got_orn, orn)
+    if err > POS_TOL or turn > ORN_TOL:
         return None
-    if err > FINE_TOL:  # the null-space pull stalls millimetres short: the plain solver finishes from here
+    if err > FINE_TOL or turn > FINE_ORN_TOL:  # the null-space pull stalls short: the plain solver finishes
         fine = p.calculateInverseKinematics(arm.body, EE_LINK, list(pos), list(orn), maxNumIterations=iterations,
                                             residualThreshold=1e-5, physicsClientId=c)
         q_fine: np.ndarray = np.clip(np.array(fine[: len(ARM_JOINTS)]), arm.lower, arm.upper)
         robot.set_q(hand, q_fine)
         fine_pos, fine_orn = robot.ee_pose(hand)
-        if float(np.linalg.norm(fine_pos - np.asarray(pos))) < err and orn_error(fine_orn, orn) <= ORN_TOL:
+        fine_err, fine_turn = float(np.linalg.norm(fine_pos - np.asarray(pos))), orn_error(fine_orn, orn)
+        if fine_err <= max(err, FINE_TOL) and fine_turn <= max(turn, FINE_ORN_TOL) and (fine_err, fine_turn) != (err, turn):
             return q_fine
         robot.set_q(hand, q)
     return q

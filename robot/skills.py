@@ -264,9 +264,10 @@ def _grasp(scene: Scene, hand: Hand, x: str) -> list[Primitive]:
     # an arm a failure left low over the table (someone took what it was setting down) draws back first
     back: list[Primitive] = [Home(hand)] if float(np.max(np.abs(scene.robot.q(hand) - arm.rest))) > 0.5 else []
     return [*back, Fingers(hand, opening), Reach(hand, g.pre, g.orn, allow_table, pivot=g.pos if g.side else None),
-            # the fingers go around the object, not through it: a push (a wide thing's rim or wall is
+            # from the side the fingers go around the object, not through it: a push tips it over (from
+            # above, the fingers may nudge a short thing into place, and a wide thing's rim or wall is
             # pinched where its collision shape is solid)
-            Line(hand, g.pos, g.orn, (x, *allow_table) if scene.shapes[x].wide else allow_table, touch=(x,)),
+            Line(hand, g.pos, g.orn, allow_table if g.side else (x, *allow_table), touch=(x,)),
             Fingers(hand, g.width), Grab(hand, x),
             Line(hand, g.lifted, g.orn, (x, *support, *scene.tables, *((inside,) if inside else ())))]
 

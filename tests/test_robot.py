@@ -254,6 +254,28 @@ def test_a_turned_side_approach_points_the_fingers_at_the_object(turn: float) ->
         planning.close()
 
 
+@pytest.mark.parametrize(("turn", "yaw", "across"), [(0.5, 0.5, 0.03), (1.2, 1.2 - np.pi / 2, 0.06), (0.005, 0.0, 0.03)])
+def test_a_turned_box_is_gripped_across_its_faces(turn: float, yaw: float, across: float) -> None:
+    """A cereal box (12 x 6 cm) a set-down left turned about the vertical is
+    approached square to the face nearest facing the robot, the fingers
+    across the box's width that way; under a degree counts as straight."""
+    import pybullet as pb
+
+    w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+        {"name": "cereal box", "category": "cereal", "on": "table", "position": [0.5, 0.0, 0.86]}]})
+    scene = Scene(w, planning=True)
+    try:
+        pos, _ = scene.pose("cereal box")
+        scene.set_pose("cereal box", pos, pb.getQuaternionFromEuler([0.0, 0.0, turn]))
+        g = grasp_for(scene, "cereal box")
+        assert g.side and g.yaw == pytest.approx(yaw, abs=1e-6)
+        assert g.width == pytest.approx(2 * across - 0.004)
+        ahead = np.array([np.cos(yaw), np.sin(yaw)])
+        assert np.allclose(np.asarray(g.pos[:2]) - np.asarray(g.pre[:2]), 0.09 * ahead)  # the approach along it
+    finally:
+        scene.close()
+
+
 def test_a_planned_path_keeps_clear_between_its_checked_states() -> None:
     """The right hand from rest to a carton on the left: the straight line
     is free at its 0.03 rad checks and OMPL's paths at their own, but a
