@@ -28,6 +28,7 @@ from robot.skills import (
     SET_DOWNS,
     SHIFTABLE,
     Drive,
+    Fingers,
     Grab,
     Home,
     LetGo,
@@ -203,6 +204,8 @@ class ArmFeasibility:
                 out = plan_turn(prim)(scene)
                 if out.reason is not None:
                     return out.reason
+            elif isinstance(prim, Fingers):  # open for the approach: the fingers' width is part of the geometry
+                scene.robot.set_fingers(prim.hand, prim.width)
             elif isinstance(prim, Grab):
                 scene.attach(prim.hand, prim.name)
             elif isinstance(prim, LetGo):

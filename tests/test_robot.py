@@ -276,6 +276,21 @@ def test_a_turned_box_is_gripped_across_its_faces(turn: float, yaw: float, acros
         scene.close()
 
 
+@pytest.mark.slow
+def test_the_check_opens_the_fingers_as_the_grasp_will() -> None:
+    """A hand whose fingers a grasp left closed: the check opens them
+    before the approach, as the execution does (planned closed, the
+    fingers ran into the carton and no hand could take it)."""
+    w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+        {"name": "milk carton", "category": "milk", "on": "table", "position": [0.55, 0.1, 0.82]}]})
+    for c in controller(w):
+        for hand in ("left", "right"):
+            c.live.robot.set_fingers(hand, 0.0)
+        c._snapshot = c.live.snapshot()
+        v = InternalSimulator(c.feasibility).check(c.world(), ("milk carton", "grasp", "milk carton"))
+        assert v.executable, v.reason
+
+
 def test_a_planned_path_keeps_clear_between_its_checked_states() -> None:
     """The right hand from rest to a carton on the left: the straight line
     is free at its 0.03 rad checks and OMPL's paths at their own, but a
