@@ -46,6 +46,22 @@ def _ik(robot: Robot, hand: Hand, pos: tuple[float, ...] | np.ndarray, orn: tupl
     by forward kinematics.  With `rest`, PyBullet's null-space variant pulls
     towards it (nicer poses, but it stalls in front of the shoulder); without,
     the plain solver."""
+    q, err, turn = _solve(robot, hand, pos, orn, rest, iterations)
+    if err > POS_TOL or turn > ORN_TOL:
+        return None
+    if err > FINE_TOL or turn > FINE_ORN_TOL:  # the null-space pull stalls short: the plain solver finishes
+        q_fine, fine_err, fine_turn = _solve(robot, hand, pos, orn, None, iterations)
+        if fine_err <= max(err, FINE_TOL) and fine_turn <= max(turn, FINE_ORN_TOL) and (fine_err, fine_turn) != (err, turn):
+            return q_fine
+        robot.set_q(hand, q)
+    return q
+
+
+def _solve(robot: Robot, hand: Hand, pos: tuple[float, ...] | np.ndarray, orn: tuple[float, ...] | np.ndarray,
+           rest: list[float] | None, iterations: int) -> tuple[np.ndarray, float, float]:
+    """PyBullet's solve from the arm's current joints, clipped to the joint
+    limits and left on the arm: the joints, and how far (metres) and how
+    turned (radians) the hand is from (pos, orn) there."""
     arm = robot.arms[hand]
     c = robot.client
     if rest is not None:
@@ -61,20 +77,7 @@ def _ik(robot: Robot, hand: Hand, pos: tuple[float, ...] | np.ndarray, orn: tupl
     q: np.ndarray = np.clip(np.array(sol[: len(ARM_JOINTS)]), arm.lower, arm.upper)  # FK judges the clipped pose
     robot.set_q(hand, q)
     got_pos, got_orn = robot.ee_pose(hand)
-    err, turn = float(np.linalg.norm(got_pos - np.asarray(pos))), orn_error(got_orn, orn)
-    if err > POS_TOL or turn > ORN_TOL:
-        return None
-    if err > FINE_TOL or turn > FINE_ORN_TOL:  # the null-space pull stalls short: the plain solver finishes
-        fine = p.calculateInverseKinematics(arm.body, EE_LINK, list(pos), list(orn), maxNumIterations=iterations,
-                                            residualThreshold=1e-5, physicsClientId=c)
-        q_fine: np.ndarray = np.clip(np.array(fine[: len(ARM_JOINTS)]), arm.lower, arm.upper)
-        robot.set_q(hand, q_fine)
-        fine_pos, fine_orn = robot.ee_pose(hand)
-        fine_err, fine_turn = float(np.linalg.norm(fine_pos - np.asarray(pos))), orn_error(fine_orn, orn)
-        if fine_err <= max(err, FINE_TOL) and fine_turn <= max(turn, FINE_ORN_TOL) and (fine_err, fine_turn) != (err, turn):
-            return q_fine
-        robot.set_q(hand, q)
-    return q
+    return q, float(np.linalg.norm(got_pos - np.asarray(pos))), orn_error(got_orn, orn)
 
 
 def _cost(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, near: np.ndarray) -> float:
