@@ -65,6 +65,7 @@ class RobotController:
         self.planning.scene.spot_chosen = self.live.spot_chosen
         self.planning.scene.base_chosen = self.live.base_chosen
         self.planning.scene.grasp_chosen = self.live.grasp_chosen
+        self.planning.scene.keep_clear = self.live.keep_clear
         self.perception = Perception(self.live)
         self.perception.look_around()
         self.user = SimulatedUser(self.live, user_table)

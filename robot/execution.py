@@ -34,7 +34,7 @@ from robot.motion import (
 )
 from robot.scene import DT, Scene
 from robot.scene_state import Snapshot
-from robot.skills import Drive, Effect, Fingers, Grab, Home, LetGo, Line, Primitive, Reach, Turn, WaitFor, primitives
+from robot.skills import Drive, Effect, Fingers, Grab, Home, LetGo, Line, Point, Primitive, Reach, Turn, WaitFor, primitives
 
 SUBSTEPS = 4
 CONTROL_DT = DT * SUBSTEPS  # 1/60 s
@@ -53,6 +53,8 @@ class Planned:
     reason: Reason | None = None
     planning_time: float = 0.0
     prims: list[Primitive] = field(default_factory=list)
+    #: The arm's pose where a standing object blocked the motion (`robot.geometry.note_blocked`).
+    blocked_at: np.ndarray | None = None
 
 
 LATENCY_S = 0.15  # sim seconds from asking for a plan to seeing it
@@ -129,6 +131,46 @@ def plan_turn(prim: Turn) -> Callable[[Scene], Planned]:
     return job
 
 
+def _plan_line(scene: Scene, prim: Line, pos: Point, counter: CollisionCounter) -> Planned:
+    """A straight move of `prim`'s hand to `pos` (joint-continuous IK, else a
+    joint-space move), free at every step but where it may touch."""
+    hand, robot, touch = prim.hand, scene.robot, prim.touch
+    clearance = 0.0  # short straight moves (approach, lift, retreat) go close to things on purpose
+    collision = get_collision_fn(scene, hand, allow=prim.allow, counter=counter, clearance=clearance, touch=touch)
+    q0 = robot.q(hand)
+    # keep the turn about the vertical that the motion before it chose
+    ee_orn = robot.ee_pose(hand)[1]
+    orn = min((prim.orn if t == 0.0 else turned(prim.orn, t) for t in TURNS),
+              key=lambda o: orn_error(o, ee_orn))
+    path = line_ik(robot, hand, pos, orn)
+    if path is None:  # no straight line in joint-continuous IK: a joint-space move instead
+        goal_q = solve_ik(robot, hand, pos, orn, seeds=8, seed_q=q0, collision_fn=collision)
+        if goal_q is None:
+            return Planned([], Reason(ReasonKind.UNREACHABLE, f"the {hand} hand cannot move straight there",
+                                      hand=hand))
+        path = [q0, *get_extend_fn(0.02)(q0, goal_q)]
+    touching = set(counter.last) if collision(q0) else set()  # contacts the move starts in may stay
+    counter.last = ()
+    if touching:
+        collision = get_collision_fn(scene, hand, allow=prim.allow, counter=counter, ignore_labels=touching,
+                                     clearance=clearance, touch=touch)
+    # on the way the fingers keep clear of what they go around (a finger sliding along it shoves
+    # it); only where the move ends may they touch it
+    on_the_way = collision if not touch else get_collision_fn(
+        scene, hand, allow=prim.allow, counter=counter, ignore_labels=touching or None, clearance=clearance,
+        touch=touch, touch_depth=-TOUCH_CLEARANCE)
+    bad = next((q for q in path[1:-1] if on_the_way(q)), None)
+    if bad is None and len(path) > 1 and collision(path[-1]):
+        bad = path[-1]
+    robot.set_q(hand, q0)
+    scene.follow_held()
+    if bad is not None:
+        what = counter.last[0] if counter.last else "something"
+        return Planned([], Reason(ReasonKind.NO_PATH, f"the {hand} hand's straight move is blocked by {what}",
+                                  objects=counter.last if what in scene.bodies else (), hand=hand), blocked_at=bad)
+    return Planned(time_parameterize(path, CONTROL_DT, 0.8))
+
+
 def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[Scene], Planned]:
     """The job that turns one motion primitive into a joint trajectory."""
 
@@ -136,43 +178,20 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
         hand = prim.hand
         robot = scene.robot
         counter = CollisionCounter()
-        # short straight moves (approach, lift, retreat) go close to things on purpose
-        clearance = 0.0 if isinstance(prim, Line) else 0.008
-        touch = prim.touch if isinstance(prim, Line) else ()
-        collision = get_collision_fn(scene, hand, allow=prim.allow, counter=counter, clearance=clearance, touch=touch)
-        q0 = robot.q(hand)
         if isinstance(prim, Line):
-            # keep the turn about the vertical that the motion before it chose
-            ee_orn = robot.ee_pose(hand)[1]
-            orn = min((prim.orn if t == 0.0 else turned(prim.orn, t) for t in TURNS),
-                      key=lambda o: orn_error(o, ee_orn))
-            path = line_ik(robot, hand, prim.pos, orn)
-            if path is None:  # no straight line in joint-continuous IK: a joint-space move instead
-                goal_q = solve_ik(robot, hand, prim.pos, orn, seeds=8, seed_q=q0, collision_fn=collision)
-                if goal_q is None:
-                    return Planned([], Reason(ReasonKind.UNREACHABLE, f"the {hand} hand cannot move straight there",
-                                              hand=hand))
-                path = [q0, *get_extend_fn(0.02)(q0, goal_q)]
-            touching = set(counter.last) if collision(q0) else set()  # contacts the move starts in may stay
-            counter.last = ()
-            if touching:
-                collision = get_collision_fn(scene, hand, allow=prim.allow, counter=counter, ignore_labels=touching,
-                                             clearance=clearance, touch=touch)
-            # on the way the fingers keep clear of what they go around (a finger sliding along it shoves
-            # it); only where the move ends may they touch it
-            on_the_way = collision if not touch else get_collision_fn(
-                scene, hand, allow=prim.allow, counter=counter, ignore_labels=touching or None, clearance=clearance,
-                touch=touch, touch_depth=-TOUCH_CLEARANCE)
-            bad = next((q for q in path[1:-1] if on_the_way(q)), None)
-            if bad is None and len(path) > 1 and collision(path[-1]):
-                bad = path[-1]
-            robot.set_q(hand, q0)
-            scene.follow_held()
-            if bad is not None:
-                what = counter.last[0] if counter.last else "something"
-                return Planned([], Reason(ReasonKind.NO_PATH, f"the {hand} hand's straight move is blocked by {what}",
-                                          objects=counter.last if what in scene.bodies else (), hand=hand))
-            return Planned(time_parameterize(path, CONTROL_DT, 0.8))
+            # the end the primitive names, else its fallbacks in order (a retreat that runs
+            # into the other arm draws back less far up); the first end's reason if none is free
+            first: Planned | None = None
+            for pos in (prim.pos, *prim.fallbacks):
+                planned = _plan_line(scene, prim, pos, counter)
+                if planned.reason is None:
+                    return planned
+                first = first or planned
+            assert first is not None
+            return first
+        clearance = 0.008
+        collision = get_collision_fn(scene, hand, allow=prim.allow, counter=counter, clearance=clearance)
+        q0 = robot.q(hand)
         if isinstance(prim, Home):
             goal = robot.arms[hand].rest
         else:
@@ -196,7 +215,7 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
                 what = counter.last[0] if counter.last else ""
                 return Planned([], Reason(ReasonKind.NO_PATH, f"the {hand} hand cannot get there: every arm pose for "
                                           f"it collides" + (f" (with {what})" if what else ""),
-                                          objects=(what,) if what in scene.bodies else (), hand=hand))
+                                          objects=(what,) if what in scene.bodies else (), hand=hand), blocked_at=plain)
             goal = goal_or_none
         allow = prim.allow
         for _ in range(3):  # the arm starts against objects (a fault or a slip left it there): it may move off them
@@ -369,6 +388,7 @@ class Execution:
                 return self._fail(Reason(ReasonKind.DISTURBED, f"'{prim.name}' is no longer where the {prim.hand} "
                                          "hand went for it", objects=(prim.name,), hand=prim.hand))
             live.attach(prim.hand, prim.name)
+            live.keep_clear.pop(prim.name, None)
             self._holding[prim.hand] = prim.name
             return True
         if isinstance(prim, LetGo):

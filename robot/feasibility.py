@@ -20,7 +20,7 @@ from core.language import Behaviour
 from core.reasons import Reason, ReasonKind
 from core.world import HANDS, World
 from robot.execution import Planned, Planning, plan_primitive, plan_turn
-from robot.geometry import corridor_blockers, grasp_variants
+from robot.geometry import corridor_blockers, grasp_variants, note_blocked
 from robot.motion import CollisionCounter, get_collision_fn
 from robot.scene import Scene
 from robot.scene_state import Snapshot
@@ -196,6 +196,8 @@ class ArmFeasibility:
             if isinstance(prim, Reach | Line | Home):
                 out = plan_primitive(self.planning, prim)(scene)
                 if out.reason is not None:
+                    if action.action == "grasp" and out.blocked_at is not None and out.reason.objects:
+                        note_blocked(scene, action.args[0], prim.hand, out.blocked_at)
                     return out.reason
                 if out.trajectory:
                     scene.robot.set_q(prim.hand, out.trajectory[-1])

@@ -8,8 +8,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
 import pybullet as p
 
+from core.world import Hand
 from robot.kinematics import orn_error, side_grasp_orn, top_grasp_orn
 from robot.scene import TABLE_TOP, Scene
 
@@ -191,4 +193,41 @@ def in_corridor_of_any(scene: Scene, xy: tuple[float, float], r: float, ignore: 
         half = HAND_HALF[1] if side_grasped(scene, name) else CORRIDOR_HALF_WIDTH
         if near_x - APPROACH - 0.06 - r <= xy[0] <= near_x and abs(xy[1] - oy) <= half + r + 0.01:
             return True
+    return False
+
+
+def note_blocked(scene: Scene, target: str, hand: Hand, q: np.ndarray) -> None:
+    """A motion of `hand` toward grasping `target` ran into a standing object
+    at arm pose `q`: remember where the arm's links were (`Scene.keep_clear`),
+    so that the object, set aside, goes somewhere else than in the arm's way
+    again.  The boxes are only true from this base pose."""
+    robot, c = scene.robot, scene.client
+    key = (scene.current_table().name, scene.base_shift(), hand, tuple(np.round(q, 2)))
+    boxes = scene.keep_clear.setdefault(target, {})
+    if key in boxes:
+        return
+    q0 = robot.q(hand)
+    robot.set_q(hand, q)
+    body = robot.arms[hand].body
+    boxes[key] = [tuple(map(tuple, p.getAABB(body, link, physicsClientId=c)))  # type: ignore[misc]
+                  for link in range(-1, p.getNumJoints(body, physicsClientId=c))]
+    robot.set_q(hand, q0)
+    scene.follow_held()
+
+
+def in_an_arms_way(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
+    """Would `x`, standing at `xy`, be where an arm was blocked on its way to
+    grasp another object still to be taken (`note_blocked`), from this base pose?"""
+    hx, hy, hz = scene.shapes[x].half
+    lo, hi = (xy[0] - hx, xy[1] - hy, TABLE_TOP), (xy[0] + hx, xy[1] + hy, TABLE_TOP + 2 * hz)
+    where = (scene.current_table().name, scene.base_shift())
+    held = {h.name for h in scene.held.values()}
+    for target, records in scene.keep_clear.items():
+        if target == x or target in held or target not in scene.bodies:
+            continue
+        for key, boxes in records.items():
+            if key[:2] != where:
+                continue
+            if any(all(lo[i] < b_hi[i] + 0.01 and b_lo[i] - 0.01 < hi[i] for i in range(3)) for b_lo, b_hi in boxes):
+                return True
     return False

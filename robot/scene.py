@@ -32,6 +32,8 @@ TABLE_SPACING = 3.0  # tables stand along the world's y axis
 DT = 1.0 / 240.0
 #: How far a hand must be from what it let go of before the two collide again.
 GHOST_CLEAR = 0.01
+#: An axis-aligned box in the world: (lower corner, upper corner).
+Box = tuple[tuple[float, float, float], tuple[float, float, float]]
 
 
 @dataclass(frozen=True)
@@ -98,6 +100,11 @@ class Scene:
         self.base_chosen: dict[str, tuple[float, float]] = {}
         #: The grasp variant (`robot.geometry.grasp_variants`) the check last accepted per object, shared the same way.
         self.grasp_chosen: dict[str, int] = {}
+        #: Per object still to be grasped: the boxes (world AABBs) of the arm's
+        #: links where a motion to it ran into a standing object, keyed by the
+        #: base pose, the hand and the arm's pose (`robot.geometry.note_blocked`):
+        #: a set-aside keeps out of them.  Shared the same way; the grasp clears it.
+        self.keep_clear: dict[str, dict[tuple[object, ...], list[Box]]] = {}
         #: (hand, object) pairs that do not collide: what a hand holds, and
         #: what it let go of until the hand is clear of it (`step`).  A
         #: planning copy mirrors the live scene's pairs (`apply`): a hand

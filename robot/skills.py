@@ -18,7 +18,7 @@ import pybullet as p
 from core.actions import GroundAction
 from core.catalogue import category
 from core.world import Hand
-from robot.geometry import Grasp, bottom, grasp_for, in_corridor_of_any, top
+from robot.geometry import Grasp, bottom, grasp_for, in_an_arms_way, in_corridor_of_any, top
 from robot.kinematics import orn_error, side_grasp_orn, top_grasp_orn
 from robot.scene import TABLE_TOP, Scene
 
@@ -49,6 +49,9 @@ class Line:
     allow: tuple[str, ...] = ()
     #: What it may touch but not press into (what the open fingers close around).
     touch: tuple[str, ...] = ()
+    #: Other ends, tried in order where the move to `pos` is not free (a retreat
+    #: that would run into the other arm draws back less far).
+    fallbacks: tuple[Point, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -195,7 +198,8 @@ def _primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) ->
         return _grasp(scene, hand, x)
     if name == "release":
         opening = min(0.08, scene.robot.finger_width[hand] + 0.02)
-        return [Fingers(hand, opening), LetGo(hand), Line(hand, _back(scene, hand, 0.03, up=0.08), _orn(scene, hand), (x,)),
+        return [Fingers(hand, opening), LetGo(hand),
+                Line(hand, _back(scene, hand, 0.03, up=0.08), _orn(scene, hand), (x,), fallbacks=_retreats(scene, hand)),
                 Home(hand)]
     held_now = _held_offset(scene, hand)
     if name == "move-to-item":
@@ -215,7 +219,8 @@ def _primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) ->
         return [Reach(hand, _above(scene, x, inside[:2], top(scene, y) + 0.02, held_now), _orn(scene, hand)),
                 Line(hand, _above(scene, x, inside[:2], top(scene, y) - 0.01, held_now), _orn(scene, hand), (y,)),
                 Fingers(hand, 0.08), LetGo(hand, 0.6), Line(hand, _back(scene, hand, 0.1, up=0.04), _orn(scene, hand),
-                                                            (x, y)), Home(hand, (x,))]
+                                                            (x, y), fallbacks=_retreats(scene, hand)),
+                Home(hand, (x,))]
     if name == "throw":
         y = args[1]
         above = _drop_point(scene, y, x)
@@ -303,6 +308,15 @@ def _orn(scene: Scene, hand: Hand) -> tuple[float, ...]:
 def _back(scene: Scene, hand: Hand, d: float, up: float = 0.0) -> Point:
     pos, _ = scene.robot.ee_pose(hand)
     return (float(pos[0]) - d, float(pos[1]), float(pos[2]) + up)
+
+
+#: A retreat's other ends (back, up) where the first is not free: the hand
+#: only has to get clear of what it let go of before the planned Home.
+RETREATS = ((0.05, 0.04), (0.06, 0.0), (0.0, 0.05))
+
+
+def _retreats(scene: Scene, hand: Hand) -> tuple[Point, ...]:
+    return tuple(_back(scene, hand, d, up=up) for d, up in RETREATS)
 
 
 def _held_offset(scene: Scene, hand: Hand) -> np.ndarray:
@@ -429,7 +443,7 @@ def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
             if not t.contains_xy(*xy, margin=r):
                 continue
             if not scene.is_free(xy, r, (x,)) or in_corridor_of_any(scene, xy, r, (x,)) or \
-                    not _hand_room(scene, xy, x) or _vetoed(scene, x, xy):
+                    not _hand_room(scene, xy, x) or _vetoed(scene, x, xy) or in_an_arms_way(scene, x, xy):
                 continue
             d = math.dist(xy, near)
             if best is None or d < best[0]:
@@ -437,7 +451,7 @@ def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
     if best is None:
         # sampled over the reachable part of the table, still blocking nobody's approach
         spot = scene.free_spot(table, shape, rng, near=near, ignore=(x,), reject=lambda xy: _vetoed(scene, x, xy) or (
-            in_corridor_of_any(scene, xy, r, (x,)) or not _hand_room(scene, xy, x)))
+            in_corridor_of_any(scene, xy, r, (x,)) or not _hand_room(scene, xy, x) or in_an_arms_way(scene, x, xy)))
         if spot is None:
             spot = scene.free_spot(table, shape, rng, near=near, ignore=(x,), reject=lambda xy: _vetoed(scene, x, xy))
         return spot if spot is not None else t.to_world(0.5, 0.0)

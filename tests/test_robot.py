@@ -462,3 +462,57 @@ def test_a_footprint_is_the_objects_rectangle_not_its_circle() -> None:
         assert s.is_free((0.55, half[1] + 0.03), 0.03, ("tray",))  # what is ignored takes no room
     finally:
         s.close()
+
+
+def test_a_straight_move_blocked_at_its_end_takes_its_first_free_fallback() -> None:
+    """A retreat that cannot end where it was asked to (here: inside a can)
+    ends at the first fallback that is free; with none free, the first
+    end's reason stands."""
+    from robot.execution import Planning, plan_primitive
+    from robot.skills import Line
+
+    w = world([{"name": "cocacola", "category": "drink", "on": "table", "position": [0.5, 0.25, 0.82]}])
+    scene = Scene(w, planning=True)
+    planning = Planning(scene, lambda: 0.0)
+    try:
+        g = grasp_for(scene, "cocacola")
+        q = solve_ik(scene.robot, "left", g.pre, g.orn, seeds=8)
+        assert q is not None
+        scene.robot.set_q("left", q)
+        inside, free = g.pos, (g.pre[0] - 0.03, g.pre[1], g.pre[2] + 0.03)
+        blocked = plan_primitive(planning, Line("left", inside, g.orn, fallbacks=(inside,)))(scene)
+        assert blocked.reason is not None and "blocked by cocacola" in blocked.reason.message
+        moved = plan_primitive(planning, Line("left", inside, g.orn, fallbacks=(inside, free)))(scene)
+        assert moved.reason is None, moved.reason
+        scene.robot.set_q("left", moved.trajectory[-1])
+        assert np.allclose(scene.robot.ee_pose("left")[0], free, atol=0.005)
+    finally:
+        planning.close()
+
+
+@pytest.mark.slow
+def test_an_object_set_aside_for_a_grasp_goes_out_of_the_arms_way() -> None:
+    """A tall bottle beside the way to a milk carton on a crowded table (a
+    drop left the carton far out): the check remembers where the arm was
+    when it ran into the bottle, the bottle is set aside out of that space,
+    and the grasp is possible after one set-aside.  The set-aside spots
+    only kept clear of the hand's corridor, and the bottle went down 20 cm
+    behind the hand, in the forearm's way."""
+    from robot.geometry import in_an_arms_way
+
+    w = world([{"name": "milk carton", "category": "milk", "on": "table", "position": [0.758, -0.145, 0.82]},
+               {"name": "blue bottle", "category": "container", "on": "table", "position": [0.6528, -0.0328, 0.8]},
+               {"name": "pepper", "category": "shaker", "on": "table", "position": [0.738, -0.47, 0.77]},
+               {"name": "cereal box", "category": "cereal", "on": "table", "position": [0.569, -0.3535, 0.85]},
+               {"name": "bowl", "category": "bowl", "on": "table", "position": [0.4985, 0.1043, 0.76]}])
+    for c in controller(w):
+        sim = InternalSimulator(c.feasibility)
+        first = sim.check(c.world(), ("milk carton", "grasp", "milk carton"))
+        assert not first.executable and first.reason is not None and "blue bottle" in first.reason.message
+        assert in_an_arms_way(c.live, "blue bottle", c.live.position("blue bottle")[:2])
+        run(c, ("blue bottle", "grasp", "blue bottle"), ("blue bottle", "move", "table"),
+            ("blue bottle", "locate", "table"), ("blue bottle", "release", "blue bottle"))
+        after = sim.check(c.world(), ("milk carton", "grasp", "milk carton"))
+        assert after.executable, after.reason
+        run(c, ("milk carton", "grasp", "milk carton"))
+        assert "milk carton" not in c.live.keep_clear  # taken: nothing to keep clear for it
