@@ -34,7 +34,22 @@ from robot.motion import (
 )
 from robot.scene import DT, Scene
 from robot.scene_state import Snapshot
-from robot.skills import Drive, Effect, Fingers, Grab, Home, LetGo, Line, Point, Primitive, Reach, Turn, WaitFor, primitives
+from robot.skills import (
+    SPOT_ACTIONS,
+    Drive,
+    Effect,
+    Fingers,
+    Grab,
+    Home,
+    LetGo,
+    Line,
+    Point,
+    Primitive,
+    Reach,
+    Turn,
+    WaitFor,
+    primitives,
+)
 
 SUBSTEPS = 4
 CONTROL_DT = DT * SUBSTEPS  # 1/60 s
@@ -371,6 +386,20 @@ class Execution:
         self._submitted_at = self.live.disturbances
         return self.planning.submit(snap, job)
 
+    def _veto_spot(self, reason: Reason) -> Reason:
+        """A carry or a set-down the arm cannot plan in the world as it is now,
+        though the check planned it a moment before (something settled or
+        was bumped since): its spot is ruled out, and the failure is the
+        world's change, which the executive answers by checking again (the
+        check picks another spot)."""
+        x = self.action.args[0] if self.action.args else ""
+        if self.action.action not in SPOT_ACTIONS or reason.kind not in (ReasonKind.NO_PATH, ReasonKind.UNREACHABLE) \
+                or x not in self.live.spot_chosen:
+            return reason
+        self.live.spot_vetoes.setdefault(x, []).append(self.live.spot_chosen.pop(x))
+        return Reason(ReasonKind.DISTURBED, f"{reason.message} (the spot the check chose a moment before no longer "
+                      "fits: checking again)", objects=reason.objects, hand=reason.hand)
+
     def _fail(self, reason: Reason) -> bool:
         self.status, self.reason = ExecStatus.FAILURE, reason
         self.live.robot.hold_still()
@@ -429,7 +458,7 @@ class Execution:
                 return False
             planned = self._result(self._future)
             if planned.reason is not None:
-                return self._fail(planned.reason)
+                return self._fail(self._veto_spot(planned.reason))
             self._traj, self._i = planned.trajectory, 0
             watched = (self.action.args[0], *prim.allow, *(prim.touch if isinstance(prim, Line) else ())) \
                 if self.action.action == "grasp" and not isinstance(prim, Turn) else ()

@@ -27,6 +27,7 @@ from robot.scene_state import Snapshot
 from robot.skills import (
     SET_DOWNS,
     SHIFTABLE,
+    SPOT_ACTIONS,
     Drive,
     Fingers,
     Grab,
@@ -182,8 +183,8 @@ class ArmFeasibility:
             rng = np.random.default_rng(self.seed)
             spot = carry_spot(scene, action, rng) if action.action == "move-to-table" \
                 else set_down_spot(scene, action, rng)
-            if spot is not None and reason is None and action.action in SET_DOWNS:
-                scene.spot_chosen[action.args[0]] = spot  # the execution puts it down here
+            if spot is not None and reason is None and action.action in SPOT_ACTIONS:
+                scene.spot_chosen[action.args[0]] = spot  # the execution carries it or puts it down here
             if reason is None or spot is None or reason.kind not in (ReasonKind.NO_PATH, ReasonKind.UNREACHABLE):
                 return reason
             # the arm cannot put it down there: another spot on the table, if any

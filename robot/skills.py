@@ -411,9 +411,18 @@ def set_down_spot(scene: Scene, action: GroundAction, rng: np.random.Generator) 
 
 
 def carry_spot(scene: Scene, action: GroundAction, rng: np.random.Generator) -> tuple[float, float]:
-    """Where `move-to-table` carries the held object: above a free spot in
-    easy reach on the hand's side, never one the arm already failed at."""
-    return _table_spot(scene, action.args[0], action.args[2], rng, hand=action.hand)
+    """Where `move-to-table` carries the held object: the spot the geometric
+    check accepted while it is still free, else above a free spot in easy
+    reach on the hand's side, never one the arm already failed at."""
+    x = action.args[0]
+    chosen = scene.spot_chosen.get(x)
+    if chosen is not None and _free(scene, chosen, x) and not _vetoed(scene, x, chosen):
+        return chosen
+    return _table_spot(scene, x, action.args[2], rng, hand=action.hand)
+
+
+#: The actions that take the held object to a table spot of their own choosing.
+SPOT_ACTIONS = ("move-to-table", *SET_DOWNS)
 
 
 #: A spot this close to a vetoed one is vetoed too (what blocked the arm there blocks it nearby).

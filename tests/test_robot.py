@@ -516,3 +516,23 @@ def test_an_object_set_aside_for_a_grasp_goes_out_of_the_arms_way() -> None:
         assert after.executable, after.reason
         run(c, ("milk carton", "grasp", "milk carton"))
         assert "milk carton" not in c.live.keep_clear  # taken: nothing to keep clear for it
+
+
+def test_a_carry_goes_where_its_check_chose_and_a_vetoed_spot_is_chosen_again_elsewhere() -> None:
+    """The check of `X move table` picks the spot; the execution carries X
+    there (not to a spot it would pick again from a scene a few millimetres
+    different); once the arm fails at it, the next choice is another."""
+    from robot.skills import VETO_RADIUS, carry_spot
+
+    w = world([{"name": "salt", "category": "shaker", "on": "table", "position": [0.5, -0.2, 0.78]},
+               {"name": "bowl", "category": "bowl", "on": "table", "position": [0.5, 0.1, 0.76]}])
+    for c in controller(w):
+        run(c, ("salt", "grasp", "salt"))
+        sim = InternalSimulator(c.feasibility)
+        assert sim.check(c.world(), ("salt", "move", "table")).executable
+        chosen = c.live.spot_chosen["salt"]
+        action = GroundAction(B("salt", "move", "table"), "move-to-table", ("salt", "right", "table"), "right")
+        rng = np.random.default_rng(0)
+        assert carry_spot(c.live, action, rng) == chosen
+        c.live.spot_vetoes["salt"] = [c.live.spot_chosen.pop("salt")]
+        assert np.hypot(*np.subtract(carry_spot(c.live, action, rng), chosen)) >= VETO_RADIUS
