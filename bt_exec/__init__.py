@@ -10,7 +10,7 @@ the memory behind them load only when a run needs them (`bt_exec.backends`).
 from bt_exec.api import run_scenario
 from bt_exec.eventlog import EventLog
 from bt_exec.runner import Report, ScenarioRunner
-from bt_exec.scenario import Scenario, ScenarioError, load_scenario
+from bt_exec.scenario import Scenario, ScenarioError, load_scenario, scenario_from_dict
 from bt_exec.scheduler import TaskScheduler
 from bt_exec.tree.build import build_tree
 from bt_exec.tree.context import ExecutiveContext, Settings
@@ -42,4 +42,5 @@ __all__ = [
     "build_tree",
     "load_scenario",
     "run_scenario",
+    "scenario_from_dict",
 ]

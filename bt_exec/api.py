@@ -9,14 +9,14 @@ same event logs as two processes.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
 from bt_exec.backends import make_robot
-from bt_exec.runner import Report, ScenarioRunner, check_faults
+from bt_exec.runner import Report, ScenarioRunner, check_faults, check_run_arguments
 from bt_exec.scenario import Scenario, load_scenario
-from core.cli_types import MAX_SEED
-from core.errors import InputError
+from core.errors import ArgumentError, InputError, expect_path
 from core.paths import writable_folder
 from core.ports import MemoryPort, SimulationPort
 from planning.engines import available_engines
@@ -37,7 +37,7 @@ def check_scenario(path_or_model: str | Path | Scenario) -> ScenarioCheck:
     or taken), and which objects the arms cannot reach.  Raises an
     `InputError`; `backends.BackendError` when no robot backend can be
     imported (the layout is then unchecked)."""
-    scenario, source = _scenario(path_or_model)
+    scenario, source = _scenario(path_or_model, "check_scenario")
     robot = make_robot(scenario.world, source, seed=scenario.seed)
     try:
         check_faults(scenario, robot, source)
@@ -46,13 +46,13 @@ def check_scenario(path_or_model: str | Path | Scenario) -> ScenarioCheck:
         robot.close()
 
 
-def _scenario(path_or_model: object) -> tuple[Scenario, str]:
+def _scenario(path_or_model: object, where: str) -> tuple[Scenario, str]:
     if isinstance(path_or_model, Scenario):
         return path_or_model, f"<scenario {path_or_model.name}>"
-    if isinstance(path_or_model, str | Path):
-        return load_scenario(path_or_model), str(path_or_model)
-    raise InputError("run_scenario", "path_or_model",
-                     f"expected a scenario file path or a bt_exec.Scenario, got {type(path_or_model).__name__}")
+    if isinstance(path_or_model, str | os.PathLike) and isinstance(os.fspath(path_or_model), str):
+        return load_scenario(expect_path(path_or_model, where, "path_or_model")), str(path_or_model)
+    raise ArgumentError(where, "path_or_model", "expected a scenario file path (str or os.PathLike) or a "
+                                                f"bt_exec.Scenario, got {type(path_or_model).__name__}")
 
 
 def run_scenario(path_or_model: str | Path | Scenario, *, seed: int | None = None, engine: str = "pyperplan",
@@ -64,14 +64,16 @@ def run_scenario(path_or_model: str | Path | Scenario, *, seed: int | None = Non
     (`planning.engines.available_engines()`); `out` is a folder for
     events.jsonl, report.json and tree.dot; `memory` and `robot` replace the
     shipped episodic memory and the PyBullet robot (anything implementing
-    `core.ports.MemoryPort` / `SimulationPort`).  Bad input raises an
-    `InputError` naming what was expected.
+    `core.ports.MemoryPort` / `SimulationPort`).  Paths are str or
+    `os.PathLike`.  Bad input raises an `InputError` naming the argument and
+    what was expected (an `ArgumentError`, also a `TypeError`, for a wrong
+    type), all checked before the scenario runs.
     """
-    scenario, source = _scenario(path_or_model)
-    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED):
-        raise InputError("run_scenario", "seed", f"expected an integer from 0 to {MAX_SEED}, got {seed!r}")
+    seed = check_run_arguments("run_scenario", memory=memory, robot=robot, seed=seed)
     if engine not in available_engines():
         raise InputError("run_scenario", "engine", f"expected one of {', '.join(available_engines())}, got {engine!r}")
+    out = None if out is None else expect_path(out, "run_scenario", "out")
+    scenario, source = _scenario(path_or_model, "run_scenario")
     folder = writable_folder(out, "out") if out is not None else None  # before the run, not after it
     runner = ScenarioRunner(scenario, source, memory=memory, robot=robot, seed=seed, engine=engine, out=folder)
     try:

@@ -28,13 +28,13 @@ from bt_exec.scenario import load_scenario, schema
 from bt_exec.tree.build import build_tree, write_dot
 from bt_exec.video import FPS as VIDEO_FPS
 from core.audio import read_wav
-from core.cli_types import OneLineParser, int_in, seed_arg
+from core.cli_types import OneLineParser, int_in, path_arg, seed_arg
 from core.errors import BehaviourError, BtExecError, InputError
 from core.jobs import SWITCH_INTERVAL_S
-from core.language import parse_behaviour, parse_sequence
+from core.language import parse_behaviour
 from core.paths import writable_file, writable_folder
 from core.reasons import ReasonKind
-from core.world import World
+from core.world import World, type_problem
 from core.yamlio import load_yaml
 from planning.engines import available_engines
 from planning.grounding import unknown_names
@@ -147,7 +147,7 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--engine", default="pyperplan", choices=available_engines())
     rep.add_argument("--timeout", type=float, default=2.0, help="repair time limit in seconds (default 2)")
     rep.add_argument("--json", action="store_true", help="print one JSON object")
-    rep.add_argument("--dump-pddl", type=Path, metavar="DIR", help="write the repair problem's PDDL to DIR")
+    rep.add_argument("--dump-pddl", type=path_arg, metavar="DIR", help="write the repair problem's PDDL to DIR")
     rep.set_defaults(run=_cmd_repair)
 
     mem = sub.add_parser("memory", help="the episodic memory: generate data, train, evaluate, ask")
@@ -161,19 +161,20 @@ def _parser() -> argparse.ArgumentParser:
                      help="the command spoken into a WAV file (16 kHz mono 16-bit best), instead of its text")
     ask.add_argument("--objects", required=True, help="comma-separated object names")
     ask.add_argument("--user", help="the user's behaviours as words, instead of a command")
-    ask.add_argument("--checkpoint", type=Path, default=None)
-    ask.add_argument("--beam", type=int, default=1, help="beam width (1: greedy)")
+    ask.add_argument("--checkpoint", type=path_arg, default=None)
+    # the bound is memory.episodic.MAX_BEAM (not imported here: it would load torch for every command)
+    ask.add_argument("--beam", type=int_in(1, 64), default=1, help="beam width, 1 to 64 (1: greedy, the default)")
     ask.add_argument("--json", action="store_true")
     ask.set_defaults(run=_cmd_ask)
 
     run = sub.add_parser("run", help="run a scenario headless; exit 0 only when every expectation holds")
     run.add_argument("scenario", type=Path, help="scenario YAML file")
-    run.add_argument("--out", type=Path, help="write events.jsonl, report.json and tree.dot here")
+    run.add_argument("--out", type=path_arg, help="write events.jsonl, report.json and tree.dot here")
     run.add_argument("--seed", type=seed_arg, default=None, help="override the scenario's seed (an integer >= 0)")
     run.add_argument("--snapshots", action="store_true", help="PNGs of the scene at each behaviour boundary (needs --out)")
     run.add_argument("--engine", default="pyperplan", choices=available_engines())
     run.add_argument("--quiet", action="store_true", help="no live log, only the summary")
-    run.add_argument("--video", type=Path, metavar="FILE.mp4",
+    run.add_argument("--video", type=path_arg, metavar="FILE.mp4",
                      help=f"the overview camera as an MP4, {VIDEO_FPS} frames per sim second, the behaviour as a caption")
     run.add_argument("--gui", action="store_true", help="watch the live scene in PyBullet's window, in real time")
     run.set_defaults(run=_cmd_run)
@@ -189,14 +190,14 @@ def _parser() -> argparse.ArgumentParser:
                      help="random layouts per scenario (every object moved by up to 3 cm; default 0: as written)")
     bat.add_argument("--workers", type=int_in(1, 512), default=None, help="worker processes (default: the cores)")
     bat.add_argument("--address", default=None, help="HOST:PORT of a running Ray head node (default: start Ray here)")
-    bat.add_argument("--out", type=Path, required=True, help="the batch folder: runs/, summary.json, .csv, .md")
+    bat.add_argument("--out", type=path_arg, required=True, help="the batch folder: runs/, summary.json, .csv, .md")
     bat.add_argument("--resume", action="store_true", help="skip the runs the folder already holds finished")
     bat.set_defaults(run=_cmd_batch)
     rpt = sub.add_parser("report", help="an HTML page for a run folder (bt-exec run --out) or a batch folder")
     rpt.add_argument("folder", type=Path, help="a run's --out folder, or a batch's --out folder")
     rpt.set_defaults(run=_cmd_report)
     dot = sub.add_parser("dot", help="export the executive's behaviour tree (Graphviz dot; SVG/PNG with Graphviz)")
-    dot.add_argument("--out", type=Path, default=None, help="file to write (default: print the dot text)")
+    dot.add_argument("--out", type=path_arg, default=None, help="file to write (default: print the dot text)")
     dot.set_defaults(run=_cmd_dot)
     return parser
 
@@ -300,24 +301,29 @@ def _cmd_dot(args: argparse.Namespace) -> int:
 
 def _cmd_ask(args: argparse.Namespace) -> int:
     from memory.episodic import EpisodicMemory  # torch loads for the memory's commands only
+    from memory.user_text import parse_user
 
     objects = [o.strip() for o in args.objects.split(",") if o.strip()]
+    # which input to answer is said before the memory loads
+    if args.audio is not None and (args.command is not None or args.user is not None):
+        raise InputError("--audio", "", "expected either a spoken command (--audio) or a text command or --user, not both")
+    if args.command is not None and args.user is not None:
+        raise InputError("--user", "", "expected either a command or the user's behaviours (--user), not both; give one")
+    if args.command is None and args.audio is None and args.user is None:
+        raise InputError("command", "", "expected a command, --audio with a spoken one, or --user with the user's behaviours")
+    user = parse_user(args.user, objects) if args.user is not None else None  # said before the memory loads too
     if args.audio is not None:
         read_wav(args.audio, "--audio")  # a bad file is said before the memory loads
     _one_torch_thread()
     mem = EpisodicMemory.load(args.checkpoint, beam=args.beam)
     transcript = None
     if args.audio is not None:
-        if args.command is not None or args.user is not None:
-            raise InputError("--audio", "", "expected either a spoken command (--audio) or a text command or --user, not both")
         transcript = _transcribe(args.audio, mem)
         if not transcript:
             raise InputError(str(args.audio), "", "no words heard; expected a spoken command")
-    if args.user is not None:
-        plan = mem.from_user_behaviors(parse_sequence(args.user, objects), objects)
+    if user is not None:
+        plan = mem.from_user_behaviors(user, objects)
     else:
-        if args.command is None and transcript is None:
-            raise InputError("command", "", "expected a command, --audio with a spoken one, or --user with the user's behaviours")
         plan = mem.from_command(transcript if transcript is not None else args.command, objects)
     steps = [list(b) for b in plan]
     if args.json:
@@ -367,6 +373,9 @@ def _cmd_repair(args: argparse.Namespace) -> int:
     if verdict.action is None and verdict.reason is not None and verdict.reason.kind is ReasonKind.WRONG_KIND:
         # no action grounds the triple ('table grasp table'): bad input, not "no repair"
         raise InputError(where, "", f"{verdict.reason.message}; expected a behaviour of the language for these objects")
+    problem = type_problem(world, behaviour)  # grounded, but of kinds its verb does not take ('pepper throw bowl')
+    if problem is not None:
+        raise InputError(where, "", problem)
     repair = None
     if not verdict.executable:
         planner = RepairPlanner(args.engine, timeout=args.timeout, dump_pddl=args.dump_pddl)

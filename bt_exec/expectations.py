@@ -11,6 +11,7 @@ object, in view or not)."""
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from core.world import World
@@ -49,6 +50,28 @@ def parse(text: str) -> Expectation:
     if len(args) != _ARITY[kind] or not all(args):
         raise ValueError(f"'{text}': {kind} takes {_ARITY[kind]} object name(s)")
     return Expectation(t, kind, args, negated)
+
+
+#: What each predicate's last argument must be (any one of these kinds), and
+#: its first for the one-argument predicates: `core.world.kinds_of`.
+_TAKES: dict[str, tuple[str, ...]] = {
+    "in": ("receptacle", "box", "appliance"), "on": ("table", "support", "place"),
+    "contains": ("receptacle", "box", "appliance"), "watered": ("plant",), "toasted": ("bread",),
+    "held": ("graspable",), "robot at": ("table",),
+}
+
+
+def type_problem(e: Expectation, kinds: Callable[[str], frozenset[str] | None]) -> str | None:
+    """Why `e` can never hold in any world of these objects (`kinds`: a
+    name's category, affordances and "table" for a table; None: unknown), or None."""
+    if len(e.args) == 2 and e.args[0] == e.args[1]:
+        return f"'{e.text}' relates '{e.args[0]}' to itself; expected two different names"
+    name = e.args[0] if e.kind == "contains" else (e.args[-1] if e.args else "")
+    takes = _TAKES.get(e.kind)
+    found = kinds(name) if takes else None
+    if takes and found is not None and not found & set(takes):
+        return f"'{e.text}' cannot hold: '{name}' is no {' or '.join(takes)}"
+    return None
 
 
 def check(e: Expectation, world: World, on_floor: list[str]) -> tuple[bool, str]:

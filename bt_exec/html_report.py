@@ -42,7 +42,7 @@ def run_page(run_dir: str | Path) -> Path:
     """Write `report.html` into a run folder (`bt-exec run --out DIR`) and return its path."""
     folder = _folder(run_dir)
     events = timeline.read_events(folder / "events.jsonl")
-    report = _json(folder / "report.json", required=False)
+    report = _run_report(folder / "report.json")
     tl = timeline.from_events(events)
     png = folder / "timeline.png"
     if not png.exists():
@@ -110,6 +110,33 @@ def _json(path: Path, *, required: bool) -> dict[str, Any]:
     if not isinstance(data, dict):
         raise InputError(str(path), "", "expected a JSON object")
     return data
+
+
+#: The fields of a run's report.json the page reads, and their JSON types.
+_REPORT_FIELDS: dict[str, tuple[type, ...]] = {
+    "scenario": (str,), "success": (bool,), "expectations": (list,), "sim_time_s": (int, float),
+    "wall_time_s": (int, float), "interrupted": (bool,), "provenance": (dict,), "time_share": (dict,),
+}
+
+
+def _run_report(path: Path) -> dict[str, Any]:
+    """A run's report.json ({} when the run wrote none), its fields checked:
+    a page drawn from a damaged report would show a verdict the run never had."""
+    report = _json(path, required=False)
+    if not report and path.exists():
+        raise InputError(str(path), "", "expected a run's report (scenario, success, expectations), got an empty object")
+    for key, types in _REPORT_FIELDS.items():
+        if key in report and (not isinstance(report[key], types) or (isinstance(report[key], bool) and bool not in types)):
+            raise InputError(str(path), key, f"expected {' or '.join(t.__name__ for t in types)}, "
+                                             f"got {type(report[key]).__name__}")
+    if report and ("scenario" not in report or "success" not in report):
+        raise InputError(str(path), "", "expected a run's report with scenario and success (bt-exec run --out DIR)")
+    for i, e in enumerate(report.get("expectations", [])):
+        if not isinstance(e, dict) or not isinstance(e.get("expectation"), str) or not isinstance(e.get("ok"), bool):
+            raise InputError(str(path), f"expectations[{i}]", "expected an object with expectation (text) and ok (bool)")
+    if any(not isinstance(v, int | float) or isinstance(v, bool) for v in report.get("time_share", {}).values()):
+        raise InputError(str(path), "time_share", "expected fractions of wall time (numbers)")
+    return report
 
 
 def _header(folder: Path, report: dict[str, Any], tl: timeline.Timeline) -> str:

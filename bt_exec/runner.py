@@ -30,7 +30,8 @@ from bt_exec.tree.perceive import Perceive
 from bt_exec.tree.robot_turn import Execute
 from bt_exec.tree.svg import tree_svg
 from bt_exec.video import VideoRecorder
-from core.errors import BtExecError
+from core.cli_types import MAX_SEED
+from core.errors import BtExecError, expect_callable, expect_int, expect_path, expect_port, expect_type
 from core.faults import FaultKind
 from core.jobs import SimTimeExecutor
 from core.language import Behaviour, parse_behaviour
@@ -73,9 +74,23 @@ class ScenarioRunner:
     keys live in a namespace of its own, removed by `close()`."""
 
     def __init__(self, scenario: Scenario, source: str = "<scenario>", *, memory: MemoryPort | None = None,
-                 robot: SimulationPort | None = None, out: Path | None = None, snapshots: bool = False,
+                 robot: SimulationPort | None = None, out: str | Path | None = None, snapshots: bool = False,
                  echo: Callable[[str], None] | None = None, seed: int | None = None,
-                 engine: str = "pyperplan", video: Path | None = None, gui: bool = False) -> None:
+                 engine: str = "pyperplan", video: str | Path | None = None, gui: bool = False) -> None:
+        """`out` and `video` are paths (str or `os.PathLike`); a wrong
+        argument is an `InputError` (`ArgumentError` for a wrong type)
+        before anything is built."""
+        where = "ScenarioRunner"
+        expect_type(scenario, Scenario, where, "scenario", "a bt_exec.Scenario (bt_exec.load_scenario(path))")
+        expect_type(source, str, where, "source", "a str naming the scenario in messages")
+        seed = check_run_arguments(where, memory=memory, robot=robot, seed=seed)
+        out = None if out is None else expect_path(out, where, "out")
+        video = None if video is None else expect_path(video, where, "video")
+        expect_type(engine, str, where, "engine", "a planning engine's name (str)")
+        for name, flag in (("snapshots", snapshots), ("gui", gui)):
+            expect_type(flag, bool, where, name, "True or False")
+        if echo is not None:
+            expect_callable(echo, where, "echo", "a function taking one line of text, or None")
         self.scenario, self.source, self.out, self.snapshots = scenario, source, out, snapshots
         self.video: VideoRecorder | None = None
         self.seed = scenario.seed if seed is None else seed
@@ -127,6 +142,7 @@ class ScenarioRunner:
 
     # -- the loop ----------------------------------------------------------------
     def run(self, progress: bool = False) -> Report:
+        expect_type(progress, bool, "ScenarioRunner.run", "progress", "True or False")
         wall0 = time.perf_counter()
         limit = self.scenario.time_limit
         _log.info("running %s (seed %d, limit %.0f s sim, blackboard %s)", self.source, self.seed, limit,
@@ -389,6 +405,17 @@ class ScenarioRunner:
         label = "end" if final else ("start" if b is None else str(b).replace(" ", "_"))
         self.robot.save_png(self.out / "snapshots" / f"{self._snap:03d}_{label}.png", (480, 360))
         self._snap += 1
+
+
+def check_run_arguments(where: str, *, memory: object, robot: object, seed: object) -> int | None:
+    """What `run_scenario` and `ScenarioRunner` take alike, checked before a
+    backend loads: the ports (their members, looked up without running
+    them) and the seed, returned as an int (a numpy integer will do)."""
+    if memory is not None:
+        expect_port(memory, MemoryPort, where, "memory")
+    if robot is not None:
+        expect_port(robot, SimulationPort, where, "robot")
+    return None if seed is None else expect_int(seed, where, "seed", low=0, high=MAX_SEED)
 
 
 def check_faults(scenario: Scenario, robot: SimulationPort, source: str) -> None:

@@ -9,23 +9,48 @@ and what was expected.
 from __future__ import annotations
 
 import math
+import os
 import re
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 
 from bt_exec import expectations
 from core.audio import AudioError, read_wav
-from core.catalogue import categories
-from core.errors import BehaviourError, InputError
+from core.catalogue import categories, categories_of
+from core.cli_types import MAX_SEED
+from core.errors import BehaviourError, InputError, expect_path, expect_type
 from core.faults import Fault, FaultKind
 from core.language import Behaviour, parse_behaviour
-from core.world import MAX_COORDINATE, World, canonical_name, dangling_reference
+from core.world import MAX_COORDINATE, World, canonical_name, dangling_reference, kinds_of, name_problem, type_problem
 from core.yamlio import Yaml12Loader, load_yaml, read_text
 
 MAX_DELAY = 3600.0  # sim seconds
+#: The longest run a scenario may ask for (sim seconds; the shipped ones take 60-220).
+MAX_TIME_LIMIT = 3600.0
+
+
+def _not_bool(value: Any) -> Any:
+    """YAML's true/false are not numbers here (pydantic would read true as 1)."""
+    if isinstance(value, bool):
+        raise ValueError(f"expected a number, got {str(value).lower()}")
+    return value
+
+
+#: A finite number of the scenario format (seconds, coordinates): not a bool, not inf or nan.
+Number = Annotated[float, BeforeValidator(_not_bool), Field(allow_inf_nan=False)]
 
 
 class ScenarioError(InputError):
@@ -46,7 +71,7 @@ class Disturbance(_Strict):
     remove: str | None = None
     drop: str | None = None
     add: str | None = None
-    to: tuple[float, float] | None = None
+    to: tuple[Number, Number] | None = None
     table: str | None = None
     onto: str | None = None
     floor: bool = False
@@ -78,6 +103,12 @@ class Disturbance(_Strict):
             if self.add != canonical_name(self.add or ""):
                 raise ValueError(f"add: '{self.add}' must be written lower case with single spaces, "
                                  f"as '{canonical_name(self.add or '')}'")
+            problem = name_problem(self.add or "")
+            if problem is not None:
+                raise ValueError(f"add: {problem}")
+            listed = categories_of(self.add or "")
+            if listed and self.category not in listed:
+                raise ValueError(f"category: '{self.add}' is a {' / '.join(listed)} in the catalogue, got '{self.category}'")
         if self.to is not None and not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in self.to):
             raise ValueError(f"to: expected finite coordinates within {MAX_COORDINATE:g} m, got {list(self.to)}")
         return self
@@ -143,10 +174,10 @@ class SpokenCommand(_Strict):
 
 
 class TimelineEvent(_Strict):
-    at: float | None = Field(default=None, ge=0, description="sim time in seconds")
+    at: Number | None = Field(default=None, ge=0, description="sim time in seconds")
     after: Progress | None = Field(default=None, description="instead of at: when the robot starts or finishes "
                                                              "a behaviour (the first time)")
-    delay: float = Field(default=0.0, ge=0, description="sim seconds after `after`")
+    delay: Number = Field(default=0.0, ge=0, description="sim seconds after `after`")
     command: str | SpokenCommand | None = Field(default=None, description="what the user says: text (for speech-to-text), "
                                                                           "or {audio: FILE.wav}")
     user: list[str] | None = Field(default=None, description="the user's behaviours, performed by the simulated hand")
@@ -241,12 +272,22 @@ class Scenario(_Strict):
     world: World
     timeline: list[TimelineEvent] = Field(default_factory=list)
     expect: Expectations = Field(default_factory=Expectations)
-    time_limit: float = Field(gt=0, description="sim seconds")
-    quiet_period: float = Field(default=2.0, gt=0, description="sim seconds of stillness that end the user's turn")
-    seed: int = 0
+    time_limit: Number = Field(gt=0, le=MAX_TIME_LIMIT, description="sim seconds")
+    quiet_period: Number = Field(default=2.0, gt=0, description="sim seconds of stillness that end the user's turn")
+    seed: Annotated[int, BeforeValidator(_not_bool)] = Field(default=0, ge=0, le=MAX_SEED)
+
+    @field_validator("name")
+    @classmethod
+    def _named(cls, value: str) -> str:
+        if not value.strip():
+            raise ValueError("expected a name with words, got a blank one")
+        return value
 
     @model_validator(mode="after")
     def _consistent(self) -> Scenario:
+        if self.quiet_period >= self.time_limit:
+            raise ValueError(f"quiet_period: {self.quiet_period:g} s is not shorter than the time limit "
+                             f"({self.time_limit:g} s); expected a user's turn that can end within the run")
         for i, e in enumerate(self.timeline):
             if e.at is not None and e.at > self.time_limit:
                 raise ValueError(f"timeline[{i}].at: {e.at} s is after the time limit ({self.time_limit} s); "
@@ -288,6 +329,7 @@ class Scenario(_Strict):
             if d.onto is not None and (d.onto == d.name or d.onto not in objects | set(self.world.tables)):
                 raise ValueError(f"timeline[{i}].disturbance.onto: '{d.onto}' is not a table or another object of "
                                  "the world")
+        self._typed()
         if self.world.obstructions:
             raise ValueError("world.obstructions: a scenario run finds what stands in the way from the scene itself; "
                              "expected none here (they are for bt-exec repair worlds)")
@@ -301,6 +343,57 @@ class Scenario(_Strict):
             raise ValueError(f"world.{dangling[0]}: {dangling[1]}")
         return self
 
+    def _typed(self) -> None:
+        """Every behaviour the file names fits its verb's argument types,
+        every expectation its predicate's, none contradicts another, and the
+        timeline's faults act on objects that exist at that moment."""
+        cats = {d.add: d.category or "" for e in self.timeline if (d := e.disturbance) is not None and d.add}
+
+        def typed(where: str, text: str) -> None:
+            problem = type_problem(self.world, parse_behaviour(text), cats)
+            if problem is not None:
+                raise ValueError(f"{where}: '{text}': {problem}; no behaviour of the run can be it")
+
+        for i, e in enumerate(self.timeline):
+            for j, text in enumerate(e.user or []):
+                typed(f"timeline[{i}].user[{j}]", text)
+            if e.after is not None:
+                typed(f"timeline[{i}].after.{e.after.kind}", e.after.text)
+        for key in ("order", "absent", "user"):
+            for j, text in enumerate(getattr(self.expect.run, key) or []):
+                typed(f"expect.run.{key}[{j}]", text)
+        both = {str(parse_behaviour(t)) for t in self.expect.run.order} & \
+            {str(parse_behaviour(t)) for t in self.expect.run.absent}
+        if both:
+            raise ValueError(f"expect.run.absent: '{sorted(both)[0]}' is also in expect.run.order; expected a "
+                             "behaviour in at most one of them")
+        placed: dict[str, tuple[int, str]] = {}
+        for i, x in enumerate(self.expected_end()):
+            problem = expectations.type_problem(x, lambda n: kinds_of(self.world, n, cats))
+            if problem is not None:
+                raise ValueError(f"expect.end[{i}]: {problem}")
+            if x.kind in ("in", "on") and not x.negated:
+                name, where = x.args
+                if name in placed and placed[name][1] != where:
+                    raise ValueError(f"expect.end[{i}]: '{name}' is also expected at '{placed[name][1]}' "
+                                     f"(expect.end[{placed[name][0]}]); expected one place for it")
+                placed[name] = (i, where)
+        there = set(self.world.names)
+        for i, e in sorted(enumerate(self.timeline), key=lambda ie: ie[1].at if ie[1].at is not None else math.inf):
+            d = e.disturbance
+            if d is None or e.at is None:
+                continue  # a moment of the robot's progress has no time to order by
+            if d.add is not None:
+                if d.add in there:
+                    raise ValueError(f"timeline[{i}].disturbance.add: '{d.add}' is already there at {e.at:g} s; "
+                                     "expected a new name")
+                there.add(d.add)
+            elif d.name not in there:
+                raise ValueError(f"timeline[{i}].disturbance.{d.kind}: '{d.name}' is not there at {e.at:g} s "
+                                 "(added later or removed before); expected an object there at that time")
+            elif d.kind is FaultKind.REMOVE:
+                there.discard(d.name)
+
     def added(self) -> list[str]:
         """The objects the timeline adds."""
         return [e.disturbance.add for e in self.timeline if e.disturbance is not None and e.disturbance.add]
@@ -309,8 +402,13 @@ class Scenario(_Strict):
         return [expectations.parse(t) for t in self.expect.end]
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    path = Path(path)
+def load_scenario(path: str | os.PathLike[str]) -> Scenario:
+    """A scenario file (a str or `os.PathLike` path) as a checked `Scenario`;
+    every failure is a one-line `ScenarioError` (an `ArgumentError` for a
+    path of the wrong type).  `Scenario(...)` and `Scenario.model_validate`
+    are pydantic's (multi-line `ValidationError`): for a mapping already in
+    memory use `scenario_from_dict`."""
+    path = expect_path(path, "load_scenario", "path")
     try:
         data = load_yaml(path)
     except InputError as exc:
@@ -323,6 +421,19 @@ def load_scenario(path: str | Path) -> Scenario:
         field, message = _first_error(exc)
         line = _line_of(path, field)
         raise ScenarioError(str(path) + (f":{line}" if line else ""), field, message) from None
+
+
+def scenario_from_dict(data: Any, source: str = "<scenario>", folder: str | os.PathLike[str] = ".") -> Scenario:
+    """A checked `Scenario` from a mapping of the scenario format, with
+    load_scenario's one-line errors; `folder` is where its audio files are."""
+    expect_type(source, str, "scenario_from_dict", "source", "a str naming where the data came from")
+    base = expect_path(folder, "scenario_from_dict", "folder")
+    if not isinstance(data, Mapping):
+        raise ScenarioError(source, "", "expected a mapping with name, world, timeline, expect and time_limit")
+    try:
+        return Scenario.model_validate(dict(data), context={"folder": base})
+    except ValidationError as exc:
+        raise ScenarioError(source, *_first_error(exc)) from None
 
 
 def schema() -> dict[str, Any]:

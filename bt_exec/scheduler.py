@@ -42,6 +42,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
 
+from core.errors import ArgumentError, expect_callable, expect_type, type_name
 from core.language import PART_ENDS, Behaviour, as_behaviour, as_sequence, split_parts
 
 
@@ -100,6 +101,14 @@ class TaskScheduler:
         behaviour being executed now; `achieved`: whether a part's end state
         already holds in the world."""
         new = as_sequence(seq)
+        expect_type(source, str, "TaskScheduler.receive", "source", "a str naming where the sequence came from")
+        if running is not None:
+            if not isinstance(running, tuple):  # a str never equals a Behaviour: it was ignored, silently
+                raise ArgumentError("TaskScheduler.receive", "running", "expected the Behaviour being executed, "
+                                                                        f"or None, got {type_name(running)}")
+            running = as_behaviour(running)
+        if achieved is not None:
+            expect_callable(achieved, "TaskScheduler.receive", "achieved", "a function of a part, or None")
         if not new:
             self._record(EventKind.RECEIVED, self._seq, f"{source}: empty sequence")
             return

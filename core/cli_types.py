@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Callable
+from pathlib import Path
 from typing import NoReturn
 
 
@@ -48,3 +49,10 @@ class OneLineParser(argparse.ArgumentParser):
 
 #: An argparse type for a seed.
 seed_arg = int_in(0, MAX_SEED)
+
+
+def path_arg(text: str) -> Path:
+    """An argparse type: a path with a name (`Path("")` would be the current folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("expected a path, got an empty name")
+    return Path(text)

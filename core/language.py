@@ -13,7 +13,7 @@ from itertools import pairwise
 from types import MappingProxyType
 from typing import Literal, NamedTuple
 
-from core.errors import BehaviourError
+from core.errors import ArgumentError, BehaviourError, clip, expect_type, type_name
 
 Gaze = Literal["object", "hand", "ahead"]
 Achieves = Literal["inside", "applied", "on", "hand", "unknown"]
@@ -108,17 +108,33 @@ ALWAYS_KNOWN: frozenset[str] = frozenset({"table", "button"})
 def applying_verb(affordances: frozenset[str]) -> str:
     """The verb that applies a held object with these affordances to a
     receptacle: `sprinkle` for a shaker, `squeeze` for a squeezer, else `pour`."""
+    expect_type(affordances, (set, frozenset), "applying_verb", "affordances", "a set of affordance names")
     special = [v.name for v in VERB_DECLARATIONS
                if v.subject_affordance not in (None, "pourable") and v.subject_affordance in affordances]
     return special[0] if special else "pour"
 
 
-class Behaviour(NamedTuple):
-    """`(subject, verb, object)`; equal to the plain 3-tuple of its strings."""
-
+class _Triple(NamedTuple):
     subject: str
     verb: str
     object: str
+
+
+class Behaviour(_Triple):
+    """`(subject, verb, object)`; equal to the plain 3-tuple of its strings.
+
+    The constructor checks only that the three are strings: it runs in hot
+    loops, and the memory's decoder builds triples it judges afterwards.
+    `make_behaviour` (and `as_behaviour`, `parse_behaviour`) is the checked
+    one: a known verb, non-empty names, normalised words.
+    """
+
+    __slots__ = ()
+
+    def __new__(cls, subject: str, verb: str, object: str) -> Behaviour:
+        if not (isinstance(subject, str) and isinstance(verb, str) and isinstance(object, str)):
+            _not_words("Behaviour", subject, verb, object)
+        return tuple.__new__(cls, (subject, verb, object))
 
     def __str__(self) -> str:
         return f"{self.subject} {self.verb} {self.object}"
@@ -128,15 +144,24 @@ class Behaviour(NamedTuple):
         return (self.subject,) if self.subject == self.object else (self.subject, self.object)
 
 
+def _not_words(where: str, subject: object, verb: object, obj: object) -> None:
+    for name, value in (("subject", subject), ("verb", verb), ("object", obj)):
+        expect_type(value, str, where, name, "a str (a name or a verb of the behaviour language)")
+
+
 def make_behaviour(subject: str, verb: str, obj: str) -> Behaviour:
     """A checked behaviour: a known verb, non-empty names, one-object verbs agree."""
+    if not (isinstance(subject, str) and isinstance(verb, str) and isinstance(obj, str)):
+        _not_words("make_behaviour", subject, verb, obj)
     subject, verb, obj = (" ".join(s.lower().split()) for s in (subject, verb, obj))
     if verb not in VERBS:
-        raise BehaviourError(f"verb '{verb}' is not in the behaviour language; expected one of {', '.join(VERBS)}")
+        raise BehaviourError(f"verb '{clip(verb, 60)}' is not in the behaviour language; "
+                             f"expected one of {', '.join(VERBS)}")
     if not subject or not obj:
-        raise BehaviourError(f"behaviour '{subject} {verb} {obj}' needs a subject and an object")
+        raise BehaviourError(f"behaviour '{clip(f'{subject} {verb} {obj}', 120)}' needs a subject and an object")
     if verb in ONE_OBJECT_VERBS and subject != obj:
-        raise BehaviourError(f"'{verb}' takes one object: expected '{subject} {verb} {subject}', got '{subject} {verb} {obj}'")
+        s, o = clip(subject, 60), clip(obj, 60)
+        raise BehaviourError(f"'{verb}' takes one object: expected '{s} {verb} {s}', got '{s} {verb} {o}'")
     return Behaviour(subject, verb, obj)
 
 
@@ -159,11 +184,13 @@ def as_sequence(seq: Iterable[Behaviour | tuple[str, str, str]]) -> tuple[Behavi
 
 def parse_behaviour(text: str) -> Behaviour:
     """Parse one triple written as words (`milk carton grasp milk carton`)."""
+    expect_type(text, str, "parse_behaviour", "text", "a str (the triple's words)")
     words = text.lower().replace(",", " ").split()
     at = [i for i, w in enumerate(words) if w in VERBS]
     if len(at) != 1:
-        what = "no verb" if not at else f"{len(at)} verbs ({', '.join(words[i] for i in at)})"
-        raise BehaviourError(f"behaviour '{text}' has {what}; expected 'subject verb object' with one of {', '.join(VERBS)}")
+        what = "no verb" if not at else f"{len(at)} verbs ({clip(', '.join(words[i] for i in at), 80)})"
+        raise BehaviourError(f"behaviour '{clip(text, 80)}' has {what}; "
+                             f"expected 'subject verb object' with one of {', '.join(VERBS)}")
     i = at[0]
     subject, obj = " ".join(words[:i]), " ".join(words[i + 1:])
     if words[i] in ONE_OBJECT_VERBS and not obj:
@@ -177,13 +204,14 @@ def parse_sequence(text: str, names: Iterable[str]) -> list[Behaviour]:
     Between two verbs stand the previous triple's object and the next one's
     subject; the cut is the one where both halves are known names.
     """
-    known = set(names) | ALWAYS_KNOWN
+    expect_type(text, str, "parse_sequence", "text", "a str (the sequence's words)")
+    known = _names(names, "parse_sequence") | ALWAYS_KNOWN
     words = text.lower().replace(",", " ").split()
     if not words:
         return []
     verbs = [i for i, w in enumerate(words) if w in VERBS]
     if not verbs:
-        raise BehaviourError(f"sequence '{text}' has no verb")
+        raise BehaviourError(f"sequence '{clip(text, 80)}' has no verb")
     chunks = [words[: verbs[0]]]
     chunks += [words[a + 1: b] for a, b in pairwise(verbs)]
     chunks.append(words[verbs[-1] + 1:])
@@ -192,11 +220,23 @@ def parse_sequence(text: str, names: Iterable[str]) -> list[Behaviour]:
     for chunk in chunks[1:-1]:
         cut = _cut(chunk, known)
         if cut is None:
-            raise BehaviourError(f"cannot split '{' '.join(chunk)}' into an object and a subject of known names")
+            raise BehaviourError(f"cannot split '{clip(' '.join(chunk), 80)}' into an object and a subject of known names")
         objects.append(" ".join(chunk[:cut]))
         subjects.append(" ".join(chunk[cut:]))
     objects.append(" ".join(chunks[-1]))
     return [make_behaviour(s, words[v], o) for s, v, o in zip(subjects, verbs, objects, strict=True)]
+
+
+def _names(names: object, where: str, arg: str = "names") -> set[str]:
+    """`names` as a set of strings; one string is not a list of names."""
+    expected = "a list of object names (str)"
+    if isinstance(names, str) or not isinstance(names, Iterable):
+        raise ArgumentError(where, arg, f"expected {expected}, got {type_name(names)}")
+    listed = list(names)
+    odd = [n for n in listed if not isinstance(n, str)]
+    if odd:
+        raise ArgumentError(where, arg, f"expected {expected}, got an element of type {type_name(odd[0])}")
+    return set(listed)
 
 
 def _cut(chunk: Sequence[str], known: set[str]) -> int | None:
@@ -207,20 +247,29 @@ def _cut(chunk: Sequence[str], known: set[str]) -> int | None:
 
 
 def sequence_text(behaviours: Iterable[tuple[str, str, str]]) -> str:
-    return " ".join(" ".join(b) for b in behaviours)
-
-
+    """The triples' words one after another (not checked against the
+    language: the memory's evaluation writes what it predicted)."""
+    triples = [] if isinstance(behaviours, str) or not isinstance(behaviours, Iterable) else list(behaviours)
+    odd = [b for b in triples if not isinstance(b, tuple | list) or not all(isinstance(w, str) for w in b)]
+    if odd or isinstance(behaviours, str) or not isinstance(behaviours, Iterable):
+        got = f"an element {clip(repr(odd[0]), 60)}" if odd else type_name(behaviours)
+        raise ArgumentError("sequence_text", "behaviours", f"expected a list of (subject, verb, object) triples, got {got}")
+    return " ".join(" ".join(b) for b in triples)
 
 
 def split_parts(seq: Sequence[Behaviour]) -> list[tuple[Behaviour, ...]]:
     """Cut a sequence after each `release` and `throw`."""
     parts: list[tuple[Behaviour, ...]] = []
     current: list[Behaviour] = []
-    for b in seq:
-        current.append(b)
-        if b.verb in PART_ENDS:
-            parts.append(tuple(current))
-            current = []
+    try:
+        for b in seq:
+            current.append(b)
+            if b.verb in PART_ENDS:
+                parts.append(tuple(current))
+                current = []
+    except (AttributeError, TypeError):  # checked here, not per element: it runs on every merge
+        held = f" of {type_name(current[-1])}" if current else ""
+        raise ArgumentError("split_parts", "seq", f"expected a sequence of Behaviours, got {type_name(seq)}{held}") from None
     if current:
         parts.append(tuple(current))
     return parts
@@ -230,9 +279,15 @@ def user_first(objects: Sequence[str], handled: Sequence[Sequence[Behaviour]]) -
     """`objects` with the names of the user's behaviours `handled` moved to the
     front, as the executive asks the memory (the plan follows list order, and
     the user's part is where it begins)."""
+    _names(objects, "user_first", "objects")
     rest = list(objects)
+    try:
+        users = list(dict.fromkeys(n for part in handled for b in part for n in b.names))
+    except (AttributeError, TypeError):
+        raise ArgumentError("user_first", "handled", f"expected parts (sequences of Behaviours), "
+                                                     f"got {type_name(handled)}") from None
     first = []
-    for name in dict.fromkeys(n for part in handled for b in part for n in b.names):
+    for name in users:
         if name in rest:
             rest.remove(name)
             first.append(name)

@@ -12,6 +12,7 @@ from core.errors import InputError
 
 def writable_folder(path: str | Path, field: str) -> Path:
     """`path` as a folder that exists (made if missing) and takes files."""
+    _named(path, field)
     folder = Path(path)
     if folder.exists() and not folder.is_dir():
         raise InputError(str(folder), field, "expected a folder, got an existing file")
@@ -27,6 +28,7 @@ def writable_folder(path: str | Path, field: str) -> Path:
 
 def writable_file(path: str | Path, field: str) -> Path:
     """`path` as a file that can be written (its folder made if missing)."""
+    _named(path, field)
     file = Path(path)
     if file.is_dir():
         raise InputError(str(file), field, "expected a file name, got an existing folder")
@@ -34,3 +36,9 @@ def writable_file(path: str | Path, field: str) -> Path:
     if file.exists() and not os.access(file, os.W_OK):
         raise InputError(str(file), field, "expected a file this user can write")
     return file
+
+
+def _named(path: str | Path, field: str) -> None:
+    """An empty name would be the current folder (`Path("")` is "."): refused."""
+    if not str(path).strip():
+        raise InputError("", field, "expected a path, got an empty name")

@@ -6,11 +6,16 @@ it.  Loaded from YAML and checked twice: pydantic checks the shape, then
 `_first_problem` checks the rules a world must keep (each object in exactly
 one place, a hand holds one object, ...).  Either failure is a `WorldError`
 that names the file, the field and what was expected.
+
+`World.from_dict` and `World.from_yaml` are the entry points.  `World(...)`
+and `World.model_validate` are pydantic's own and raise its multi-line
+`ValidationError`; the project calls them only on data it built itself.
 """
 
 from __future__ import annotations
 
 import math
+import unicodedata
 from collections.abc import Iterator, Mapping
 from functools import cached_property
 from pathlib import Path
@@ -20,7 +25,8 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from core.catalogue import affordances_of, categories, categories_of
-from core.errors import WorldError
+from core.errors import ArgumentError, InputError, WorldError, expect_path, expect_type, type_name
+from core.language import VERB, VERBS, Behaviour
 from core.yamlio import load_yaml
 
 Hand = Literal["left", "right"]
@@ -40,7 +46,10 @@ MAX_COORDINATE = 100.0
 
 def canonical_name(name: str) -> str:
     """Names as the behaviour language writes them: lower case, single spaces."""
-    return " ".join(name.lower().split())
+    try:
+        return " ".join(name.lower().split())
+    except AttributeError:  # caught, not checked first: every world's validation calls it per name
+        raise ArgumentError("canonical_name", "name", f"expected a str, got {type_name(name)}") from None
 
 
 class _Frozen(BaseModel):
@@ -93,6 +102,9 @@ class RobotState(_Frozen):
 
 
 class World(_Frozen):
+    """Build one with `from_dict` or `from_yaml` (one-line `WorldError`s);
+    `World(...)` is pydantic's constructor (its `ValidationError`)."""
+
     tables: tuple[str, ...] = Field(min_length=1)
     robot: RobotState
     objects: tuple[WorldObject, ...] = ()
@@ -108,7 +120,10 @@ class World(_Frozen):
 
     # -- queries -----------------------------------------------------------
     def get(self, name: str) -> WorldObject | None:
-        return self._index().get(name)
+        try:
+            return self._index().get(name)
+        except TypeError:  # an unhashable name: caught, not checked first (planning calls this in loops)
+            raise ArgumentError("World.get", "name", f"expected an object name (str), got {type_name(name)}") from None
 
     def __contains__(self, name: object) -> bool:
         return name in self._index()
@@ -162,6 +177,8 @@ class World(_Frozen):
 
     def hand_distance(self, name: str, hand: Hand) -> float:
         """Distance from a hand's rest pose to the object; 0 when unknown."""
+        if hand not in HANDS:
+            raise InputError("World.hand_distance", "hand", f"expected one of {', '.join(HANDS)}, got {hand!r}")
         obj = self.get(name)
         if obj is None or obj.position is None:
             return 0.0
@@ -175,11 +192,16 @@ class World(_Frozen):
         if known:
             return self
         data = self.to_dict()
-        data["obstructions"].append(Obstruction(blocker=blocker, target=target, hands=hands).model_dump())
-        return World.model_validate(data)
+        try:
+            data["obstructions"].append(Obstruction(blocker=blocker, target=target, hands=hands).model_dump())
+            return World.model_validate(data)
+        except ValidationError as exc:
+            raise _world_error("World.with_obstruction", exc) from None
 
     def with_unreachable(self, name: str, hand: Hand) -> World:
         """The same world, knowing that `hand` cannot reach `name`."""
+        if hand not in HANDS:
+            raise InputError("World.with_unreachable", "hand", f"expected one of {', '.join(HANDS)}, got {hand!r}")
         data = self.to_dict()
         for o in data["objects"]:
             if o["name"] == name:
@@ -199,6 +221,9 @@ class World(_Frozen):
 
     @classmethod
     def from_dict(cls, data: Any, source: str = "<world>") -> World:
+        """A checked world from a mapping of the world format; `source` names
+        it in errors (a file name)."""
+        expect_type(source, str, "World.from_dict", "source", "a str naming where the data came from")
         if not isinstance(data, Mapping):
             raise WorldError(source, "", f"expected a mapping with tables, robot and objects, got {type(data).__name__}")
         try:
@@ -212,7 +237,14 @@ class World(_Frozen):
 
     @classmethod
     def from_yaml(cls, path: str | Path, *, extra_keys: tuple[str, ...] = ()) -> World:
-        """Load a world file; `extra_keys` are top-level keys another reader owns."""
+        """Load a world file (a str or `os.PathLike` path); `extra_keys` are
+        top-level keys another reader owns (a tuple or list of them: one
+        string is not, `k in "behaviour"` would match its substrings)."""
+        expect_path(path, "World.from_yaml", "path")
+        if isinstance(extra_keys, str) or not isinstance(extra_keys, tuple | list) \
+                or not all(isinstance(k, str) for k in extra_keys):
+            raise ArgumentError("World.from_yaml", "extra_keys", f"expected a tuple or list of key names (str), "
+                                                                 f"got {type_name(extra_keys)}")
         data = load_yaml(path)
         if isinstance(data, dict):
             data = {k: v for k, v in data.items() if k not in extra_keys}
@@ -238,6 +270,7 @@ def dangling_reference(world: World) -> tuple[str, str] | None:
     """A `contains` or `near` name that is no object or table of `world`, as
     (field, what was expected).  A world file must name only what it holds;
     a perceived world may (the bowl holds milk from a carton out of view)."""
+    as_world(world, "dangling_reference")
     known = set(world.names) | set(world.tables)
     for i, o in enumerate(world.objects):
         for key, refs in (("contains", o.contains), ("near", o.near)):
@@ -288,10 +321,17 @@ def _problems(w: World) -> Iterator[tuple[str, str]]:
     for i, o in enumerate(w.objects):
         f = f"objects[{i}]"
         if o.name != canonical_name(o.name):
-            yield f"{f}.name", (f"expected a lower-case name of single-spaced words ('{canonical_name(o.name)}'), "
-                                f"got '{o.name}': commands, plans and expectations name objects in lower case")
+            yield f"{f}.name", (f"expected a lower-case name of single-spaced words ({canonical_name(o.name)!a}), "
+                                f"got {o.name!a}: commands, plans and expectations name objects in lower case")
+        bad_name = name_problem(o.name)
+        if bad_name is not None:
+            yield f"{f}.name", bad_name
         if o.position is not None and not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in o.position):
             yield f"{f}.position", f"expected finite coordinates within {MAX_COORDINATE:g} m, got {list(o.position)}"
+        elif o.position is not None and not 0.0 <= o.position[2] <= MAX_HEIGHT:
+            yield f"{f}.position", (f"expected a height z from 0 to {MAX_HEIGHT:g} m (objects stand on their table "
+                                    f"or on another object), got {o.position[2]:g}")
+        yield from _state_problems(f, o)
         if o.name in names or o.name in tables:
             yield f"{f}.name", f"'{o.name}' is listed twice; expected each object once"
         names[o.name] = i
@@ -321,6 +361,12 @@ def _problems(w: World) -> Iterator[tuple[str, str]]:
             yield f"{f}.on", f"expected a table or an object of this world, got '{o.on}'"
         if o.in_ is not None and o.in_ not in by_name:
             yield f"{f}.in", f"expected an object of this world, got '{o.in_}'"
+        elif o.in_ is not None and not by_name[o.in_].affordances & HOLDERS:
+            yield f"{f}.in", (f"'{o.in_}' ({by_name[o.in_].category}) holds nothing; expected a receptacle, a box "
+                              "or an appliance")
+        for j, ref in enumerate(o.contains):
+            if ref == o.name or ref in tables:
+                yield f"{f}.contains[{j}]", f"expected another object poured or put into '{o.name}', got '{ref}'"
         parent = by_name.get(o.on or o.in_ or "")
         if parent is not None and parent.hand is not None:
             yield f, f"'{o.name}' stands on or in '{parent.name}', which is held; expected a held object to carry nothing"
@@ -338,10 +384,90 @@ def _problems(w: World) -> Iterator[tuple[str, str]]:
                 yield f"{f}.{key}", f"expected an object of this world, got '{name}'"
             elif by_name[name].hand is not None:
                 yield f"{f}.{key}", f"'{name}' is held; expected an object standing at a table"
+        if not ob.hands or len(set(ob.hands)) != len(ob.hands):
+            yield f"{f}.hands", "expected the hands it blocks, each at most once (leave hands out for both)"
         if ob.blocker == ob.target:
             yield f, "expected the blocker and the target to differ"
         elif ob.blocker in by_name and ob.target in by_name and w.table_of(ob.blocker) != w.table_of(ob.target):
             yield f, f"'{ob.blocker}' and '{ob.target}' stand at different tables; expected them at one table"
+
+
+#: The affordances of what can hold another object `in` it.
+HOLDERS = frozenset({"receptacle", "box", "appliance"})
+#: The highest an object may be given (metres): tables are 0.72 m high.
+MAX_HEIGHT = 3.0
+#: Names the plans use for something that is no object of the world.
+RESERVED_NAMES = frozenset({"button", "robot", "user", "floor"})
+
+
+def name_problem(name: str) -> str | None:
+    """What keeps `name` from being written in a behaviour, an expectation
+    or a command, or from being told apart from another name; None if nothing."""
+    hidden = next((c for c in name if unicodedata.category(c)[0] == "C"), None)
+    if hidden is not None:
+        return f"expected a name of visible characters, got {name!a} (it holds U+{ord(hidden):04X})"
+    if any(c in name for c in ",()"):
+        return f"expected a name without commas or brackets (expectations write in(x, y)), got {name!a}"
+    verb = next((w for w in name.split() if w in VERBS), None)
+    if verb is not None:
+        return f"expected a name without a verb of the behaviour language, got {name!a} ('{verb}' is a verb)"
+    if name in RESERVED_NAMES:
+        return f"'{name}' is a word the plans use themselves; expected another name"
+    scripts = sorted({unicodedata.name(c, "?").split()[0] for c in name if c.isalpha()})
+    if len(scripts) > 1:
+        return (f"expected the letters of one script, got {name!a} ({' and '.join(s.title() for s in scripts)} "
+                "letters that look alike)")
+    return None
+
+
+def kinds_of(world: World, name: str, added: Mapping[str, str] | None = None) -> frozenset[str] | None:
+    """What `name` is, as verbs declare their arguments' types: its category
+    and affordances, "table" for a table; None for a name the world does not
+    hold (unknown: it fits anywhere).  `added`: objects a scenario's timeline
+    adds, by name, with their categories."""
+    if name in world.tables:
+        return frozenset({"table"})
+    obj = world.get(name)
+    if obj is not None:
+        return obj.affordances | {obj.category}
+    if added and name in added:
+        return affordances_of(name, added[name]) | {added[name]}
+    return None
+
+
+def type_problem(world: World, b: Behaviour, added: Mapping[str, str] | None = None) -> str | None:
+    """Why `b`'s subject or object is not of a kind its verb takes
+    (`core.language.Verb.subject_takes`, `object_takes`), or None."""
+    verb = VERB[b.verb]
+    if b.verb == "go":  # `T go T`: the subject is the table driven to
+        return None if b.subject in world.tables else f"'{b.subject}' is no table; go takes a table"
+    subject = kinds_of(world, b.subject, added)
+    takes = verb.subject_takes
+    if takes == ("button",):
+        takes = ("button", "appliance")  # `button push button`, or the appliance whose button it is
+    elif b.subject == "button":
+        return f"the button only takes push, not {b.verb}"
+    if b.subject != "button" and subject is not None and takes and not subject & set(takes):
+        return f"'{b.subject}' cannot be the subject of {b.verb}; expected {' or '.join(takes)}"
+    if verb.one_object or (b.object == b.subject and "self" in verb.object_takes):
+        return None
+    takes = tuple(k for k in verb.object_takes if k != "self")
+    obj = kinds_of(world, b.object, added)
+    if obj is not None and takes and not obj & set(takes):
+        return f"'{b.object}' cannot be the object of {b.verb}; expected {' or '.join(takes)}"
+    return None
+
+
+def _state_problems(f: str, o: WorldObject) -> Iterator[tuple[str, str]]:
+    """States an object of its category cannot be in."""
+    affords = o.affordances | {o.category}
+    for key, value, needs, what in (("watered", o.watered, "plant", "a plant (a pot)"),
+                                    ("running", o.running, "appliance", "an appliance"),
+                                    ("toasted", o.toasted, "bread", "bread")):
+        if value and needs not in affords:
+            yield f"{f}.{key}", f"'{o.name}' ({o.category}) cannot be {key}; expected it only on {what}"
+    if o.contains and not affords & HOLDERS:
+        yield f"{f}.contains", f"'{o.name}' ({o.category}) holds nothing; expected contains only on a receptacle"
 
 
 def _stands_nowhere(w: World, name: str) -> bool:

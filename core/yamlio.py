@@ -11,6 +11,7 @@ file, the line and what was expected.
 from __future__ import annotations
 
 import re
+import stat
 from pathlib import Path
 from typing import Any
 
@@ -82,24 +83,62 @@ def expanded_size(node: yaml.Node, limit: int = MAX_NODES) -> int:
     return size(node, 0)
 
 
+#: The largest input file read (bytes): a world or scenario is a few kilobytes.
+MAX_BYTES = 4_000_000
+
+
 def parse_yaml(text: str) -> Any:
     return yaml.load(text, Loader=Yaml12Loader)
 
 
 def read_text(path: str | Path) -> str:
-    """The file as UTF-8 text, or a `WorldError` saying why not."""
+    """The file as UTF-8 text, or a `WorldError` saying why not.  Only a
+    regular file is opened (a FIFO would block the read forever, a device
+    never end), and only one of at most `MAX_BYTES`."""
+    path = Path(path)
     try:
-        return Path(path).read_text(encoding="utf-8")
+        info = path.stat()
+    except OSError as exc:
+        raise WorldError(str(path), "", f"cannot read the file ({exc.strerror or type(exc).__name__})") from None
+    if not stat.S_ISREG(info.st_mode):
+        what = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file (a pipe, a device, ...)"
+        raise WorldError(str(path), "", f"expected a text file, got {what}")
+    if info.st_size > MAX_BYTES:
+        raise WorldError(str(path), "", f"expected a file of at most {MAX_BYTES:,} bytes, got {info.st_size:,}")
+    try:
+        text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
         raise WorldError(str(path), "", f"expected UTF-8 text (byte {exc.start} is not UTF-8)") from None
     except OSError as exc:
         raise WorldError(str(path), "", f"cannot read the file ({exc.strerror or type(exc).__name__})") from None
+    nul = text.find("\0")
+    if nul >= 0:
+        raise WorldError(str(path), f"line {text.count(chr(10), 0, nul) + 1}",
+                         "expected text, got a NUL character (a binary file?)")
+    return text
+
+
+def _surrogate(data: Any) -> str | None:
+    """A string in the parsed document holding a lone surrogate (a YAML
+    escape such as "\\ud800"), which no UTF-8 output can write."""
+    stack = [data]
+    while stack:
+        x = stack.pop()
+        if isinstance(x, str):
+            if any("\ud800" <= c <= "\udfff" for c in x):
+                return x
+        elif isinstance(x, dict):
+            stack.extend(x.keys())
+            stack.extend(x.values())
+        elif isinstance(x, list):
+            stack.extend(x)
+    return None
 
 
 def load_yaml(path: str | Path) -> Any:
     text = read_text(path)
     try:
-        return parse_yaml(text)
+        data = parse_yaml(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = f"line {mark.line + 1}" if mark is not None else ""
@@ -107,3 +146,7 @@ def load_yaml(path: str | Path) -> Any:
         raise WorldError(str(path), line, f"expected valid YAML ({problem})") from None
     except RecursionError:
         raise WorldError(str(path), "", "expected a YAML document nested less deeply") from None
+    bad = _surrogate(data)
+    if bad is not None:
+        raise WorldError(str(path), "", f"expected text without lone surrogate escapes (\\ud800-\\udfff), got {bad!a}")
+    return data

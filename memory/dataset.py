@@ -42,6 +42,7 @@ from memory.phrases import (
     is_order,
 )
 from memory.rules import DRINK_ITEMS, FAMILIES, Intent, is_a, plan_for
+from memory.splitfiles import read_pairs as read_pairs  # its home was here
 
 CAT = catalogue()
 #: Family weights: the paper's five scenarios, then the two experiment families.
@@ -416,15 +417,6 @@ def write_splits(out: Path, seed: int = 0, size: int = 50_000, held_out_size: in
     for name, ps in splits.items():
         (out / f"{name}.tsv").write_text("".join(p.line() + "\n" for p in ps), encoding="utf-8")
     return {k: len(v) for k, v in splits.items()}
-
-
-def read_pairs(path: Path) -> list[tuple[str, list[str], str, str]]:
-    """(command, objects, plan words, family) per line of a split file."""
-    rows = []
-    for line in Path(path).read_text(encoding="utf-8").splitlines():
-        command, objects, plan, family = line.split("\t")
-        rows.append((command, [o.strip() for o in objects.split(",") if o.strip()], plan, family))
-    return rows
 
 
 def main(argv: Sequence[str] | None = None) -> int:

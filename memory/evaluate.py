@@ -31,9 +31,10 @@ from core.paths import writable_folder
 from memory import checkpoint
 from memory.dataset import CROWDED_SIZES
 from memory.episodic import EpisodicMemory
-from memory.errors import EpisodicMemoryError
+from memory.errors import MemoryInputError
 from memory.model import EpisodicNet
 from memory.scoring import Example, evaluate, is_determined, user_examples
+from memory.splitfiles import dataset_folder
 from memory.train import load_examples
 from memory.vocab import Vocab
 
@@ -62,13 +63,21 @@ def ablation(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example]) -> lis
     return rows
 
 
+def check_splits(splits: Sequence[str], source: str = "--splits") -> list[str]:
+    """Known split names, each once, in the order given."""
+    if isinstance(splits, str) or not splits:
+        raise MemoryInputError(source, "", f"expected split names among {', '.join(SPLITS)}, got none")
+    bad = next((s for s in splits if s not in SPLITS), None)
+    if bad is not None:
+        raise MemoryInputError(source, "", f"expected split names among {', '.join(SPLITS)}, got {bad!r}")
+    return list(dict.fromkeys(splits))
+
+
 def run(path: Path, data: Path, splits: Sequence[str], limit: int | None = None) -> dict[str, Any]:
-    net, vocab, payload = checkpoint.load(path)
+    splits = check_splits(splits, "splits")
+    dataset_folder(data, "--data", [s for s in splits if s not in OUTSIDE])  # before the checkpoint loads
     files = {s: OUTSIDE.get(s, data / f"{s}.tsv") for s in splits}
-    missing = [s for s, f in files.items() if not f.exists()]
-    if missing:
-        raise EpisodicMemoryError(f"{data}: no {missing[0]}.tsv; write the dataset with `bt-exec memory generate "
-                                  f"--out {data}`")
+    net, vocab, payload = checkpoint.load(path)
     out: dict[str, Any] = {"checkpoint": str(path), "splits": {}}
     for split in splits:
         ex = load_examples(files[split], limit)
@@ -122,8 +131,12 @@ def table(result: dict[str, Any]) -> str:
 
 def plot(history: list[dict[str, Any]], path: Path) -> bool:
     """Training curves as the paper's Fig. 7: perplexity, EM and F1 per epoch, and E_hall's losses."""
-    main = [h for h in history if h.get("phase") == "main"]
-    hall = [h for h in history if h.get("phase") == "hall"]
+    def rows(phase: str, *keys: str) -> list[dict[str, Any]]:  # a checkpoint's history is the file's: skip odd rows
+        return [h for h in history if h.get("phase") == phase
+                and all(isinstance(h.get(k), int | float) and not isinstance(h.get(k), bool) for k in keys)]
+
+    main = rows("main", "epoch", "train_ppl", "val_ppl", "val_em", "val_f1")
+    hall = rows("hall", "hall_loss")
     if not main:
         return False
     from matplotlib.figure import Figure  # the object API: no pyplot, the host's backend is untouched
@@ -140,7 +153,7 @@ def plot(history: list[dict[str, Any]], path: Path) -> bool:
     ax[2].plot(ep, [h["val_f1"] for h in main])
     ax[2].set_title("token F1 (validation)")
     # E_hall's phases one after the other: Eq. (4)'s distance, then the user phase's cross-entropy
-    user = [h for h in history if h.get("phase") == "user"]
+    user = rows("user", "train_loss_hall")
     ax[3].plot(range(1, len(hall) + 1), [h["hall_loss"] for h in hall], "o-")
     ax[3].set_ylabel("Eq. (4) distance")
     right = ax[3].twinx()
@@ -165,8 +178,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                     help=f"folder for eval.json and curves.png (default {DEFAULT_OUT}; {RESULTS} only when named)")
     ap.add_argument("--limit", type=int_in(1), default=None)
     args = ap.parse_args(argv)
+    splits = check_splits([s.strip() for s in args.splits.split(",")])
     writable_folder(args.out, "--out")
-    result = run(args.checkpoint, args.data, args.splits.split(","), args.limit)
+    result = run(args.checkpoint, args.data, splits, args.limit)
     print(table(result))
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "eval.json").write_text(json.dumps(result, indent=2))

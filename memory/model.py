@@ -457,6 +457,8 @@ class EpisodicNet(nn.Module):
             else:
                 assert logits is not None
                 logp = F.log_softmax(logits, dim=-1)  # (B*k, V)
+                # a row the masks leave no symbol is NaN: make it -inf, or topk would rank it first
+                logp = logp.nan_to_num(nan=float("-inf"))
                 ended = torch.full_like(logp, float("-inf"))
                 ended[:, EOS] = 0.0
                 logp = torch.where(done.unsqueeze(-1), ended, logp)  # a finished plan stays as it is
@@ -471,6 +473,8 @@ class EpisodicNet(nn.Module):
             subject = torch.where(pos == 0, nxt, subject)
             verb = torch.where(pos == 1, nxt, verb)
             done = done | (nxt == EOS)
+            if beam > 1:  # a hypothesis of no probability (more rows than plans) is over, not decoded to the limit
+                done = done | scores.isneginf()
             if bool(done.all()):
                 break
             if beam > 1 or bool((pos != 1).any()):  # a verb counts for no object

@@ -11,7 +11,7 @@ import torch
 import torch.nn.functional as F
 
 from core.language import Behaviour, sequence_text, split_parts
-from memory.grammar import typed_tables
+from memory.grammar import EOS, typed_tables
 from memory.model import EpisodicNet
 from memory.rules import FAMILIES, continuations
 from memory.vocab import Vocab, collate, distinct, plan_symbols, symbols_to_plan
@@ -61,12 +61,20 @@ def token_f1(pred: Sequence[Behaviour], gold: Sequence[Behaviour]) -> float:
 def predict(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: str = "command",
             constrained: bool = True, batch: int = 256, beam: int = 1,
             typed: bool = True) -> list[tuple[list[Behaviour], bool]]:
-    """Plans (and whether each came out well formed), in input order.
+    """Plans (and whether each came out well formed), in input order."""
+    return [(plan, ok) for plan, ok, _ in decode(net, vocab, examples, mode, constrained, batch, beam, typed)]
+
+
+def decode(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: str = "command",
+           constrained: bool = True, batch: int = 256, beam: int = 1,
+           typed: bool = True) -> list[tuple[list[Behaviour], bool, bool]]:
+    """(plan, well formed, ended) per example, in input order; a plan that
+    did not end within the network's `max_steps` symbols is cut short.
     Examples are decoded in batches of equal prefix length and of similar
     list length, since a batch decodes until its longest plan ends (a list's
     length bounds its plan's)."""
     net.eval()
-    out: list[tuple[list[Behaviour], bool] | None] = [None] * len(examples)
+    out: list[tuple[list[Behaviour], bool, bool] | None] = [None] * len(examples)
     groups: dict[int, list[int]] = {}
     for i in sorted(range(len(examples)), key=lambda i: len(examples[i].objects)):
         groups.setdefault(len(examples[i].prefix), []).append(i)
@@ -81,7 +89,8 @@ def predict(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: s
                 prefix = torch.tensor([plan_symbols(e.prefix, e.objects) for e in chunk], dtype=torch.long)
             symbols = net.generate(b, mode=mode, constrained=constrained, prefix=prefix, beam=beam)
             for i, row, e in zip(idx[start:start + batch], symbols, chunk, strict=True):
-                out[i] = symbols_to_plan(row.tolist(), e.objects)
+                row_symbols = row.tolist()
+                out[i] = (*symbols_to_plan(row_symbols, e.objects), EOS in row_symbols)
     return [o for o in out if o is not None]
 
 

@@ -36,12 +36,16 @@ from torch.nn.parallel import DistributedDataParallel
 from tqdm import tqdm
 
 from core.cli_types import OneLineParser, int_in, positive_float, seed_arg
+from core.errors import BehaviourError, clip
 from core.language import Behaviour, parse_sequence
+from core.paths import writable_file
 from memory import checkpoint
-from memory.dataset import another_drink, read_pairs, user_mode_pairs, write_splits
+from memory.checkpoint import CheckpointError
+from memory.dataset import another_drink, user_mode_pairs, write_splits
 from memory.model import EpisodicNet, MemoryConfig
 from memory.rules import Intent, plan_for
 from memory.scoring import Example, evaluate, user_examples
+from memory.splitfiles import DatasetError, dataset_folder, read_pairs
 from memory.vocab import Vocab, collate
 
 #: Where training writes unless told: never over the shipped checkpoint
@@ -87,8 +91,14 @@ class TrainConfig:
 
 
 def load_examples(path: Path, limit: int | None = None) -> list[Example]:
-    rows = read_pairs(path)[:limit]
-    return [Example(c, tuple(o), tuple(parse_sequence(p, o)), f) for c, o, p, f in rows]
+    examples = []
+    for n, (c, o, p, f) in enumerate(read_pairs(path)[:limit], 1):
+        try:
+            plan = tuple(parse_sequence(p, o))
+        except BehaviourError as exc:
+            raise DatasetError(f"{path}:{n}", "plan", str(exc)) from None
+        examples.append(Example(c, tuple(o), plan, f))
+    return examples
 
 
 def batches(examples: Sequence[Example], size: int, rng: random.Random) -> list[list[Example]]:
@@ -102,13 +112,19 @@ def batches(examples: Sequence[Example], size: int, rng: random.Random) -> list[
     return chunks
 
 
-def train(cfg: TrainConfig) -> dict[str, Any]:
+def train(cfg: TrainConfig, init: tuple[EpisodicNet, Vocab, dict[str, Any]] | None = None) -> dict[str, Any]:
     """All three phases; under `torchrun` the main phase is data-parallel
-    (DDP over gloo) and rank 0 alone then trains E_hall and writes files."""
+    (DDP over gloo) and rank 0 alone then trains E_hall and writes files.
+    `init` is `cfg.init` already loaded (`main` checks it before anything)."""
     world, rank = int(os.environ.get("WORLD_SIZE", "1")), int(os.environ.get("RANK", "0"))
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(max(1, cfg.threads // world))
     rng = random.Random(cfg.seed)
+    # the files given are read before any data is written or trained on: a bad one is said at once
+    if init is None and cfg.init is not None:
+        init = checkpoint.load(cfg.init)
+    if cfg.resume and _state_path(cfg.out).exists():
+        read_resume(_state_path(cfg.out))
     if rank == 0 and not (cfg.data / "train.tsv").exists():
         write_splits(cfg.data, seed=cfg.seed)
     if world > 1:
@@ -117,9 +133,11 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
     examples = load_examples(cfg.data / "train.tsv", cfg.limit)
     n_val = min(cfg.val, len(examples) // 10)
     val, train_set = examples[:n_val], examples[n_val:]
+    if not train_set:
+        raise DatasetError(str(cfg.data / "train.tsv"), "", "expected training pairs, got none")
     init_net = None
-    if cfg.init is not None:
-        init_net, vocab, init_payload = checkpoint.load(cfg.init)
+    if init is not None:
+        init_net, vocab, init_payload = init
         init_net = grown(init_net, cfg)
         # the curves go on from the main epochs that made the starting point
         cfg.history[:] = [h for h in init_payload.get("metrics", {}).get("history", []) if h.get("phase") == "main"]
@@ -194,6 +212,20 @@ def _state_path(out: Path) -> Path:
     return out.with_name(out.stem + ".resume.pt")
 
 
+#: What a resume state holds (`_train_main` writes it after every epoch).
+RESUME_KEYS = ("model", "optimizer", "schedule", "epoch", "best", "bad", "history", "rng")
+
+
+def read_resume(path: Path) -> dict[str, Any]:
+    """A resume state file, read as safely as a checkpoint (`checkpoint.read`)."""
+    state = checkpoint.read(path)
+    missing = [k for k in RESUME_KEYS if not isinstance(state, dict) or k not in state]
+    if missing:
+        raise CheckpointError(str(path), missing[0], "expected a training's resume state, which holds it; "
+                                                     "delete the file to start afresh")
+    return dict(state)
+
+
 def _train_main(cfg: TrainConfig, vocab: Vocab, train_set: list[Example], val: list[Example], rng: random.Random,
                 start: float, world: int, rank: int, init: EpisodicNet | None = None) -> EpisodicNet:
     """Phase 1, keeping the best epoch on `cfg.out`; resumable from the
@@ -214,13 +246,17 @@ def _train_main(cfg: TrainConfig, vocab: Vocab, train_set: list[Example], val: l
     before = len(cfg.history)  # main epochs of the checkpoint being fine-tuned
     state_file = _state_path(cfg.out)
     if cfg.resume and state_file.exists():
-        state = torch.load(state_file, map_location="cpu", weights_only=True)
-        net.load_state_dict(state["model"])
-        opt.load_state_dict(state["optimizer"])
-        sched.load_state_dict(state["schedule"])
-        first, best, bad = int(state["epoch"]) + 1, float(state["best"]), int(state["bad"])
-        cfg.history[:] = list(state["history"])
-        rng.setstate(_rng_state(state["rng"]))
+        state = read_resume(state_file)
+        try:
+            net.load_state_dict(state["model"])
+            opt.load_state_dict(state["optimizer"])
+            sched.load_state_dict(state["schedule"])
+            first, best, bad = int(state["epoch"]) + 1, float(state["best"]), int(state["bad"])
+            cfg.history[:] = list(state["history"])
+            rng.setstate(_rng_state(state["rng"]))
+        except (KeyError, IndexError, TypeError, ValueError, RuntimeError) as exc:
+            raise CheckpointError(str(state_file), "", f"expected the resume state of this training ({clip(str(exc), 160)}); "
+                                                       "delete the file to start afresh") from None
         print(f"resuming after epoch {first - 1} (best EM {best:.4f})", flush=True)
     # E_hall learns in its own phase: its parameters get no gradient here
     model: Any = DistributedDataParallel(net, find_unused_parameters=True) if world > 1 else net
@@ -433,13 +469,17 @@ def main(argv: Sequence[str] | None = None) -> int:
                     help="what the user phase trains: E_hall alone (command mode stays as it is) or the generator")
     ap.add_argument("--init", type=Path, default=None, help="fine-tune this checkpoint (keeps its vocabulary)")
     args = ap.parse_args(argv)
+    # every path before the work: an --out that cannot be written would lose the training at its end
+    writable_file(args.out, "--out")
+    init = checkpoint.load(args.init) if args.init is not None else None
+    dataset_folder(args.data, "--data", ("train",), generated=True)
     cfg = TrainConfig(data=args.data, out=args.out, epochs=args.epochs, hall_epochs=args.hall_epochs,
                       user_epochs=args.user_epochs, limit=args.limit, seed=args.seed, batch=args.batch,
                       resume=args.resume, lr=args.lr, init=args.init, cell=args.cell,
                       pretrained=args.pretrained, user_lr=args.user_lr, user_tunes=args.user_tunes,
                       threads=args.threads, **{k: getattr(args, k) for k in MODEL_FEATURES})
     keep_freed_memory()
-    metrics = train(cfg)
+    metrics = train(cfg, init)
     if not metrics:  # a DDP worker other than rank 0
         return 0
     print(f"val EM {metrics['val']['em']:.4f}, user-mode EM {metrics['val_user']['em']:.4f}, "

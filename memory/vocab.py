@@ -30,7 +30,8 @@ from memory.model import NO_MODIFIER, NO_POSITION, MemoryConfig
 PAD, UNK, SEP = 0, 1, 2
 #: (command, name) lexical matches kept at most: the training split's 190,594 pairs fit
 MAX_MEMOISED = 1_000_000
-_SPECIAL = ("<pad>", "<unk>", "<sep>")
+#: The ids 0, 1 and 2 (PAD, UNK, SEP): every vocabulary starts with them.
+SPECIAL = ("<pad>", "<unk>", "<sep>")
 _TOKEN = re.compile(r"[a-z0-9']+")
 
 
@@ -64,7 +65,7 @@ class Vocab:
         counts = Counter(w for t in texts for w in tokenize(t))
         known = {w for names in catalogue().values() for n in names for w in tokenize(n)}
         words = sorted(known | {w for w, c in counts.items() if c >= min_count})
-        return cls(_SPECIAL + tuple(words))
+        return cls(SPECIAL + tuple(words))
 
     def __len__(self) -> int:
         return len(self.words)

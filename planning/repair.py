@@ -16,8 +16,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-from core.errors import InputError
+from core.errors import InputError, expect_path, expect_type
 from core.language import VERB_OF_ACTION, Behaviour, as_behaviour
+from core.paths import writable_folder
 from core.ports import RepairResult, RepairStatus
 from core.reasons import Reason, ReasonKind
 from core.world import HANDS, World, as_world
@@ -37,14 +38,20 @@ class RepairPlanner:
     """Repairs failed behaviours with one engine (see `engines.ENGINES`)."""
 
     def __init__(self, engine: str = "pyperplan", *, timeout: float = DEFAULT_TIMEOUT_S,
-                 domain: HomeDomain | None = None, dump_pddl: Path | None = None) -> None:
+                 domain: HomeDomain | None = None, dump_pddl: str | Path | None = None) -> None:
+        """`dump_pddl`: a folder (str or `os.PathLike`) each repair problem is
+        written to, made and checked writable here rather than mid-repair."""
         if isinstance(timeout, bool) or not isinstance(timeout, int | float) or not 0 < timeout <= 3600:
             raise InputError("RepairPlanner", "timeout", f"expected seconds above 0 and at most 3600, got {timeout!r}")
+        expect_type(engine, str, "RepairPlanner", "engine", "a planning engine's name (str)")
+        if domain is not None:
+            expect_type(domain, HomeDomain, "RepairPlanner", "domain", "a planning.domain.HomeDomain or None")
         self.engine_name = engine
         self.engine = get_engine(engine)
         self.timeout = timeout
         self.domain = domain or load_domain()
-        self.dump_pddl = dump_pddl
+        self.dump_pddl = None if dump_pddl is None else \
+            writable_folder(expect_path(dump_pddl, "RepairPlanner", "dump_pddl"), "dump_pddl")
 
     def repair(self, world: World, behaviour: Behaviour | tuple[str, str, str],
                reason: Reason | None = None) -> RepairResult:
@@ -55,6 +62,9 @@ class RepairPlanner:
         """
         b = as_behaviour(behaviour)
         world = as_world(world, "RepairPlanner.repair")
+        if reason is not None:
+            expect_type(reason, Reason, "RepairPlanner.repair", "reason", "a core.reasons.Reason (the "
+                                                                          "internal simulator's) or None")
         start = time.perf_counter()
         with UP_LOCK:
             result = self._repair(learn(world, b, reason), b, reason, start)

@@ -74,6 +74,9 @@ RAW_FILES: dict[str, tuple[bytes, tuple[str, ...]]] = {
                    b"c: &c [*b,*b,*b,*b,*b,*b,*b,*b,*b,*b]\nd: &d [*c,*c,*c,*c,*c,*c,*c,*c,*c,*c]\n"
                    b"e: &e [*d,*d,*d,*d,*d,*d,*d,*d,*d,*d]\nf: [*e,*e,*e,*e,*e,*e,*e,*e,*e,*e]\n", ("aliases",)),
     "deep nesting": (b"a: " + b"[" * 3000 + b"]" * 3000 + b"\n", ("",)),
+    "a NUL byte": (b"name: a\nworld:\x00 x\n", ("NUL", "line 2")),
+    "a lone surrogate escape": (b'name: "toys \\ud800"\n', ("surrogate",)),
+    "too large": (b"name: a\n" + b"#" * 4_100_000 + b"\n", ("at most",)),
 }
 
 
@@ -89,6 +92,24 @@ def test_files_that_are_not_yaml_mappings(kind: str, command: str, tmp_path: Pat
     code, err = cli(argv, capsys)
     one_line(code, err, str(path), *words)
     assert "--behaviour" not in err[0]  # the file's fault, not the behaviour's
+
+
+@pytest.mark.parametrize("kind", ["fifo", "device", "folder"])
+@pytest.mark.parametrize("command", ["validate", "run", "repair"])
+def test_files_that_are_not_regular_files_are_refused_without_reading(kind: str, command: str, tmp_path: Path,
+                                                                        capsys: pytest.CaptureFixture[str]) -> None:
+    """A FIFO would block the read forever and a device never end: refused before opening."""
+    import os
+
+    if kind == "fifo":
+        path = tmp_path / "f.yaml"
+        os.mkfifo(path)
+    else:
+        path = Path("/dev/zero") if kind == "device" else tmp_path
+    argv = {"validate": ["validate", str(path)], "run": ["run", str(path)],
+            "repair": ["repair", "--world", str(path), "--behaviour", "milk grasp milk"]}[command]
+    code, err = cli(argv, capsys)
+    one_line(code, err, str(path), "expected a text file")
 
 
 # -- scenario fields ------------------------------------------------------------------
@@ -171,6 +192,68 @@ SCENARIO_EDITS: dict[str, tuple[Callable[[dict[str, Any]], object], str]] = {
     "expectation of a ghost": (lambda d: d["expect"].update(end=["in(ghost, toy box a)"]), "ghost"),
     "hand holds two": (lambda d: [obj(d, i).update(hand="left", on=None) for i in (0, 1)], "hand"),
     "name listed twice": (lambda d: obj(d, 1).update(name=obj(d)["name"]), "twice"),
+    # numbers: a bool is no number, infinity no time, and a seed is 32-bit and not negative
+    "seed negative": (lambda d: d.update(seed=-1), "seed"),
+    "seed past 32 bits": (lambda d: d.update(seed=2**40), "seed"),
+    "seed true": (lambda d: d.update(seed=True), "seed"),
+    "event at true": (lambda d: d["timeline"][0].update(at=True), "a number"),
+    "delay true": (lambda d: fault(d, {"remove": obj(d)["name"]}, after={"started": grasp(d)}, delay=True), "a number"),
+    "time limit true": (lambda d: d.update(time_limit=True), "time_limit"),
+    "time limit infinite": (lambda d: d.update(time_limit=math.inf), "time_limit"),
+    "time limit 1e300": (lambda d: d.update(time_limit=1e300), "time_limit"),
+    "quiet period infinite": (lambda d: d.update(quiet_period=math.inf), "quiet_period"),
+    "quiet period past the time limit": (lambda d: d.update(quiet_period=1e4), "quiet_period"),
+    "move to a bool spot": (lambda d: fault(d, {"move": obj(d)["name"], "to": [True, 0]}, at=1), "a number"),
+    "name empty": (lambda d: d.update(name=""), "name"),
+    "name blank": (lambda d: d.update(name="   "), "name"),
+    # where an object is and what state it is in: only what its category can be
+    "far above the table": (lambda d: obj(d).update(position=[0.45, 0.45, 50.0]), "height"),
+    "below the floor": (lambda d: obj(d).update(position=[0.45, 0.45, -1.0]), "height"),
+    "in a toy": (lambda d: obj(d, 3).update(on=None, **{"in": obj(d, 1)["name"]}), "holds nothing"),
+    "contains itself": (lambda d: obj(d, 3).update(contains=[obj(d, 3)["name"]]), "contains[0]"),
+    "contains the table": (lambda d: obj(d, 3).update(contains=["table"]), "contains[0]"),
+    "contents in a toy": (lambda d: obj(d).update(contains=[obj(d, 1)["name"]]), "holds nothing"),
+    "a watered toy": (lambda d: obj(d).update(watered=True), "watered"),
+    "a running toy box": (lambda d: obj(d, 3).update(running=True), "running"),
+    "a toasted toy": (lambda d: obj(d).update(toasted=True), "toasted"),
+    # names a behaviour, an expectation or a reader cannot tell apart or write
+    "name with a zero-width space": (lambda d: obj(d).update(name="blue square\u200b toy"), "U+200B"),
+    "name with a right-to-left mark": (lambda d: obj(d).update(name="\u202eblue square toy"), "U+202E"),
+    "name with a no-break space": (lambda d: obj(d).update(name="blue\xa0square toy"), "\\xa0"),
+    "name with a newline": (lambda d: obj(d).update(name="blue\nsquare toy"), "lower-case"),
+    "name of mixed scripts": (lambda d: obj(d).update(name="blue squ\u0430re toy"), "one script"),
+    "name with a comma": (lambda d: obj(d).update(name="blue, square toy"), "commas"),
+    "name with brackets": (lambda d: obj(d).update(name="blue (square) toy"), "brackets"),
+    "name holding a verb": (lambda d: obj(d).update(name="pour toy"), "verb"),
+    "name that is a verb": (lambda d: obj(d).update(name="grasp"), "verb"),
+    "name reserved for the button": (lambda d: obj(d).update(name="button"), "button"),
+    # behaviours and expectations of kinds their verb or predicate does not take
+    "user grasps a table": (lambda d: d["timeline"].append({"at": 1, "user": ["table grasp table"]}), "grasp"),
+    "user throws into a toy": (lambda d: d["timeline"].append(
+        {"at": 1, "user": [grasp(d), f"{obj(d)['name']} throw {obj(d, 1)['name']}"]}), "throw"),
+    "after a throw into a toy": (lambda d: fault(d, {"remove": obj(d, 2)["name"]},
+                                                 after={"started": f"{obj(d)['name']} throw {obj(d, 1)['name']}"}),
+                                 "after.started"),
+    "order of a pour from a toy": (lambda d: d["expect"]["run"].update(order=[f"{obj(d)['name']} pour toy box a"]),
+                                   "order[0]"),
+    "absent and in order": (lambda d: d["expect"]["run"].update(absent=[d["expect"]["run"]["order"][0]]), "absent"),
+    "expect in itself": (lambda d: d["expect"].update(end=[f"in({obj(d)['name']}, {obj(d)['name']})"]), "itself"),
+    "expect in a toy": (lambda d: d["expect"].update(end=[f"in({obj(d)['name']}, {obj(d, 1)['name']})"]), "no receptacle"),
+    "expect a watered box": (lambda d: d["expect"].update(end=["watered(toy box a)"]), "plant"),
+    "expect a toasted toy": (lambda d: d["expect"].update(end=[f"toasted({obj(d)['name']})"]), "bread"),
+    "expect the robot at a toy": (lambda d: d["expect"].update(end=[f"robot at({obj(d)['name']})"]), "table"),
+    "expect one toy in two boxes": (lambda d: d["expect"]["end"].append(f"in({obj(d, 1)['name']}, toy box b)"),
+                                    "one place"),
+    # the timeline's faults act on what is there at that moment
+    "add twice": (lambda d: [fault(d, {"add": "yellow arc toy", "category": "toy"}, at=t) for t in (1, 2)],
+                  "already there"),
+    "remove before the add": (lambda d: [fault(d, {"add": "yellow arc toy", "category": "toy"}, at=5),
+                                         fault(d, {"remove": "yellow arc toy"}, at=1)], "not there at 1"),
+    "move after the remove": (lambda d: [fault(d, {"remove": obj(d)["name"]}, at=1),
+                                         fault(d, {"move": obj(d)["name"], "onto": "table"}, at=2)], "not there at 2"),
+    "add the button": (lambda d: fault(d, {"add": "button", "category": "toy"}, at=1), "button"),
+    "add a bowl as a toy": (lambda d: fault(d, {"add": "bowl", "category": "toy"}, at=1), "catalogue"),
+    "add a name holding a verb": (lambda d: fault(d, {"add": "throw toy", "category": "toy"}, at=1), "verb"),
 }
 
 
@@ -181,6 +264,38 @@ def test_bad_scenario_fields(kind: str, tmp_path: Path, capsys: pytest.CaptureFi
     for argv in (["validate", str(path)], ["run", str(path), "--quiet"]):
         code, err = cli(argv, capsys)
         one_line(code, err, str(path), word)
+
+
+@pytest.mark.parametrize("hands, word", [([], "hands"), (["left", "left"], "hands")])
+def test_an_obstruction_blocks_some_hand_each_once(hands: list[str], word: str, tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    data = parse_yaml(OBSTRUCTION.read_text(encoding="utf-8"))
+    data["obstructions"][0]["hands"] = hands
+    path = tmp_path / "w.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    code, err = cli(["repair", "--world", str(path)], capsys)
+    one_line(code, err, str(path), word)
+
+
+@pytest.mark.parametrize("report, word", [
+    ({}, "empty object"),
+    ({"scenario": "x", "success": "yes", "expectations": []}, "success"),
+    ({"scenario": "x", "success": True, "expectations": "none"}, "expectations"),
+    ({"scenario": "x", "success": True, "expectations": [{"expectation": "hands empty"}]}, "expectations[0]"),
+    ({"scenario": "x", "success": True, "time_share": {"physics": "half"}}, "time_share"),
+    ({"success": True}, "scenario and success"),
+])
+def test_a_damaged_run_report_is_refused_not_drawn(report: dict[str, Any], word: str, tmp_path: Path,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    """A page drawn from a damaged report.json would show a verdict the run never had."""
+    import json
+
+    (tmp_path / "events.jsonl").write_text(json.dumps({"t": 0.0, "kind": "gaze", "text": "ahead"}) + "\n",
+                                           encoding="utf-8")
+    (tmp_path / "report.json").write_text(json.dumps(report), encoding="utf-8")
+    code, err = cli(["report", str(tmp_path)], capsys)
+    one_line(code, err, "report.json", word)
+    assert not (tmp_path / "report.html").exists()
 
 
 def test_validate_checks_every_file_given(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -226,6 +341,14 @@ def test_validate_checks_every_file_given(tmp_path: Path, capsys: pytest.Capture
     (["memory", "ask", "water", "--objects", "pot", "--checkpoint", str(ROOT / "missing.pt")], "no such checkpoint"),
     (["memory", "ask", "--objects", "pot"], "expected a command"),
     (["no-such-command"], "invalid choice"),
+    (["run", str(TOYS), "--out", ""], "empty name"),
+    (["run", str(TOYS), "--video", " "], "empty name"),
+    (["dot", "--out", ""], "empty name"),
+    (["repair", "--world", str(OBSTRUCTION), "--dump-pddl", ""], "empty name"),
+    (["batch", str(TOYS), "--out", ""], "empty name"),
+    (["repair", "--world", str(OBSTRUCTION), "--behaviour", "bowl wait bowl"], "wait"),
+    (["repair", "--world", str(OBSTRUCTION), "--behaviour", "pepper throw bowl"], "throw"),
+    (["repair", "--world", str(OBSTRUCTION), "--behaviour", "button grasp button"], "button"),
 ])
 def test_bad_arguments(argv: list[str], word: str, capsys: pytest.CaptureFixture[str]) -> None:
     code, err = cli(argv, capsys)

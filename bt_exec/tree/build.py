@@ -39,10 +39,13 @@ from bt_exec.tree.perceive import Perceive
 from bt_exec.tree.repairing import GiveUp, Repair, RepairLimit
 from bt_exec.tree.robot_turn import CheckNext, Execute, HasNext
 from bt_exec.tree.turn_taking import InferIntent, UsersTurn, WatchUser
+from core.errors import expect_type
 
 
 def build_tree(settings: Settings | None = None) -> Sequence:
     """The executive's tree; `settings.max_repairs` bounds the repairs of one behaviour."""
+    if settings is not None:
+        expect_type(settings, Settings, "build_tree", "settings", "a bt_exec.Settings or None")
     limit = (settings or Settings()).max_repairs
     recovery = Selector("Recovery", memory=False,
                         children=[RepairLimit(f"At most {limit} repairs", Repair("Repair"), limit), GiveUp("Give up")])

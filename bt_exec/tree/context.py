@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from bt_exec import keys
 from bt_exec.eventlog import EventLog
 from bt_exec.scheduler import TaskScheduler
+from core.errors import expect_int, expect_real, expect_type
 from core.jobs import SimTimeExecutor
 from core.language import Behaviour
 from core.ports import MemoryPort, RepairPort, RobotPort, SimulatorPort
@@ -23,6 +24,14 @@ class Settings:
     repair_timeout: float = 2.0
     #: Repairs of one behaviour before the robot gives up on it.
     max_repairs: int = 3
+
+    def __post_init__(self) -> None:
+        """Checked once here: a negative quiet period or repair count would
+        make a tree that runs but never behaves as asked."""
+        expect_real(self.quiet_period, "Settings", "quiet_period", low=0, high=3600)
+        expect_type(self.repair_engine, str, "Settings", "repair_engine", "a planning engine's name (str)")
+        expect_real(self.repair_timeout, "Settings", "repair_timeout", low=0, high=3600, above=True)
+        expect_int(self.max_repairs, "Settings", "max_repairs", low=0, high=1000)
 
 
 @dataclass
