@@ -42,3 +42,14 @@ def world(objects: list[dict[str, object]], tables: tuple[str, ...] = ("table",)
           obstructions: list[dict[str, object]] | None = None) -> World:
     return World.from_dict({"tables": list(tables), "robot": {"at": at}, "objects": objects,
                             "obstructions": obstructions or []})
+
+
+def cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, list[str]]:
+    """The exit code and stderr's lines of `bt-exec argv`, in this process."""
+    from bt_exec.cli import main
+
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse's usage errors
+        code = int(exc.code or 0)
+    return code, capsys.readouterr().err.strip().splitlines()

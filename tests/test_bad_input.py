@@ -15,19 +15,11 @@ import yaml
 from bt_exec.cli import EXIT_BAD_INPUT, main
 from core.errors import BtExecError
 from core.yamlio import parse_yaml
+from tests.conftest import cli
 
 ROOT = Path(__file__).resolve().parents[1]
 OBSTRUCTION = ROOT / "scenarios" / "worlds" / "obstruction.yaml"
 TOYS = ROOT / "scenarios" / "toys.yaml"
-
-
-def cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, list[str]]:
-    """The exit code and stderr's lines of `bt-exec argv`, in this process."""
-    try:
-        code = main(argv)
-    except SystemExit as exc:  # argparse's usage errors
-        code = int(exc.code or 0)
-    return code, capsys.readouterr().err.strip().splitlines()
 
 
 def one_line(code: int, err: list[str], *words: str) -> None:

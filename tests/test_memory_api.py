@@ -16,7 +16,6 @@ from typing import Any
 import pytest
 import torch
 
-from bt_exec.cli import main
 from core.language import parse_sequence
 from memory import EpisodicMemory, checkpoint
 from memory.checkpoint import DEFAULT_CHECKPOINT, CheckpointError, CheckpointPathError
@@ -36,6 +35,7 @@ from memory.scoring import evaluate
 from memory.splitfiles import DatasetError, read_pairs
 from memory.train import TrainConfig, load_examples, train
 from memory.user_text import parse_user
+from tests.conftest import cli
 
 
 @pytest.fixture(scope="module")
@@ -479,14 +479,6 @@ def test_a_plan_longer_than_the_memory_can_write_is_refused_not_cut_short(mem: E
         mem.from_command("sort the toys", ["red arc toy"] * 40 + ["toy box a"])
 
 
-def _cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, list[str]]:
-    try:
-        code = main(argv)
-    except SystemExit as exc:  # argparse's usage errors
-        code = int(exc.code or 0)
-    return code, capsys.readouterr().err.strip().splitlines()
-
-
 @pytest.mark.parametrize(("argv", "expected"), [
     (["sort the toys", "--objects", "bowl, cereal box", "--user", "cereal box grasp cereal box"], ["--user", "not both"]),
     (["--objects", "bowl", "--user", "grasp grasp grasp"], ["--user: 'grasp' (word 1) has no subject before it"]),
@@ -504,7 +496,7 @@ def _cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, list
         "one name between verbs", "100k characters", "empty", "beam 100000", "beam 0"])
 def test_memory_ask_refuses_bad_input_in_one_line(argv: list[str], expected: list[str],
                                                   capsys: pytest.CaptureFixture[str]) -> None:
-    code, err = _cli(["memory", "ask", *argv], capsys)
+    code, err = cli(["memory", "ask", *argv], capsys)
     assert code == 2 and len(err) == 1 and len(err[0]) < 500, (code, err)
     assert all(e in err[0] for e in expected), err[0]
 
@@ -512,7 +504,7 @@ def test_memory_ask_refuses_bad_input_in_one_line(argv: list[str], expected: lis
 def test_memory_ask_with_a_bad_checkpoint_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     for seed in range(3):  # random bytes fail in the unpickler in more than one way
         (tmp_path / "junk.pt").write_bytes(random.Random(seed).randbytes(512))
-        code, err = _cli(["memory", "ask", "sort the toys", "--objects", "red arc toy", "--checkpoint",
+        code, err = cli(["memory", "ask", "sort the toys", "--objects", "red arc toy", "--checkpoint",
                           str(tmp_path / "junk.pt")], capsys)
         assert code == 2 and err == [f"bt-exec: error: {tmp_path / 'junk.pt'}: not a readable checkpoint (not a torch "
                                      "file of tensors and plain data; torch.load(weights_only=True) refused it)"], err
@@ -537,7 +529,7 @@ def test_training_checks_its_paths_and_init_before_any_work(kind: str, expected:
     (tmp_path / "junk.pt").write_bytes(os.urandom(256))
     argv = {"--out under a file": ["--out", str(a_file / "m.pt")], "--out a folder": ["--out", str(tmp_path)],
             "--data a file": ["--data", str(a_file)], "--init a bad checkpoint": ["--init", str(tmp_path / "junk.pt")]}[kind]
-    code, err = _cli(["memory", "train", "--data", str(data), "--out", str(tmp_path / "m.pt"), *argv], capsys)
+    code, err = cli(["memory", "train", "--data", str(data), "--out", str(tmp_path / "m.pt"), *argv], capsys)
     assert code == 2 and len(err) == 1 and expected in err[0], err
     assert not data.exists()  # no dataset generated, no training begun
 
@@ -565,7 +557,7 @@ def test_evaluation_checks_its_splits_and_data_before_the_checkpoint(argv: list[
                                                                      capsys: pytest.CaptureFixture[str]) -> None:
     (tmp_path / "a_file").write_text("not a dataset")
     argv = [a.format(a_file=tmp_path / "a_file", missing=tmp_path / "missing") for a in argv]
-    code, err = _cli(["memory", "eval", "--out", str(tmp_path / "out"), *argv], capsys)
+    code, err = cli(["memory", "eval", "--out", str(tmp_path / "out"), *argv], capsys)
     assert code == 2 and len(err) == 1 and expected in err[0], err
     assert f"--out {tmp_path / 'a_file'}" not in err[0]  # no advice that would be refused in its turn
 
