@@ -398,8 +398,8 @@ def set_down_spot(scene: Scene, action: GroundAction, rng: np.random.Generator) 
     x = args[0]
     if name not in SET_DOWNS:
         return None
-    chosen = scene.spot_chosen.get(x)
-    if chosen is not None and _free(scene, chosen, x) and not _vetoed(scene, x, chosen):
+    chosen = _still_chosen(scene, x)
+    if chosen is not None:
         return chosen
     if name == "locate-back":
         a = scene.attrs[x]
@@ -415,10 +415,16 @@ def carry_spot(scene: Scene, action: GroundAction, rng: np.random.Generator) -> 
     check accepted while it is still free, else above a free spot in easy
     reach on the hand's side, never one the arm already failed at."""
     x = action.args[0]
-    chosen = scene.spot_chosen.get(x)
-    if chosen is not None and _free(scene, chosen, x) and not _vetoed(scene, x, chosen):
+    chosen = _still_chosen(scene, x)
+    if chosen is not None:
         return chosen
     return _table_spot(scene, x, action.args[2], rng, hand=action.hand)
+
+
+def _still_chosen(scene: Scene, x: str) -> tuple[float, float] | None:
+    """The spot the geometric check accepted for `x`, while it is free and not vetoed."""
+    chosen = scene.spot_chosen.get(x)
+    return chosen if chosen is not None and _free(scene, chosen, x) and not _vetoed(scene, x, chosen) else None
 
 
 #: The actions that take the held object to a table spot of their own choosing.
