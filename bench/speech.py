@@ -38,8 +38,8 @@ def commands(n: int, seed: int = 0) -> list[tuple[str, tuple[str, ...], tuple[tu
     """(command, objects, plan, split) for `n` speakable commands, half iid, half held-out phrasing."""
     import pocketsphinx
 
+    from core.words import tokenize
     from memory.dataset import generate
-    from memory.vocab import tokenize
 
     lookup = pocketsphinx.Decoder(lm=None, loglevel="FATAL")
     out: list[tuple[str, tuple[str, ...], tuple[tuple[str, str, str], ...], str]] = []
@@ -89,9 +89,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         raise SystemExit("bench/speech.py needs espeak-ng: apt-get install espeak-ng")
     import torch
 
+    from core.words import tokenize
     from memory import EpisodicMemory
     from memory.speech import Recognizer
-    from memory.vocab import tokenize
 
     torch.set_num_threads(1)
     mem = EpisodicMemory.load()

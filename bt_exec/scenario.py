@@ -34,6 +34,7 @@ from core.cli_types import MAX_SEED
 from core.errors import BehaviourError, InputError, expect_path, expect_type
 from core.faults import Fault, FaultKind
 from core.language import Behaviour, parse_behaviour
+from core.words import command_problem
 from core.world import MAX_COORDINATE, World, canonical_name, dangling_reference, kinds_of, name_problem, type_problem
 from core.yamlio import Yaml12Loader, load_yaml, read_text
 
@@ -217,8 +218,8 @@ class TimelineEvent(_Strict):
         given = [k for k in ("command", "user", "disturbance") if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError(f"expected exactly one of command, user, disturbance; got {', '.join(given) or 'none'}")
-        if isinstance(self.command, str) and not re.search(r"[^\W_]", self.command):
-            raise ValueError("expected a command with words")
+        if isinstance(self.command, str) and (problem := command_problem(self.command)) is not None:
+            raise ValueError(f"command: {problem}")
         for text in self.user or []:
             try:
                 parse_behaviour(text)

@@ -13,9 +13,10 @@ from typing import Any
 import numpy as np
 import torch
 
+from core.words import tokenize
 from memory.errors import MemoryArgumentError, MemoryInputError
 from memory.model import CELLS, MemoryConfig
-from memory.vocab import SPECIAL, tokenize
+from memory.vocab import SPECIAL
 
 
 class CheckpointError(MemoryInputError):

@@ -23,12 +23,13 @@ import torch
 
 from core.errors import BehaviourError, clip
 from core.language import ALWAYS_KNOWN, Behaviour, as_behaviour
+from core.words import command_problem
 from memory import checkpoint
 from memory.dataset import MAX_OBJECTS
 from memory.errors import MemoryArgumentError, MemoryInputError
 from memory.model import EpisodicNet
 from memory.scoring import Example, decode
-from memory.vocab import Vocab, tokenize
+from memory.vocab import Vocab
 
 
 class EmptyCommandError(MemoryInputError):
@@ -100,11 +101,10 @@ def _objects(objects: Iterable[str], where: str) -> tuple[str, ...]:
 def _command(command: str, where: str, field: str = "command") -> str:
     if not isinstance(command, str):
         raise MemoryArgumentError(where, field, f"expected the command as a string, got {_type_name(command)}")
-    if not tokenize(command):
-        if any(c.isalpha() for c in command):
-            raise UnsupportedScriptError(where, field, f"the command {command[:60]!r} has no words in Latin letters; "
-                                                       "the memory reads English commands")
-        raise EmptyCommandError(where, field, f"the command {command[:60]!r} has no words")
+    problem = command_problem(command)
+    if problem is not None:
+        kind = UnsupportedScriptError if any(c.isalpha() for c in command) else EmptyCommandError
+        raise kind(where, field, problem)
     return command
 
 

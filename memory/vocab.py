@@ -9,8 +9,6 @@ object names come from the list and are pointed at, never generated.
 
 from __future__ import annotations
 
-import re
-import unicodedata
 import zlib
 from collections import Counter
 from collections.abc import Callable, Iterable, Sequence
@@ -24,6 +22,7 @@ from torch import Tensor
 from core.catalogue import catalogue
 from core.errors import BehaviourError
 from core.language import MEMORY_VERBS, Behaviour
+from core.words import tokenize
 from memory.grammar import BUTTON, EOS, N_FIXED, TABLE
 from memory.model import NO_MODIFIER, NO_POSITION, MemoryConfig
 
@@ -32,17 +31,6 @@ PAD, UNK, SEP = 0, 1, 2
 MAX_MEMOISED = 1_000_000
 #: The ids 0, 1 and 2 (PAD, UNK, SEP): every vocabulary starts with them.
 SPECIAL = ("<pad>", "<unk>", "<sep>")
-_TOKEN = re.compile(r"[a-z0-9']+")
-
-
-def tokenize(text: str) -> list[str]:
-    """Lower-case words of Latin letters and digits; accents are dropped
-    ("café" reads "cafe"), other scripts are not words here."""
-    if not text.isascii():
-        text = "".join(c for c in unicodedata.normalize("NFKD", text) if not unicodedata.combining(c))
-    return _TOKEN.findall(text.lower())
-
-
 #: n-gram lengths of the character fallback; `<` and `>` mark the word's ends
 NGRAM_SIZES = (3, 4)
 

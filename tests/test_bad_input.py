@@ -108,6 +108,7 @@ def test_files_that_are_not_regular_files_are_refused_without_reading(kind: str,
 SCENARIO_EDITS: dict[str, tuple[Callable[[dict[str, Any]], object], str]] = {
     "command of punctuation": (lambda d: d["timeline"][0].update(command="?!..."), "words"),
     "command empty": (lambda d: d["timeline"][0].update(command="   "), "words"),
+    "command in another script": (lambda d: d["timeline"][0].update(command="Сделай мне кофе"), "Latin letters"),
     "command not text": (lambda d: d["timeline"][0].update(command=["a"]), "timeline[0].command"),
     "event at negative time": (lambda d: d["timeline"][0].update(at=-1), "timeline[0]"),
     "event at NaN": (lambda d: d["timeline"][0].update(at=math.nan), "timeline[0]"),
