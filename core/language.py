@@ -61,12 +61,15 @@ class Verb:
     #: catalogue has unknown affordances and fits anywhere.
     subject_takes: tuple[str, ...] = ("graspable",)
     object_takes: tuple[str, ...] = ()
+    #: The subject must be in a hand (grasped before, not yet let go): a
+    #: user's prefix that pours what it never grasped is no observation.
+    held: bool = True
 
 
 #: Every verb, in the contract's order, then the project's additions.
 _TO = ("receptacle", "place", "box", "appliance", "support", "table")  # where a held object can be taken
 VERB_DECLARATIONS: tuple[Verb, ...] = (
-    Verb("grasp", True, ("grasp",)),
+    Verb("grasp", True, ("grasp",), held=False),
     Verb("move", False, ("move-to-item", "move-to-table"), object_takes=_TO),
     Verb("pour", False, ("pour", "water"), subject_affordance="pourable", achieves="applied",
          subject_takes=("pourable",), object_takes=("receptacle",)),
@@ -78,12 +81,12 @@ VERB_DECLARATIONS: tuple[Verb, ...] = (
     Verb("locate", False, ("locate-on", "locate-at-place", "locate-table", "locate-back"), gaze="hand",
          achieves="on", object_takes=("self", *_TO)),
     Verb("release", True, ("release",), ends_part=True, gaze="hand", achieves="hand"),
-    Verb("push", True, ("push",), achieves="unknown", subject_takes=("button",)),
-    Verb("wait", True, ("wait",), achieves="unknown", subject_takes=("appliance",)),
+    Verb("push", True, ("push",), achieves="unknown", subject_takes=("button",), held=False),
+    Verb("wait", True, ("wait",), achieves="unknown", subject_takes=("appliance",), held=False),
     Verb("throw", False, ("throw",), ends_part=True, achieves="inside", subject_takes=("toy",),
          object_takes=("box",)),
     #: `T go T` drives the base to table T.  Only repair produces it.
-    Verb("go", True, ("go",), gaze="ahead", contract=False),
+    Verb("go", True, ("go",), gaze="ahead", contract=False, held=False),
     # a verb added here takes `memory=False` until the memory is retrained with it
 )
 VERB: Mapping[str, Verb] = MappingProxyType({v.name: v for v in VERB_DECLARATIONS})
@@ -273,6 +276,27 @@ def split_parts(seq: Sequence[Behaviour]) -> list[tuple[Behaviour, ...]]:
     if current:
         parts.append(tuple(current))
     return parts
+
+
+def unheld_use(seq: Sequence[Behaviour]) -> tuple[int, str] | None:
+    """The first behaviour of `seq` that uses an object not in a hand (never
+    grasped before it, or let go since: released, thrown, put in), with
+    why; None when every use follows its grasp.  A sequence read from a
+    person starts with empty hands."""
+    held: set[str] = set()
+    let_go: dict[str, Behaviour] = {}
+    for i, b in enumerate(seq):
+        verb = VERB[b.verb]
+        if verb.held and b.subject not in held:
+            why = f"'{b.subject}' was let go by '{let_go[b.subject]}'" if b.subject in let_go \
+                else f"no behaviour before it grasped '{b.subject}'"
+            return i, f"'{b}' needs '{b.subject}' in a hand, but {why}; expected '{b.subject} grasp {b.subject}' first"
+        if b.verb == "grasp":
+            held.add(b.subject)
+        elif verb.achieves in ("hand", "inside"):
+            held.discard(b.subject)
+            let_go[b.subject] = b
+    return None
 
 
 def user_first(objects: Sequence[str], handled: Sequence[Sequence[Behaviour]]) -> tuple[str, ...]:

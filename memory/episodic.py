@@ -22,7 +22,7 @@ from typing import Any
 import torch
 
 from core.errors import BehaviourError, clip
-from core.language import ALWAYS_KNOWN, Behaviour, as_behaviour
+from core.language import ALWAYS_KNOWN, Behaviour, as_behaviour, unheld_use
 from core.words import command_problem
 from memory import checkpoint
 from memory.dataset import MAX_OBJECTS
@@ -229,6 +229,9 @@ class EpisodicMemory:
                                                                  "not in the object list")
         if not prefix:
             raise PrefixError(where, "behaviours", "no user behaviours given; use from_command for a spoken command")
+        unheld = unheld_use(prefix)
+        if unheld is not None:
+            raise PrefixError(where, f"behaviours[{unheld[0]}]", unheld[1])
         with torch.inference_mode():
             ((plan, _, ended),) = decode(self.net, self.vocab, [Example("", names, (), prefix=tuple(prefix))],
                                          mode="hall", constrained=self.constrained, beam=self.beam, typed=self.typed)

@@ -9,7 +9,7 @@ from collections.abc import Sequence
 from itertools import pairwise
 
 from core.errors import BehaviourError, clip
-from core.language import ALWAYS_KNOWN, ONE_OBJECT_VERBS, VERBS, Behaviour, parse_sequence
+from core.language import ALWAYS_KNOWN, ONE_OBJECT_VERBS, VERBS, Behaviour, parse_sequence, unheld_use
 from memory.episodic import PrefixError
 
 
@@ -35,6 +35,9 @@ def parse_user(text: str, objects: Sequence[str], source: str = "--user", listed
         for n in b.names:
             if n not in known:
                 raise PrefixError(source, "", f"'{n}' (in '{b}') is not in {listed}")
+    unheld = unheld_use(behaviours)
+    if unheld is not None:
+        raise PrefixError(source, "", f"behaviour {unheld[0] + 1}: {unheld[1]}")
     return behaviours
 
 

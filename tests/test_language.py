@@ -2,7 +2,7 @@ from __future__ import annotations
 
 import pytest
 
-from core.language import make_behaviour, sequence_text, user_first
+from core.language import make_behaviour, sequence_text, unheld_use, user_first
 from memory import Behaviour, BehaviourError, catalogue, categories_of, parse_behaviour, parse_sequence
 
 
@@ -66,3 +66,18 @@ def test_user_first_puts_what_the_user_handled_first_and_keeps_repeats() -> None
     cup = parse_sequence("red arc toy grasp red arc toy red arc toy move table", [*objects, "table"])
     assert user_first(objects, [cup]) == ("red arc toy", "toy box a", "bowl", "cereal box", "red arc toy",
                                           "milk carton")
+
+
+def test_a_use_needs_the_object_in_a_hand() -> None:
+    """A person's behaviours start with empty hands: pouring what was never
+    grasped, or after letting it go, is no observation."""
+    seq = parse_sequence("cereal box grasp cereal box, cereal box pour bowl, cereal box release cereal box, "
+                         "cereal box pour bowl", ["cereal box", "bowl"])
+    assert unheld_use(seq[:3]) is None
+    found = unheld_use(seq)
+    assert found is not None and found[0] == 3 and "let go by 'cereal box release cereal box'" in found[1]
+    toast = parse_sequence("bread grasp bread, bread locate toaster, bread put toaster, button push button, "
+                           "toaster wait toaster, bread grasp bread", ["bread", "toaster"])
+    assert unheld_use(toast) is None  # the button and the appliance are not held
+    found = unheld_use(parse_sequence("red arc toy throw toy box a", ["red arc toy", "toy box a"]))
+    assert found is not None and found[0] == 0 and "no behaviour before it grasped" in found[1]

@@ -104,6 +104,7 @@ def test_plans_name_only_listed_objects(mem: EpisodicMemory) -> None:
     (lambda m: m.from_user_behaviors([("cup", "fly", "cup")], ["cup"]), PrefixError),
     (lambda m: m.from_user_behaviors([("mug", "grasp", "mug")], ["cup"]), PrefixError),
     (lambda m: m.from_user_behaviors([], ["cup"]), PrefixError),
+    (lambda m: m.from_user_behaviors([("cup", "release", "cup")], ["cup"]), PrefixError),
 ])
 def test_bad_input_is_an_episodic_memory_error(mem: EpisodicMemory, call: object, error: type) -> None:
     with pytest.raises(error) as exc:
@@ -490,10 +491,12 @@ def test_a_plan_longer_than_the_memory_can_write_is_refused_not_cut_short(mem: E
     (["--objects", "bowl, cereal box", "--user", "cereal box grasp cereal box move bowl"], ["only 'cereal box' stands"]),
     (["--objects", "bowl", "--user", "bowl " * 20_000], ["--user: expected behaviours 'subject verb object'"]),
     (["--objects", "bowl", "--user", ""], ["--user: expected the user's behaviours"]),
+    (["--objects", "bowl, cereal box", "--user", "cereal box release cereal box"],
+     ["--user: behaviour 1: 'cereal box release cereal box' needs 'cereal box' in a hand"]),
     (["sort the toys", "--objects", "red arc toy", "--beam", "100000"], ["--beam", "from 1 to 64"]),
     (["sort the toys", "--objects", "red arc toy", "--beam", "0"], ["--beam", "from 1 to 64"]),
 ], ids=["command and --user", "no subject", "an unknown name", "short form", "two verbs", "an unknown half",
-        "one name between verbs", "100k characters", "empty", "beam 100000", "beam 0"])
+        "one name between verbs", "100k characters", "empty", "released, never grasped", "beam 100000", "beam 0"])
 def test_memory_ask_refuses_bad_input_in_one_line(argv: list[str], expected: list[str],
                                                   capsys: pytest.CaptureFixture[str]) -> None:
     code, err = cli(["memory", "ask", *argv], capsys)
