@@ -223,9 +223,14 @@ class Disturber:
         self.recognizer.forget_hold(name)
 
     def _below_hand(self, name: str) -> tuple[float, float, float]:
-        """Upright on the table under where it was (the nearest free spot), or on the floor."""
+        """Upright on what is under where it was: into an open box or onto a
+        tray it falls over and fits in, else the nearest free spot on the
+        table, or the floor."""
         s = self.live
         x, y, _ = s.position(name)
+        held = self._holder_below(name)
+        if held is not None:
+            return held
         table = s.table_at(x, y)
         if table is None:
             return self._floor_spot(name)
@@ -233,6 +238,35 @@ class Disturber:
         if spot is None:
             return self._floor_spot(name)
         return (spot[0], spot[1], TABLE_TOP + s.shapes[name].half[2] + 0.002)
+
+    def _holder_below(self, name: str) -> tuple[float, float, float] | None:
+        """Where `name` lands in the open box or on the flat object (a tray)
+        right below it, when its footprint fits there and no other object
+        stands in the way; None when none is below."""
+        s = self.live
+        x, y, _ = s.position(name)
+        mine = s.shapes[name]
+        r = math.hypot(mine.half[0], mine.half[1])
+        for other, (ox, oy, oz), shape in s.standing((name,)):
+            inner = shape.kind == "open box"
+            if not (inner or category(s.attrs[other].category).flat):
+                continue
+            yaw = p.getEulerFromQuaternion(s.pose(other)[1])[2]
+            c, n = math.cos(yaw), math.sin(yaw)
+            lx, ly = c * (x - ox) + n * (y - oy), -n * (x - ox) + c * (y - oy)  # in the holder's frame
+            if abs(lx) > shape.half[0] or abs(ly) > shape.half[1]:
+                continue  # not over it
+            wall = shape.wall if inner else 0.0
+            room = (shape.half[0] - wall - mine.half[0], shape.half[1] - wall - mine.half[1])
+            if min(room) < 0:
+                continue  # does not fit: it falls beside
+            lx, ly = max(-room[0], min(room[0], lx)), max(-room[1], min(room[1], ly))
+            xy = (ox + c * lx - n * ly, oy + n * lx + c * ly)
+            if not s.is_free(xy, r - 0.015, (name, other)):
+                continue
+            z = oz - shape.half[2] + wall if inner else top(s, other)
+            return (xy[0], xy[1], z + mine.half[2] + 0.002)
+        return None
 
     def _floor_spot(self, name: str) -> tuple[float, float, float]:
         """Beside the end of the nearest table, on the floor."""
@@ -259,6 +293,9 @@ class Disturber:
         x, y, _ = s.position(name)
         if name in self.floored:
             return f" (it lies on the floor at [{x:.2f}, {y:.2f}])"
+        box = s.inside_of(name)
+        if box is not None:
+            return f" (it is in {box})"
         table = s.table_at(x, y)
         under = sorted(supports_of(s, name)) or ([table.name] if table is not None else [])
         return f" (it stands on {', '.join(under)})" if under else ""

@@ -63,7 +63,7 @@ def test_an_object_appears_in_the_approach_corridor_and_progress_events_fire_onc
     faults = runner.log.of("disturbance")
     assert [e["text"] for e in faults] == [
         "yellow arc toy (toy) appears at [0.450, -0.250] on table",
-        "red triangle toy moved onto toy box c (it stands on toy box c)"], faults
+        "red triangle toy moved onto toy box c (it is in toy box c)"], faults
     lost = [e for e in report.expectations if e.get("check") == "nothing lost"]
     assert lost and all(e["ok"] for e in lost), lost
     assert "red triangle toy throw toy box a" in report.behaviours_executed
@@ -97,3 +97,58 @@ def test_a_second_command_mid_task_never_undoes_work(memory: MemoryPort) -> None
     dropped = [e for e in runner.ctx.scheduler.events if str(e.kind) == "dropped"]
     assert any("already done" in e.detail for e in dropped) and any("in progress" in e.detail for e in dropped), \
         [e.detail for e in dropped]
+
+
+@pytest.mark.parametrize(("holder", "category", "over", "lands"), [
+    ("toy box a", "toy box", (0.55, -0.3), "in toy box a"),   # an open box below: it falls in
+    ("tray", "place", (0.55, -0.3), "on tray"),               # a tray below: onto it
+    ("toy box a", "toy box", (0.55, 0.1), "on table"),        # beside the box: onto the table
+])
+def test_a_dropped_object_lands_on_what_is_below_the_hand(holder: str, category: str, over: tuple[float, float],
+                                                          lands: str) -> None:
+    """Not the nearest free spot of the table whatever is below: an object
+    let go over a box behind which it would be hidden lands in the box."""
+    from core.faults import Fault, FaultKind
+    from robot.controller import RobotController
+    from tests.conftest import world
+
+    w = world([{"name": "red arc toy", "category": "toy", "on": "table", "position": [0.45, 0.3, 0.75]},
+               {"name": holder, "category": category, "on": "table", "position": [0.55, -0.3, 0.75]}])
+    c = RobotController(w)
+    try:
+        c.live.attach("right", "red arc toy")
+        c.live.set_pose("red arc toy", (*over, 0.95), (0.0, 0.0, 0.0, 1.0))
+        said = c.disturber.apply(Fault(FaultKind.DROP, "red arc toy"))
+        assert said.endswith(f"({'it is' if lands.startswith('in') else 'it stands'} {lands})"), said
+        assert "right" not in c.live.held
+        c.step()
+        box = c.live.inside_of("red arc toy")
+        assert (box == holder) == lands.startswith("in"), (said, c.live.position("red arc toy"))
+    finally:
+        c.close()
+
+
+def test_looking_around_from_a_moved_base_also_looks_from_the_stand_pose() -> None:
+    """With the base moved toward and along the table, the arm at rest
+    hides the table's near corner on the other side; the look over the
+    tables that follows a failure also looks from the stand pose, so an
+    object that slipped there is found, and the base stays where it was."""
+    from robot.controller import RobotController
+    from tests.conftest import world
+
+    toy = "red triangle toy"
+    w = world([{"name": toy, "category": "toy", "on": "table", "position": [0.587, -0.518, 0.75]},
+               {"name": "toy box a", "category": "toy box", "on": "table", "position": [0.92, 0.0, 0.75]}])
+    c = RobotController(w)
+    try:
+        robot, table = c.live.robot, c.live.current_table()
+        moved = (*table.to_world(0.24, 0.2), robot.pose[2])
+        robot.place(moved)
+        c.perception.seen.clear()
+        robot.look_at(c.live.position(toy))
+        assert toy not in c.perception.look()  # hidden from here, even looked at
+        c.perception.look_around()
+        assert toy in c.perception.seen and toy in c.perception.known()
+        assert robot.pose == moved and c.live.base_shift() == (0.24, 0.2)
+    finally:
+        c.close()
