@@ -34,7 +34,6 @@ sys.path.insert(0, str(ROOT))
 
 from core.jobs import SWITCH_INTERVAL_S  # noqa: E402
 from core.world import Hand, World  # noqa: E402
-from robot.execution import TURNS, turned  # noqa: E402
 from robot.geometry import grasp_for  # noqa: E402
 from robot.kinematics import solve_ik  # noqa: E402
 from robot.motion import (  # noqa: E402
@@ -45,6 +44,7 @@ from robot.motion import (  # noqa: E402
     get_extend_fn,
     get_sample_fn,
 )
+from robot.primitive_planning import TURNS, turned  # noqa: E402
 from robot.scene import Scene  # noqa: E402
 
 TARGETS = [("milk carton", "milk"), ("cereal box", "cereal"), ("blue bottle", "container"), ("orange juice", "drink"),
@@ -161,7 +161,7 @@ def main() -> None:
             free = get_collision_fn(scene, hand)
             g = grasp_for(scene, target)
             goal = None
-            for turn in TURNS:  # the goal as the executive picks it (robot/execution.py)
+            for turn in TURNS:  # the goal as the executive picks it (robot/primitive_planning.py)
                 orn = g.orn if turn == 0.0 else turned(g.orn, turn)
                 goal = solve_ik(scene.robot, hand, g.pre, orn, seeds=10, collision_fn=free,
                                 rng=np.random.default_rng(qi))

@@ -18,10 +18,11 @@ from core.ports import ExecStatus, SimulatorPort
 from core.reasons import Reason, ReasonKind
 from core.world import HANDS, Hand, World
 from robot.disturb import Disturber
-from robot.execution import CONTROL_DT, SUBSTEPS, Execution, Planning
+from robot.execution import Execution
 from robot.feasibility import ArmFeasibility
 from robot.geometry import top
 from robot.perception import Perception, in_view, read_world
+from robot.primitive_planning import CONTROL_DT, SUBSTEPS, Planning
 from robot.render import render, save_png
 from robot.scene import Scene
 from robot.scene_state import Snapshot

@@ -19,9 +19,9 @@ from core.actions import GroundAction
 from core.language import Behaviour
 from core.reasons import Reason, ReasonKind
 from core.world import HANDS, World
-from robot.execution import Planned, Planning, plan_primitive, plan_turn
 from robot.geometry import corridor_blockers, grasp_variants, note_blocked
 from robot.motion import CollisionCounter, get_collision_fn
+from robot.primitive_planning import Planned, Planning, plan_primitive, plan_turn
 from robot.scene import Scene
 from robot.scene_state import Snapshot
 from robot.skills import (

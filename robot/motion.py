@@ -32,7 +32,7 @@ OMPL_PLANNERS = ("RRTConnect", "RRT", "RRTstar", "PRM", "KPIECE1", "BKPIECE1", "
                  "InformedRRTstar", "AORRTC", "FMT", "BFMT", "PRMstar", "SORRTstar")
 HELD_CLEARANCE = 0.015  # metres
 TOUCH_DEPTH = 0.001  # metres an arm may press into what it may touch (`get_collision_fn`'s `touch`)
-TOUCH_CLEARANCE = 0.002  # metres it keeps from it on the way there (`robot.execution`'s approach line)
+TOUCH_CLEARANCE = 0.002  # metres it keeps from it on the way there (`robot.primitive_planning`'s approach line)
 MAX_SPEED = 1.5  # rad/s, per joint
 #: Joint-space step (radians, the largest joint's) at which a path is
 #: checked before it is accepted: OMPL checks its edges at a fraction of the

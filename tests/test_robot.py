@@ -231,7 +231,7 @@ def test_a_turned_side_approach_points_the_fingers_at_the_object(turn: float) ->
     either side of the can; from the unturned pre-grasp the same turned
     hand slides a finger along the can, which the check refuses (the
     execution would shove it)."""
-    from robot.execution import Planning, plan_primitive, turned, turned_about
+    from robot.primitive_planning import Planning, plan_primitive, turned, turned_about
     from robot.skills import Line
 
     w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
@@ -468,7 +468,7 @@ def test_a_straight_move_blocked_at_its_end_takes_its_first_free_fallback() -> N
     """A retreat that cannot end where it was asked to (here: inside a can)
     ends at the first fallback that is free; with none free, the first
     end's reason stands."""
-    from robot.execution import Planning, plan_primitive
+    from robot.primitive_planning import Planning, plan_primitive
     from robot.skills import Line
 
     w = world([{"name": "cocacola", "category": "drink", "on": "table", "position": [0.5, 0.25, 0.82]}])
