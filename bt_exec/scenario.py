@@ -219,7 +219,7 @@ class TimelineEvent(_Strict):
         if len(given) != 1:
             raise ValueError(f"expected exactly one of command, user, disturbance; got {', '.join(given) or 'none'}")
         if isinstance(self.command, str) and (problem := command_problem(self.command)) is not None:
-            raise ValueError(f"command: {problem}")
+            raise ValueError(f"command: {problem[1]}")
         for text in self.user or []:
             try:
                 parse_behaviour(text)

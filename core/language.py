@@ -288,9 +288,11 @@ def unheld_use(seq: Sequence[Behaviour]) -> tuple[int, str] | None:
     for i, b in enumerate(seq):
         verb = VERB[b.verb]
         if verb.held and b.subject not in held:
-            why = f"'{b.subject}' was let go by '{let_go[b.subject]}'" if b.subject in let_go \
-                else f"no behaviour before it grasped '{b.subject}'"
-            return i, f"'{b}' needs '{b.subject}' in a hand, but {why}; expected '{b.subject} grasp {b.subject}' first"
+            if b.subject in let_go:
+                why, fix = f"'{b.subject}' was let go by '{let_go[b.subject]}'", "again before it"
+            else:
+                why, fix = f"no behaviour before it grasped '{b.subject}'", "before it"
+            return i, f"'{b}' needs '{b.subject}' in a hand, but {why}; expected '{b.subject} grasp {b.subject}' {fix}"
         if b.verb == "grasp":
             held.add(b.subject)
         elif verb.achieves in ("hand", "inside"):

@@ -18,11 +18,12 @@ def tokenize(text: str) -> list[str]:
     return _TOKEN.findall(text.lower())
 
 
-def command_problem(command: str) -> str | None:
-    """Why `command` cannot be read (no words, or words only in another
-    script than Latin letters), or None when it has words."""
+def command_problem(command: str) -> tuple[str, str] | None:
+    """Why `command` cannot be read, as (kind, message): "script" (words
+    only in another script than Latin letters) or "empty" (no words at
+    all); None when it has words."""
     if tokenize(command):
         return None
     if any(c.isalpha() for c in command):
-        return f"the command {command[:60]!r} has no words in Latin letters; the memory reads English commands"
-    return f"the command {command[:60]!r} has no words"
+        return "script", f"{command[:60]!r} has no words in Latin letters; the memory reads English commands"
+    return "empty", f"{command[:60]!r} has no words"

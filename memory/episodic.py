@@ -103,8 +103,8 @@ def _command(command: str, where: str, field: str = "command") -> str:
         raise MemoryArgumentError(where, field, f"expected the command as a string, got {_type_name(command)}")
     problem = command_problem(command)
     if problem is not None:
-        kind = UnsupportedScriptError if any(c.isalpha() for c in command) else EmptyCommandError
-        raise kind(where, field, problem)
+        kind, why = problem
+        raise (UnsupportedScriptError if kind == "script" else EmptyCommandError)(where, field, f"the command {why}")
     return command
 
 

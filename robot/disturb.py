@@ -31,6 +31,7 @@ FLOOR_GAP = 0.2  # metres beside the table's end where a dropped object lands on
 #: inside that band, clear of its corners (the arms are at their limits there).
 SET_DOWN_X, SET_DOWN_Y = (0.47, 0.60), 0.42
 TIPPED = 0.6  # radians from upright: an object lying on its side
+UPRIGHT = 0.2  # radians from upright at most: a box or tray a dropped object can fall into or onto
 HAND_ROOM = 0.07  # metres of clear table around a spot chosen for an object (a hand fits)
 
 
@@ -122,8 +123,11 @@ class Disturber:
             if hand is None:
                 return f"nothing happens: '{fault.name}' is not in the robot's hands"
             self._take_from_hands(fault.name)
-            where = self._floor_spot(fault.name) if fault.floor else self._below_hand(fault.name)
-            self._stand(fault.name, where)
+            landing = None if fault.floor else self._holder_below(fault.name)
+            if landing is not None:  # turned as what it falls into or onto
+                self._stand(fault.name, landing[0], landing[1])
+            else:
+                self._stand(fault.name, self._floor_spot(fault.name) if fault.floor else self._below_hand(fault.name))
             return fault.describe() + self._landed(fault.name)
         if fault.kind is FaultKind.ADD:
             assert fault.category is not None
@@ -223,14 +227,10 @@ class Disturber:
         self.recognizer.forget_hold(name)
 
     def _below_hand(self, name: str) -> tuple[float, float, float]:
-        """Upright on what is under where it was: into an open box or onto a
-        tray it falls over and fits in, else the nearest free spot on the
-        table, or the floor."""
+        """Upright on the table under where it was (the nearest free spot),
+        or on the floor; `_holder_below` goes first."""
         s = self.live
         x, y, _ = s.position(name)
-        held = self._holder_below(name)
-        if held is not None:
-            return held
         table = s.table_at(x, y)
         if table is None:
             return self._floor_spot(name)
@@ -239,17 +239,18 @@ class Disturber:
             return self._floor_spot(name)
         return (spot[0], spot[1], TABLE_TOP + s.shapes[name].half[2] + 0.002)
 
-    def _holder_below(self, name: str) -> tuple[float, float, float] | None:
-        """Where `name` lands in the open box or on the flat object (a tray)
-        right below it, when its footprint fits there and no other object
-        stands in the way; None when none is below."""
+    def _holder_below(self, name: str) -> tuple[tuple[float, float, float], float] | None:
+        """Where `name` lands, and its yaw (the holder's), in the open box
+        (a toy box, a bowl, a toaster) or on the flat object (a tray, a
+        plate) standing upright right below it, when it fits there beside
+        what is in or on it already; None when there is none."""
         s = self.live
         x, y, _ = s.position(name)
         mine = s.shapes[name]
         r = math.hypot(mine.half[0], mine.half[1])
         for other, (ox, oy, oz), shape in s.standing((name,)):
             inner = shape.kind == "open box"
-            if not (inner or category(s.attrs[other].category).flat):
+            if not (inner or category(s.attrs[other].category).flat) or s.tilt(other) > UPRIGHT:
                 continue
             yaw = p.getEulerFromQuaternion(s.pose(other)[1])[2]
             c, n = math.cos(yaw), math.sin(yaw)
@@ -257,15 +258,19 @@ class Disturber:
             if abs(lx) > shape.half[0] or abs(ly) > shape.half[1]:
                 continue  # not over it
             wall = shape.wall if inner else 0.0
-            room = (shape.half[0] - wall - mine.half[0], shape.half[1] - wall - mine.half[1])
+            room = (shape.half[0] - wall - mine.half[0], shape.half[1] - wall - mine.half[1])  # turned as the holder
             if min(room) < 0:
                 continue  # does not fit: it falls beside
-            lx, ly = max(-room[0], min(room[0], lx)), max(-room[1], min(room[1], ly))
-            xy = (ox + c * lx - n * ly, oy + n * lx + c * ly)
-            if not s.is_free(xy, r - 0.015, (name, other)):
-                continue
-            z = oz - shape.half[2] + wall if inner else top(s, other)
-            return (xy[0], xy[1], z + mine.half[2] + 0.002)
+            below = (max(-room[0], min(room[0], lx)), max(-room[1], min(room[1], ly)))
+            # right below, else the nearest spot in (on) it beside what is there already
+            spots = sorted({below, *((i * room[0] / 2, j * room[1] / 2) for i in range(-2, 3) for j in range(-2, 3))},
+                           key=lambda q: math.dist(q, below))
+            ignore = (name, other, *supports_of(s, other))
+            for qx, qy in spots:
+                xy = (ox + c * qx - n * qy, oy + n * qx + c * qy)
+                if s.is_free(xy, r - 0.015, ignore):
+                    z = oz - shape.half[2] + wall if inner else top(s, other)
+                    return (xy[0], xy[1], z + mine.half[2] + 0.002), yaw
         return None
 
     def _floor_spot(self, name: str) -> tuple[float, float, float]:
@@ -280,8 +285,8 @@ class Disturber:
         self.floored.add(name)
         return (wx, wy, s.shapes[name].half[2] + 0.002)
 
-    def _stand(self, name: str, pos: tuple[float, float, float]) -> None:
-        self.live.set_pose(name, pos, (0, 0, 0, 1))
+    def _stand(self, name: str, pos: tuple[float, float, float], yaw: float = 0.0) -> None:
+        self.live.set_pose(name, pos, p.getQuaternionFromEuler([0.0, 0.0, yaw]))
         self.live.disturbances += 1
         if pos[2] < TABLE_TOP - 0.1:
             self.floored.add(name)

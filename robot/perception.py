@@ -53,21 +53,23 @@ class Perception:
         nothing explains), with the empty arms drawn back for the moment so
         that they hide nothing (an object someone took from under the hand),
         and, when the base stands moved along or toward the table, from its
-        stand pose too: from close by, the arms at rest hide the table's
-        near corners.  Like the arms, the base is back where it was after:
-        a look takes no sim time."""
+        stand pose at the nearest table too: from close by, the arms at
+        rest hide that table's near corners.  Like the arms, the base is
+        back where it was after: a look takes no sim time."""
         robot = self.scene.robot
         empty = [h for h in HANDS if h not in self.scene.held]
         saved = {h: robot.q(h) for h in empty}
-        pose, table_here = robot.pose, self.scene.current_table()
-        stand = table_here.to_world(0.0, 0.0)
-        poses = [pose] if math.dist(stand, pose[:2]) < 1e-3 else [pose, (stand[0], stand[1], pose[2])]
+        pose, here = robot.pose, self.scene.current_table()
+        stand = here.to_world(0.0, 0.0)
+        looks = [(pose, list(self.scene.tables.values()))]
+        if math.dist(stand, pose[:2]) >= 1e-3:
+            looks.append(((stand[0], stand[1], pose[2]), [here]))
         for h in empty:
             robot.set_q(h, robot.arms[h].rest)
         try:
-            for at in poses:
+            for at, tables in looks:
                 robot.place(at)
-                for table in self.scene.tables.values():
+                for table in tables:
                     for lx in (0.45, 0.7):
                         for ly in (-0.4, 0.0, 0.4):
                             robot.look_at((*table.to_world(lx, ly), TABLE_TOP))

@@ -284,14 +284,19 @@ class Scene:
                             other.toasted = True
 
     def inside_of(self, name: str) -> str | None:
-        """The open box `name` stands in, if any (read from the poses)."""
+        """The open box `name` stands in, if any (read from the poses, in
+        the box's own frame: a bowl set down turned is turned)."""
         x, y, z = self.position(name)
         for other in self.bodies:
             s = self.shapes[other]
             if other == name or s.kind != "open box":
                 continue
-            ox, oy, oz = self.position(other)
-            if abs(x - ox) < s.half[0] and abs(y - oy) < s.half[1] and oz - s.half[2] - 0.01 < z < oz + s.half[2]:
+            (ox, oy, oz), orn = self.pose(other)
+            if not oz - s.half[2] - 0.01 < z < oz + s.half[2]:
+                continue
+            yaw = p.getEulerFromQuaternion(orn)[2]
+            c, n = math.cos(yaw), math.sin(yaw)
+            if abs(c * (x - ox) + n * (y - oy)) < s.half[0] and abs(-n * (x - ox) + c * (y - oy)) < s.half[1]:
                 return other
         return None
 

@@ -4,10 +4,12 @@ and the task completes wherever the object stays on the table."""
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from bt_exec.runner import ScenarioRunner
@@ -99,15 +101,19 @@ def test_a_second_command_mid_task_never_undoes_work(memory: MemoryPort) -> None
         [e.detail for e in dropped]
 
 
-@pytest.mark.parametrize(("holder", "category", "over", "lands"), [
-    ("toy box a", "toy box", (0.55, -0.3), "in toy box a"),   # an open box below: it falls in
-    ("tray", "place", (0.55, -0.3), "on tray"),               # a tray below: onto it
-    ("toy box a", "toy box", (0.55, 0.1), "on table"),        # beside the box: onto the table
+@pytest.mark.parametrize(("holder", "category", "turn", "over", "lands"), [
+    ("toy box a", "toy box", 0.0, (0.55, -0.3), "in toy box a"),   # an open box below: it falls in
+    ("tray", "place", 0.0, (0.55, -0.3), "on tray"),               # a tray below: onto it
+    ("toy box a", "toy box", 0.0, (0.55, 0.1), "on table"),        # beside the box: onto the table
+    ("toy box a", "toy box", 0.7, (0.55, -0.22), "in toy box a"),  # a turned box: in, turned with it, off its walls
+    ("toy box a", "toy box", 1.5, (0.55, -0.3), "on table"),       # a box on its side takes nothing in
 ])
-def test_a_dropped_object_lands_on_what_is_below_the_hand(holder: str, category: str, over: tuple[float, float],
-                                                          lands: str) -> None:
+def test_a_dropped_object_lands_on_what_is_below_the_hand(holder: str, category: str, turn: float,
+                                                          over: tuple[float, float], lands: str) -> None:
     """Not the nearest free spot of the table whatever is below: an object
     let go over a box behind which it would be hidden lands in the box."""
+    import pybullet as p
+
     from core.faults import Fault, FaultKind
     from robot.controller import RobotController
     from tests.conftest import world
@@ -116,14 +122,45 @@ def test_a_dropped_object_lands_on_what_is_below_the_hand(holder: str, category:
                {"name": holder, "category": category, "on": "table", "position": [0.55, -0.3, 0.75]}])
     c = RobotController(w)
     try:
-        c.live.attach("right", "red arc toy")
-        c.live.set_pose("red arc toy", (*over, 0.95), (0.0, 0.0, 0.0, 1.0))
+        s = c.live
+        pos, _ = s.pose(holder)
+        s.set_pose(holder, pos, p.getQuaternionFromEuler([turn, 0.0, turn] if turn > 1 else [0.0, 0.0, turn]))
+        s.attach("right", "red arc toy")
+        s.set_pose("red arc toy", (*over, 0.95), (0.0, 0.0, 0.0, 1.0))
         said = c.disturber.apply(Fault(FaultKind.DROP, "red arc toy"))
         assert said.endswith(f"({'it is' if lands.startswith('in') else 'it stands'} {lands})"), said
-        assert "right" not in c.live.held
+        assert "right" not in s.held
+        if lands.startswith("in"):
+            (x, y, _), orn = s.pose("red arc toy")
+            yaw = p.getEulerFromQuaternion(orn)[2]
+            lx = math.cos(turn) * (x - pos[0]) + math.sin(turn) * (y - pos[1])
+            ly = -math.sin(turn) * (x - pos[0]) + math.cos(turn) * (y - pos[1])
+            inner = s.shapes[holder].half[0] - s.shapes[holder].wall - s.shapes["red arc toy"].half[0]
+            assert abs(yaw - turn) < 1e-3 and max(abs(lx), abs(ly)) <= inner + 1e-6, (x, y, yaw)
         c.step()
-        box = c.live.inside_of("red arc toy")
-        assert (box == holder) == lands.startswith("in"), (said, c.live.position("red arc toy"))
+        assert (s.inside_of("red arc toy") == holder) == lands.startswith("in"), (said, s.position("red arc toy"))
+    finally:
+        c.close()
+
+
+def test_a_dropped_object_lands_beside_what_is_in_the_box_already() -> None:
+    from core.faults import Fault, FaultKind
+    from robot.controller import RobotController
+    from tests.conftest import world
+
+    w = world([{"name": "red arc toy", "category": "toy", "on": "table", "position": [0.45, 0.3, 0.75]},
+               {"name": "toy box a", "category": "toy box", "on": "table", "position": [0.55, -0.3, 0.75]},
+               {"name": "blue arc toy", "category": "toy", "in": "toy box a"}])
+    c = RobotController(w)
+    try:
+        s = c.live
+        s.attach("right", "red arc toy")
+        s.set_pose("red arc toy", (*s.position("blue arc toy")[:2], 0.95), (0.0, 0.0, 0.0, 1.0))
+        said = c.disturber.apply(Fault(FaultKind.DROP, "red arc toy"))
+        assert said.endswith("(it is in toy box a)"), said
+        assert s.is_free(s.position("red arc toy")[:2], 0.0, ("red arc toy", "toy box a")), "it overlaps the other toy"
+        c.step()
+        assert s.inside_of("red arc toy") == s.inside_of("blue arc toy") == "toy box a"
     finally:
         c.close()
 
@@ -144,11 +181,14 @@ def test_looking_around_from_a_moved_base_also_looks_from_the_stand_pose() -> No
         robot, table = c.live.robot, c.live.current_table()
         moved = (*table.to_world(0.24, 0.2), robot.pose[2])
         robot.place(moved)
+        robot.set_q("right", robot.arms["right"].rest + 0.1)
+        arms, torso = {h: robot.q(h).copy() for h in robot.arms}, robot.torso_yaw
         c.perception.seen.clear()
         robot.look_at(c.live.position(toy))
         assert toy not in c.perception.look()  # hidden from here, even looked at
         c.perception.look_around()
         assert toy in c.perception.seen and toy in c.perception.known()
         assert robot.pose == moved and c.live.base_shift() == (0.24, 0.2)
+        assert robot.torso_yaw == torso and all(np.array_equal(robot.q(h), q) for h, q in arms.items())
     finally:
         c.close()

@@ -108,6 +108,10 @@ class InferIntent(JobBehaviour[list[Behaviour]]):
         return self.on_success([])
 
     def _ask(self, prefix: list[Behaviour], objects: list[str]) -> list[Behaviour]:
+        # The prefix starts with the user's hand empty: Perceive keeps the user
+        # active while the recognizer sees a hold, so no turn ends mid-part.  A
+        # prefix that uses what it never grasped is refused by the memory
+        # (`core.language.unheld_use`) and logged as no intention.
         names = set(objects) | ALWAYS_KNOWN
         usable = [b for b in prefix if all(n in names for n in b.names)]
         # what the user handled first comes first: plans go in list order, and the
