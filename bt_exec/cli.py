@@ -13,6 +13,7 @@ import importlib
 import json
 import logging
 import os
+import re
 import sys
 import traceback
 from collections.abc import Sequence
@@ -52,9 +53,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     words = list(sys.argv[1:] if argv is None else argv)
     crash_dir: Path | None = None
     try:
-        if len(words) >= 2 and words[0] == "memory" and words[1] in DELEGATED:
+        lead = 0  # the options before any command (-v, -q), which apply to every command
+        while lead < len(words) and re.fullmatch(r"-v+|--verbose|-q+|--quiet-logs", words[lead]):
+            lead += 1
+        if words[lead:lead + 1] == ["memory"] and len(words) > lead + 1 and words[lead + 1] in DELEGATED:
             # before argparse, which cannot hand a subcommand's leading options on (REMAINDER)
-            code: int = importlib.import_module(DELEGATED[words[1]]).main(words[2:])
+            _configure_process(_verbosity(words[:lead]))
+            code: int = importlib.import_module(DELEGATED[words[lead + 1]]).main(words[lead + 2:])
             return code
         args = _parser().parse_args(words)
         _configure_process(args.verbose - args.quiet_logs)
@@ -73,6 +78,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"bt-exec: crash: {type(exc).__name__}: {exc}" + (f" (traceback in {where})" if where else ""),
               file=sys.stderr)
         return EXIT_CRASH
+
+
+def _verbosity(options: Sequence[str]) -> int:
+    """-v, -vv, --verbose count up; -q, --quiet-logs count down."""
+    return sum((1 if o.startswith("-v") or o == "--verbose" else -1) * (len(o) - 1 if o.count("-") == 1 else 1)
+               for o in options)
 
 
 def _configure_process(verbosity: int) -> None:

@@ -35,7 +35,7 @@ from core.errors import BehaviourError, InputError, expect_path, expect_type
 from core.faults import Fault, FaultKind
 from core.language import Behaviour, parse_behaviour
 from core.words import command_problem
-from core.world import MAX_COORDINATE, World, canonical_name, dangling_reference, kinds_of, name_problem, type_problem
+from core.world import MAX_COORDINATE, World, canonical_name, dangling_reference, kinds_of, name_problem, not_bool, type_problem
 from core.yamlio import Yaml12Loader, load_yaml, read_text
 
 MAX_DELAY = 3600.0  # sim seconds
@@ -43,15 +43,8 @@ MAX_DELAY = 3600.0  # sim seconds
 MAX_TIME_LIMIT = 3600.0
 
 
-def _not_bool(value: Any) -> Any:
-    """YAML's true/false are not numbers here (pydantic would read true as 1)."""
-    if isinstance(value, bool):
-        raise ValueError(f"expected a number, got {str(value).lower()}")
-    return value
-
-
 #: A finite number of the scenario format (seconds, coordinates): not a bool, not inf or nan.
-Number = Annotated[float, BeforeValidator(_not_bool), Field(allow_inf_nan=False)]
+Number = Annotated[float, BeforeValidator(not_bool), Field(allow_inf_nan=False)]
 
 
 class ScenarioError(InputError):
@@ -275,7 +268,7 @@ class Scenario(_Strict):
     expect: Expectations = Field(default_factory=Expectations)
     time_limit: Number = Field(gt=0, le=MAX_TIME_LIMIT, description="sim seconds")
     quiet_period: Number = Field(default=2.0, gt=0, description="sim seconds of stillness that end the user's turn")
-    seed: Annotated[int, BeforeValidator(_not_bool)] = Field(default=0, ge=0, le=MAX_SEED)
+    seed: Annotated[int, BeforeValidator(not_bool)] = Field(default=0, ge=0, le=MAX_SEED)
 
     @field_validator("name")
     @classmethod

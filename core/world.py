@@ -19,10 +19,10 @@ import unicodedata
 from collections.abc import Iterator, Mapping
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
 
 from core.catalogue import affordances_of, categories, categories_of
 from core.errors import ArgumentError, InputError, WorldError, expect_path, expect_type, type_name
@@ -56,6 +56,17 @@ class _Frozen(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid", populate_by_name=True)
 
 
+def not_bool(value: Any) -> Any:
+    """YAML's true/false are not numbers here (pydantic would read true as 1)."""
+    if isinstance(value, bool):
+        raise ValueError(f"expected a number, got {str(value).lower()}")
+    return value
+
+
+#: A number written as one: `true` is no coordinate (nor a time, a seed).
+Real = Annotated[float, BeforeValidator(not_bool)]
+
+
 class WorldObject(_Frozen):
     """One perceived object and where it is: `on` a table or an object, `in`
     an object, or in a `hand` (exactly one of the three)."""
@@ -65,7 +76,7 @@ class WorldObject(_Frozen):
     on: str | None = None
     in_: str | None = Field(default=None, alias="in")
     hand: Hand | None = None
-    position: tuple[float, float, float] | None = None
+    position: tuple[Real, Real, Real] | None = None
     #: Table of the object's original place (`X locate X` goes back there);
     #: defaults to the table it stands at now.
     origin: str | None = None

@@ -166,6 +166,7 @@ SCENARIO_EDITS: dict[str, tuple[Callable[[dict[str, Any]], object], str]] = {
     "position infinite": (lambda d: obj(d).update(position=[math.inf, 0, 0.8]), "position"),
     "position 1e12": (lambda d: obj(d).update(position=[1e12, 0, 0.8]), "position"),
     "position of two numbers": (lambda d: obj(d).update(position=[0.5, 0]), "position"),
+    "position with a bool": (lambda d: obj(d).update(position=[0.5, 0.2, True]), "position[2]: expected a number"),
     "contains a ghost": (lambda d: obj(d).update(contains=["ghost"]), "contains"),
     "upper-case name": (lambda d: obj(d).update(name="Red Arc Toy"), "lower-case"),
     "double spaces in a name": (lambda d: obj(d).update(name="red  arc toy"), "lower-case"),
@@ -331,6 +332,8 @@ def test_validate_checks_every_file_given(tmp_path: Path, capsys: pytest.Capture
     (["memory", "generate", "--size", "-5"], "--size"),
     (["memory", "generate", "--held-out-size", "0"], "--held-out-size"),
     (["memory", "eval", "--limit", "0"], "--limit"),
+    (["-v", "memory", "eval", "--limit", "0"], "--limit"),  # the options before any command, then handed on
+    (["-q", "memory", "generate", "--size", "-5"], "--size"),
     (["memory", "ask", "water", "--objects", "pot", "--checkpoint", str(ROOT / "missing.pt")], "no such checkpoint"),
     (["memory", "ask", "--objects", "pot"], "expected a command"),
     (["no-such-command"], "invalid choice"),
