@@ -216,6 +216,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "disturb.json")
     ap.add_argument("--rescore", type=Path, help="recompute the verdicts of a finished run's JSON, and stop")
     ap.add_argument("--again", type=Path, help="run again only the cases a finished run's JSON found bad")
+    ap.add_argument("--faults", nargs="*", help="only these faults (drop, 'drop to floor', move, remove; default: all)")
     args = ap.parse_args(argv)
     if args.rescore is not None:
         print(rescore(args.rescore))
@@ -232,6 +233,8 @@ def main(argv: list[str] | None = None) -> int:
     for name in names if args.again is None else ():
         _, executed = baseline(ROOT / "scenarios" / f"{name}.yaml", _MEMORY)
         all_cases += cases(name, executed)
+    if args.faults:
+        all_cases = [c for c in all_cases if c.fault in args.faults]
     if args.limit and len(all_cases) > args.limit:
         step = len(all_cases) / args.limit
         all_cases = [all_cases[int(i * step)] for i in range(args.limit)]

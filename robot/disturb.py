@@ -32,6 +32,7 @@ FLOOR_GAP = 0.2  # metres beside the table's end where a dropped object lands on
 SET_DOWN_X, SET_DOWN_Y = (0.47, 0.60), 0.42
 TIPPED = 0.6  # radians from upright: an object lying on its side
 UPRIGHT = 0.2  # radians from upright at most: a box or tray a dropped object can fall into or onto
+FINGER_REACH = 0.06  # metres from a finger link's origin its geometry may reach
 HAND_ROOM = 0.07  # metres of clear table around a spot chosen for an object (a hand fits)
 
 
@@ -216,6 +217,18 @@ class Disturber:
                     return False
         return True
 
+    def _below_the_hands(self, wxy: tuple[float, float], r: float, top_z: float) -> bool:
+        """No link of an arm reaches down beside a spot to below `top_z`: an
+        object landing there is not left between the fingers (which would
+        drag it off with the arm's next motion)."""
+        robot, c = self.live.robot, self.live.client
+        for arm in robot.arms.values():
+            for link in range(p.getNumJoints(arm.body, physicsClientId=c)):
+                lx, ly, lz = p.getLinkState(arm.body, link, physicsClientId=c)[0]
+                if lz < top_z + FINGER_REACH and math.dist((lx, ly), wxy) < r + FINGER_REACH:
+                    return False
+        return True
+
     def _take_from_hands(self, name: str) -> None:
         s = self.live
         for hand in HANDS:
@@ -243,7 +256,9 @@ class Disturber:
         """Where `name` lands, and its yaw (the holder's), in the open box
         (a toy box, a bowl, a toaster) or on the flat object (a tray, a
         plate) standing upright right below it, when it fits there beside
-        what is in or on it already; None when there is none."""
+        what is in or on it already and not between the fingers (which
+        would drag it off with the arm's next motion); None when there is
+        none."""
         s = self.live
         x, y, _ = s.position(name)
         mine = s.shapes[name]
@@ -257,6 +272,8 @@ class Disturber:
             lx, ly = c * (x - ox) + n * (y - oy), -n * (x - ox) + c * (y - oy)  # in the holder's frame
             if abs(lx) > shape.half[0] or abs(ly) > shape.half[1]:
                 continue  # not over it
+            if inner and mine.half[2] > shape.half[2]:
+                continue  # taller than the box: it would not stand in it, it tips off beside
             wall = shape.wall if inner else 0.0
             room = (shape.half[0] - wall - mine.half[0], shape.half[1] - wall - mine.half[1])  # turned as the holder
             if min(room) < 0:
@@ -268,9 +285,9 @@ class Disturber:
             ignore = (name, other, *supports_of(s, other))
             for qx, qy in spots:
                 xy = (ox + c * qx - n * qy, oy + n * qx + c * qy)
-                if s.is_free(xy, r - 0.015, ignore):
-                    z = oz - shape.half[2] + wall if inner else top(s, other)
-                    return (xy[0], xy[1], z + mine.half[2] + 0.002), yaw
+                z = (oz - shape.half[2] + wall if inner else top(s, other)) + mine.half[2] + 0.002
+                if s.is_free(xy, r - 0.015, ignore) and self._below_the_hands(xy, r, z + mine.half[2]):
+                    return (xy[0], xy[1], z), yaw
         return None
 
     def _floor_spot(self, name: str) -> tuple[float, float, float]:

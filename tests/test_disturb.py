@@ -192,3 +192,29 @@ def test_looking_around_from_a_moved_base_also_looks_from_the_stand_pose() -> No
         assert robot.torso_yaw == torso and all(np.array_equal(robot.q(h), q) for h, q in arms.items())
     finally:
         c.close()
+
+
+def test_a_dropped_object_taller_than_the_box_below_lands_beside_it() -> None:
+    from core.faults import Fault, FaultKind
+    from robot.controller import RobotController
+    from tests.conftest import world
+
+    w = world([{"name": "milk carton", "category": "milk", "on": "table", "position": [0.45, 0.3, 0.75]},
+               {"name": "red bowl", "category": "bowl", "on": "table", "position": [0.55, -0.3, 0.75]}])
+    c = RobotController(w)
+    try:
+        c.live.attach("right", "milk carton")
+        c.live.set_pose("milk carton", (0.55, -0.3, 1.0), (0.0, 0.0, 0.0, 1.0))
+        said = c.disturber.apply(Fault(FaultKind.DROP, "milk carton"))
+        assert said.endswith("(it stands on table)"), said
+    finally:
+        c.close()
+
+
+@pytest.mark.slow
+def test_an_object_that_slips_at_its_set_down_is_not_left_between_the_fingers(memory: MemoryPort) -> None:
+    """The chocolate milk slips as the hand sets it on the tray: it lands on
+    the tray clear of the fingers, not between them, where the arm's next
+    motion dragged it off the table."""
+    row = run_case(Case("tidy_named", "chocolate milk", "set down", "drop", "chocolate milk locate tray", 0.69), memory)
+    assert row["triggered"] and verdict(row) == "completed", row
