@@ -209,25 +209,20 @@ class Disturber:
     def _clear_of_arms(self, wxy: tuple[float, float], r: float) -> bool:
         """Nobody puts a thing under the robot's arm (physics would knock it
         over, and the arm's way back would sweep it off the table)."""
-        robot, c = self.live.robot, self.live.client
-        for arm in robot.arms.values():
-            for link in range(p.getNumJoints(arm.body, physicsClientId=c)):
-                lx, ly, lz = p.getLinkState(arm.body, link, physicsClientId=c)[0]
-                if lz < TABLE_TOP + 0.3 and math.dist((lx, ly), wxy) < r + 0.12:
-                    return False
-        return True
+        return not self._arm_reaches(wxy, r + 0.12, TABLE_TOP + 0.3)
 
-    def _below_the_hands(self, wxy: tuple[float, float], r: float, top_z: float) -> bool:
-        """No link of an arm reaches down beside a spot to below `top_z`: an
-        object landing there is not left between the fingers (which would
-        drag it off with the arm's next motion)."""
+    def _arm_reaches(self, wxy: tuple[float, float], within: float, below: float) -> bool:
+        """Some link of an arm is within `within` of `wxy` and lower than
+        `below` (world z): an object landing there would be under the arm,
+        or between the fingers (which drag it off with the arm's next
+        motion)."""
         robot, c = self.live.robot, self.live.client
         for arm in robot.arms.values():
             for link in range(p.getNumJoints(arm.body, physicsClientId=c)):
                 lx, ly, lz = p.getLinkState(arm.body, link, physicsClientId=c)[0]
-                if lz < top_z + FINGER_REACH and math.dist((lx, ly), wxy) < r + FINGER_REACH:
-                    return False
-        return True
+                if lz < below and math.dist((lx, ly), wxy) < within:
+                    return True
+        return False
 
     def _take_from_hands(self, name: str) -> None:
         s = self.live
@@ -283,10 +278,11 @@ class Disturber:
             spots = sorted({below, *((i * room[0] / 2, j * room[1] / 2) for i in range(-2, 3) for j in range(-2, 3))},
                            key=lambda q: math.dist(q, below))
             ignore = (name, other, *supports_of(s, other))
+            z = (oz - shape.half[2] + wall if inner else top(s, other)) + mine.half[2] + 0.002
             for qx, qy in spots:
                 xy = (ox + c * qx - n * qy, oy + n * qx + c * qy)
-                z = (oz - shape.half[2] + wall if inner else top(s, other)) + mine.half[2] + 0.002
-                if s.is_free(xy, r - 0.015, ignore) and self._below_the_hands(xy, r, z + mine.half[2]):
+                if s.is_free(xy, r - 0.015, ignore) and \
+                        not self._arm_reaches(xy, r + FINGER_REACH, z + mine.half[2] + FINGER_REACH):
                     return (xy[0], xy[1], z), yaw
         return None
 
