@@ -65,8 +65,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         _configure_process(args.verbose - args.quiet_logs)
         if args.command == "run":
             crash_dir = args.out
-        code = args.run(args)
-        return code
+        return int(args.run(args))
     except BtExecError as exc:
         print(f"bt-exec: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -233,7 +233,8 @@ def head_mask(scene: Scene) -> np.ndarray:
     view, proj = view_matrices(scene)
     w, h = CAMERA_SIZE
     _, _, _, _, seg = p.getCameraImage(w, h, view, proj, renderer=p.ER_TINY_RENDERER, physicsClientId=scene.client)
-    return np.asarray(seg).reshape(h, w) & ((1 << 24) - 1)
+    mask: np.ndarray = np.asarray(seg).reshape(h, w) & ((1 << 24) - 1)
+    return mask
 
 
 def in_view(scene: Scene, point: tuple[float, float, float]) -> bool:
