@@ -13,6 +13,7 @@ import pybullet as p
 
 from core.world import Hand
 from robot.kinematics import orn_error, side_grasp_orn, top_grasp_orn
+from robot.motion import TOUCH_CLEARANCE
 from robot.scene import TABLE_TOP, Scene
 
 APPROACH = 0.09  # pre-grasp distance behind the grasp point
@@ -121,6 +122,29 @@ def _near_face(scene: Scene, name: str) -> tuple[float, float, float]:
         yaw = 0.0
     depth, across = (s.half[0], s.half[1]) if quarter % 2 == 0 else (s.half[1], s.half[0])
     return yaw, depth, across
+
+
+#: Each finger pad's inner face stands this far inside half the opening
+#: (the Panda's pads, measured with `getClosestPoints`: 77.8 mm apart at 80).
+PAD_INSET = 0.0011
+
+
+def side_turn_limit(scene: Scene, name: str, opening: float) -> float:
+    """The largest turn about the vertical (radians) that a side approach to
+    `name` may take, the fingers `opening` apart: turned off square, a box
+    shows the fingers more than its width (its half width `a` and half depth
+    `d` give `a cos t + d sin t`), and the pads would slide into its corners.
+    A cylinder shows the same width at every turn."""
+    if scene.shapes[name].kind != "box":
+        return math.pi
+    _, depth, across = _near_face(scene, name)
+    room = opening / 2 - PAD_INSET - TOUCH_CLEARANCE
+    r, corner = math.hypot(across, depth), math.atan2(depth, across)
+    if room >= r:
+        return math.pi
+    if room <= across:
+        return 0.0  # square on is all there is (and is tried whatever its fit)
+    return corner - math.acos(room / r)
 
 
 HAND_HALF = (0.035, 0.11)  # the Panda hand's footprint seen from above: thin across, long along the fingers

@@ -130,15 +130,19 @@ def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
         allowed |= {b for b, label in labels.items() if label in ignore_labels}
         allowed |= {b for b, n in names.items() if n in ignore_labels}
 
+    def label(body: int) -> str:
+        return names.get(body, labels.get(body, "itself" if body == arm.body else "the table"))
+
     def collision_fn(q: np.ndarray) -> bool:
         counter.checks += 1
         p.resetJointStatesMultiDof(arm.body, ARM_JOINTS, [[float(v)] for v in q], physicsClientId=c)
         if held is not None:
             scene.follow_held()
         p.performCollisionDetection(physicsClientId=c)
+        hits: set[int] = set()
         for pt in p.getContactPoints(bodyA=arm.body, physicsClientId=c):
             other = pt[2]
-            if other in allowed or (other == held_body):
+            if other in allowed or (other == held_body) or other in hits:
                 continue
             if other in touchable:
                 if pt[8] > -touch_depth:
@@ -147,17 +151,21 @@ def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
             # plan to millimetres, not exactly); the table, the robot and the other arm may touch
             elif pt[8] > (clearance if other in names else -margin):
                 continue
-            counter.last = (names.get(other, labels.get(other, "itself" if other == arm.body else "the table")),)
-            return True
+            hits.add(other)
         if held_body is not None:
             for pt in p.getContactPoints(bodyA=held_body, physicsClientId=c):
                 # a held object keeps HELD_CLEARANCE from everything it is not set on:
                 # execution tracks the plan to a few millimetres, not exactly
                 if pt[2] in held_ok or pt[8] > HELD_CLEARANCE:
                     continue
-                counter.last = (names.get(pt[2], labels.get(pt[2], "the table")),)
-                return True
-        return False
+                hits.add(pt[2])
+        if not hits:
+            return False
+        # what it names, whatever order the contacts came in (that order follows the engine's pair
+        # cache, not the scene): an object that may be set aside first, what it goes around last
+        counter.last = (min((label(b) for b in hits),
+                            key=lambda n: (n not in scene.bodies, n in touch, n)),)
+        return True
     return collision_fn
 
 

@@ -197,6 +197,8 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
         else:
             goal_or_none = None
             for turn in TURNS:  # the approach may turn about the vertical (about the grasp point, for a side grasp)
+                if abs(turn) > prim.max_turn:
+                    continue
                 orn = prim.orn if turn == 0.0 else turned(prim.orn, turn)
                 pos = prim.pos if turn == 0.0 or prim.pivot is None else turned_about(prim.pos, prim.pivot, turn)
                 goal_or_none = solve_ik(robot, hand, pos, orn, seeds=8, collision_fn=collision, seed_q=q0)

@@ -18,7 +18,7 @@ import pybullet as p
 from core.actions import GroundAction
 from core.catalogue import category
 from core.world import Hand
-from robot.geometry import Grasp, bottom, grasp_for, in_an_arms_way, in_corridor_of_any, top
+from robot.geometry import Grasp, bottom, grasp_for, in_an_arms_way, in_corridor_of_any, side_turn_limit, top
 from robot.kinematics import orn_error, side_grasp_orn, top_grasp_orn
 from robot.scene import TABLE_TOP, Scene
 
@@ -37,6 +37,9 @@ class Reach:
     #: (`execution.TURNS`), it turns about this point, so that the approach
     #: that follows still points the fingers at it.
     pivot: Point | None = None
+    #: The largest such turn (`robot.geometry.side_turn_limit`): past it the
+    #: fingers that follow no longer fit around what they go for.
+    max_turn: float = math.pi
 
 
 @dataclass(frozen=True)
@@ -260,7 +263,7 @@ def _drop_point(scene: Scene, box: str, x: str) -> tuple[float, float]:
 def _grasp(scene: Scene, hand: Hand, x: str) -> list[Primitive]:
     g: Grasp = grasp_for(scene, x, scene.grasp_chosen.get(x, 0))
     support = tuple(n for n in scene.bodies if n != x and abs(bottom(scene, x) - top(scene, n)) < 0.01)
-    allow_table = (scene.attrs[x].origin_table,) if scene.shapes[x].wide else ()
+    allow_table: tuple[str, ...] = (scene.attrs[x].origin_table,) if scene.shapes[x].wide else ()
     inside = scene.inside_of(x)
     if inside is not None:  # taken out of the toaster: the fingers go in
         allow_table = (*allow_table, inside)
@@ -268,7 +271,8 @@ def _grasp(scene: Scene, hand: Hand, x: str) -> list[Primitive]:
     arm = scene.robot.arms[hand]
     # an arm a failure left low over the table (someone took what it was setting down) draws back first
     back: list[Primitive] = [Home(hand)] if float(np.max(np.abs(scene.robot.q(hand) - arm.rest))) > 0.5 else []
-    return [*back, Fingers(hand, opening), Reach(hand, g.pre, g.orn, allow_table, pivot=g.pos if g.side else None),
+    return [*back, Fingers(hand, opening), Reach(hand, g.pre, g.orn, allow_table, pivot=g.pos if g.side else None,
+                                               max_turn=side_turn_limit(scene, x, opening) if g.side else math.pi),
             # from the side the fingers go around the object, not through it: a push tips it over (from
             # above, the fingers may nudge a short thing into place, and a wide thing's rim or wall is
             # pinched where its collision shape is solid)

@@ -254,6 +254,36 @@ def test_a_turned_side_approach_points_the_fingers_at_the_object(turn: float) ->
         planning.close()
 
 
+def test_a_side_approach_to_a_box_turns_only_as_far_as_the_fingers_fit() -> None:
+    """Turned off square, a box shows the open fingers more than its width
+    (`a cos t + d sin t` each side): a milk carton (6.6 cm square) fits the
+    8 cm opening only within about 0.13 rad of square, a cereal box gripped
+    across its 6 cm only within about 0.12 rad (its 12 cm depth swings out
+    fast), a can at any turn.  The check once turned the approach 0.2 rad when
+    the square one was blocked, ran the pads into the carton and blamed the
+    carton, which no repair can move (`scenarios/carton_behind_bottle.yaml`)."""
+    from robot.geometry import PAD_INSET, side_turn_limit
+    from robot.motion import TOUCH_CLEARANCE
+
+    w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+        {"name": "milk carton", "category": "milk", "on": "table", "position": [0.5, 0.25, 0.82]},
+        {"name": "cereal box", "category": "cereal", "on": "table", "position": [0.5, 0.0, 0.86]},
+        {"name": "cocacola", "category": "drink", "on": "table", "position": [0.5, -0.2, 0.82]}]})
+    scene = Scene(w, planning=True)
+    try:
+        assert side_turn_limit(scene, "cocacola", 0.08) == pytest.approx(np.pi)
+        room = 0.04 - PAD_INSET - TOUCH_CLEARANCE
+        for name, expected in (("milk carton", 0.127), ("cereal box", 0.119)):
+            limit = side_turn_limit(scene, name, 0.08)
+            assert limit == pytest.approx(expected, abs=0.002)
+            d, a = (scene.shapes[name].half[0], scene.shapes[name].half[1])
+            for t in np.linspace(0.0, 0.7, 71):
+                assert (a * np.cos(t) + d * np.sin(t) <= room + 1e-9) == (t <= limit + 1e-9), (name, t)
+        assert side_turn_limit(scene, "milk carton", 0.07) == 0.0  # square on only: too tight turned at all
+    finally:
+        scene.close()
+
+
 @pytest.mark.parametrize(("turn", "yaw", "across"), [(0.5, 0.5, 0.03), (1.2, 1.2 - np.pi / 2, 0.06), (0.005, 0.0, 0.03)])
 def test_a_turned_box_is_gripped_across_its_faces(turn: float, yaw: float, across: float) -> None:
     """A cereal box (12 x 6 cm) a set-down left turned about the vertical is
