@@ -8,6 +8,7 @@ OMPL path for every free-space motion (`no path`)."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import replace
@@ -19,7 +20,7 @@ from core.actions import GroundAction
 from core.language import Behaviour
 from core.reasons import Reason, ReasonKind
 from core.world import HANDS, World
-from robot.geometry import corridor_blockers, grasp_variants, note_blocked
+from robot.geometry import Grasp, corridor_blockers, grasp_variants, note_blocked, other_face
 from robot.motion import CollisionCounter, get_collision_fn
 from robot.primitive_planning import Planned, Planning, plan_primitive, plan_turn
 from robot.scene import Scene
@@ -102,9 +103,16 @@ class ArmFeasibility:
         return self.planning.run_now(self.snapshot(), job).reason
 
     def chosen(self, action: GroundAction) -> str:
-        """What the last check of `action` chose beyond its hand: a base pose."""
-        shift = self.planning.scene.base_chosen.get(base_key(action))
-        return "" if shift is None else f"the base {describe_shift(shift)} first"
+        """What the last check of `action` chose beyond its hand: a base
+        pose, a grasp other than the object's usual one."""
+        scene = self.planning.scene
+        shift = scene.base_chosen.get(base_key(action))
+        out = [] if shift is None else [f"the base {describe_shift(shift)} first"]
+        variant = scene.grasp_chosen.get(action.args[0]) if action.action == "grasp" else None
+        if variant and action.args[0] in scene.bodies:
+            variants = grasp_variants(scene, action.args[0])
+            out.append(_grasp_words(variants[min(variant, len(variants) - 1)], variants[0]))
+        return ", ".join(out)
 
     def _reason(self, scene: Scene, action: GroundAction, *, move_base: bool = True) -> Reason | None:
         scene.base_chosen.pop(base_key(action), None)  # a fresh choice at every check
@@ -124,13 +132,27 @@ class ArmFeasibility:
         if action.action == "grasp" and _grasp_key(scene, action) in self._grasped:
             return None  # found possible from this snapshot already (the other hand's `_other_hand_can`)
         reason = self._spots(scene, action, SPOT_TRIES)
-        if reason is not None and action.action == "grasp" and \
-                reason.kind in (ReasonKind.NO_PATH, ReasonKind.UNREACHABLE) and self._other_grasp(scene, action):
-            return None
-        if reason is None or reason.kind not in (ReasonKind.NO_PATH, ReasonKind.UNREACHABLE) or not move_base or \
-                action.action not in SHIFTABLE or action.hand is None or self._other_hand_can(scene, action):
+        if reason is None or reason.kind not in (ReasonKind.NO_PATH, ReasonKind.UNREACHABLE) or action.hand is None:
             return reason
-        # the arm cannot do it from here: from another base pose along the table, cheapest first
+        if action.action == "grasp" and self._other_grasp(scene, action) is True:
+            return None
+        shift = move_base and action.action in SHIFTABLE
+        if (shift or action.action == "grasp") and self._other_hand_can(scene, action):
+            return reason
+        if shift:
+            reason = self._from_the_base(scene, action, reason)
+        if reason is not None and action.action == "grasp":
+            # the dearest alternative: from the object's side, the hand beside it, not in front
+            faces = self._other_grasp(scene, action, faces=True)
+            if faces is True:
+                return None
+            if faces:
+                reason = replace(reason, message=f"{reason.message} (nor {'; nor '.join(faces)})")
+        return reason
+
+    def _from_the_base(self, scene: Scene, action: GroundAction, reason: Reason) -> Reason | None:
+        """`reason`, the arm's failure from here, unless another base pose
+        along the table, cheapest first, lets it do the action (None then)."""
         tried: dict[str, list[str]] = {}
         for shift in shifts_from(scene, action):
             scene.base_chosen[base_key(action)] = shift
@@ -144,16 +166,24 @@ class ArmFeasibility:
         others = "; ".join(f"{', '.join(where)}: {why}" for why, where in tried.items())
         return replace(reason, message=f"{reason.message} (nor from another base pose: {others})")
 
-    def _other_grasp(self, scene: Scene, action: GroundAction) -> bool:
+    def _other_grasp(self, scene: Scene, action: GroundAction, *, faces: bool = False) -> bool | list[str]:
         """Another grasp of the object that this hand can do from here (the
-        execution takes the one chosen, `Scene.grasp_chosen`)."""
+        execution takes the one chosen, `Scene.grasp_chosen`): from the same
+        side (a top grasp turned), or with `faces`, from another face.  True
+        if one can; else why each tried could not ("from its left side: ...")."""
         x = action.args[0]
-        for variant in range(1, len(grasp_variants(scene, x))):
+        variants = grasp_variants(scene, x)
+        why: list[str] = []
+        for variant in range(1, len(variants)):
+            if other_face(variants[variant], variants[0]) != faces:
+                continue
             scene.grasp_chosen[x] = variant
-            if self._spots(scene, action, 1) is None:
+            reason = self._spots(scene, action, 1)
+            if reason is None:
                 return True
+            why.append(f"{_grasp_words(variants[variant], variants[0])}: {reason.message}")
         scene.grasp_chosen.pop(x, None)
-        return False
+        return why
 
     def _other_hand_can(self, scene: Scene, action: GroundAction) -> bool:
         """A grasp the other, free hand can do from here: the internal
@@ -223,6 +253,13 @@ class ArmFeasibility:
 def _grasp_key(scene: Scene, action: GroundAction) -> tuple[object, ...]:
     """A grasp as the execution would do it: the action, the base pose and the grasp variant chosen."""
     return action, scene.base_chosen.get(base_key(action)), scene.grasp_chosen.get(action.args[0])
+
+
+def _grasp_words(g: Grasp, default: Grasp) -> str:
+    """A grasp other than the object's usual one, in words."""
+    if not g.side:
+        return "from above, the hand turned a quarter"
+    return f"from its {'left' if math.remainder(g.yaw - default.yaw, 2 * math.pi) < 0 else 'right'} side"
 
 
 def describe_shift(shift: tuple[float, float]) -> str:

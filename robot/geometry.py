@@ -22,6 +22,7 @@ CORRIDOR_HALF_WIDTH = 0.045
 SIDE_CLEARANCE = 0.036  # grasp height above an object's bottom: the side-turned hand is 6 cm thick
 MIN_WIDTH = 0.008
 FINGER_DEPTH = 0.035  # closed fingers never touch each other
+MAX_OPENING = 0.08  # the Panda's fingers wide open
 
 
 @dataclass(frozen=True)
@@ -72,14 +73,25 @@ def grasp_for(scene: Scene, name: str, variant: int = 0) -> Grasp:
 def grasp_variants(scene: Scene, name: str) -> tuple[Grasp, ...]:
     """The grasps an object affords, the default first: a top grasp also
     turned a quarter about the vertical (the hand is 22 cm long along its
-    fingers: turned, it may clear a box wall the other way runs into)."""
+    fingers: turned, it may clear a box wall the other way runs into); a
+    side grasp also from the object's left and right, where the fingers fit
+    across it that way (`other_face`: the hand beside it, not in front, clears
+    what stands between the object and the robot's side of it)."""
     g = _default_grasp(scene, name)
-    if g.side or scene.shapes[name].wide:
+    if g.side:
+        faces = (_side_grasp(scene, name, g.yaw + turn, fit=True) for turn in (-math.pi / 2, math.pi / 2))
+        return (g, *(f for f in faces if f is not None))
+    if scene.shapes[name].wide:
         return (g,)
     s = scene.shapes[name]
     turned_yaw = math.pi / 2 if orn_error(g.orn, top_grasp_orn(0.0)) < 0.1 else 0.0
     width = s.width if turned_yaw == 0.0 else 2 * s.half[0]
     return (g, Grasp(g.pos, top_grasp_orn(turned_yaw), max(MIN_WIDTH, width - 0.004), side=False))
+
+
+def other_face(g: Grasp, default: Grasp) -> bool:
+    """Is `g` a side grasp from another face than `default`'s?"""
+    return g.side and default.side and abs(math.remainder(g.yaw - default.yaw, 2 * math.pi)) > math.pi / 4
 
 
 def _default_grasp(scene: Scene, name: str) -> Grasp:
@@ -88,13 +100,9 @@ def _default_grasp(scene: Scene, name: str) -> Grasp:
     x, y, z = scene.position(name)
     s = scene.shapes[name]
     if side_grasped(scene, name):
-        # near the top of tall things; low things high enough that the hand clears the surface below
-        gz = max(z, z + s.half[2] - 0.03, z - s.half[2] + SIDE_CLEARANCE)
-        yaw, depth, across = _near_face(scene, name)
-        # the finger pads 3.5 cm past the near face: deep objects are held by their front, the palm off them
-        d = min(0.0, FINGER_DEPTH - depth)
-        return Grasp((x + d * math.cos(yaw), y + d * math.sin(yaw), gz), side_grasp_orn(yaw),
-                     max(MIN_WIDTH, 2 * across - 0.004), yaw=yaw)
+        side = _side_grasp(scene, name, _near_face(scene, name)[0], fit=False)
+        assert side is not None
+        return side
     t = z + s.half[2]
     if s.wide:
         rim_x = x - s.half[0] + (s.wall / 2 if s.kind == "open box" else 0.015)
@@ -104,6 +112,34 @@ def _default_grasp(scene: Scene, name: str) -> Grasp:
         not _hand_clear(scene, name, (x, y, gz), along_y=False) else math.pi / 2
     width = s.width if yaw == 0.0 else 2 * s.half[0]
     return Grasp((x, y, gz), top_grasp_orn(yaw), max(MIN_WIDTH, width - 0.004), side=False)
+
+
+def _side_grasp(scene: Scene, name: str, yaw: float, *, fit: bool) -> Grasp | None:
+    """The side grasp approaching along `yaw`, near the top of tall things
+    (low ones high enough that the hand clears the surface below); with
+    `fit`, None where the open fingers do not go around the object that way."""
+    x, y, z = scene.position(name)
+    s = scene.shapes[name]
+    gz = max(z, z + s.half[2] - 0.03, z - s.half[2] + SIDE_CLEARANCE)
+    depth, across = approach_extent(scene, name, yaw)
+    if fit and across > finger_room(MAX_OPENING):
+        return None
+    # the finger pads 3.5 cm past the near face: deep objects are held by their front, the palm off them
+    d = min(0.0, FINGER_DEPTH - depth)
+    return Grasp((x + d * math.cos(yaw), y + d * math.sin(yaw), gz), side_grasp_orn(yaw),
+                 max(MIN_WIDTH, 2 * across - 0.004), yaw=yaw)
+
+
+def approach_extent(scene: Scene, name: str, yaw: float) -> tuple[float, float]:
+    """`name`'s half depth along a side approach at `yaw` and its half width
+    across it: a box's, square to the face the approach meets; a cylinder's
+    radius both ways."""
+    s = scene.shapes[name]
+    if s.kind != "box":
+        return s.half[0], s.half[1]
+    turn = p.getEulerFromQuaternion(scene.pose(name)[1])[2]
+    quarter = round((yaw - turn) / (math.pi / 2))
+    return (s.half[0], s.half[1]) if quarter % 2 == 0 else (s.half[1], s.half[0])
 
 
 def _near_face(scene: Scene, name: str) -> tuple[float, float, float]:
@@ -129,16 +165,22 @@ def _near_face(scene: Scene, name: str) -> tuple[float, float, float]:
 PAD_INSET = 0.0011
 
 
-def side_turn_limit(scene: Scene, name: str, opening: float) -> float:
-    """The largest turn about the vertical (radians) that a side approach to
-    `name` may take, the fingers `opening` apart: turned off square, a box
-    shows the fingers more than its width (its half width `a` and half depth
-    `d` give `a cos t + d sin t`), and the pads would slide into its corners.
-    A cylinder shows the same width at every turn."""
+def finger_room(opening: float) -> float:
+    """How far either side of the hand's centre the open fingers leave room
+    for, keeping the approach's clearance."""
+    return opening / 2 - PAD_INSET - TOUCH_CLEARANCE
+
+
+def side_turn_limit(scene: Scene, name: str, yaw: float, opening: float) -> float:
+    """The largest turn about the vertical (radians) that a side approach
+    along `yaw` to `name` may take, the fingers `opening` apart: turned off
+    square, a box shows the fingers more than its width (its half width `a`
+    and half depth `d` give `a cos t + d sin t`), and the pads would slide
+    into its corners.  A cylinder shows the same width at every turn."""
     if scene.shapes[name].kind != "box":
         return math.pi
-    _, depth, across = _near_face(scene, name)
-    room = opening / 2 - PAD_INSET - TOUCH_CLEARANCE
+    depth, across = approach_extent(scene, name, yaw)
+    room = finger_room(opening)
     r, corner = math.hypot(across, depth), math.atan2(depth, across)
     if room >= r:
         return math.pi

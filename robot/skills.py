@@ -272,7 +272,7 @@ def _grasp(scene: Scene, hand: Hand, x: str) -> list[Primitive]:
     # an arm a failure left low over the table (someone took what it was setting down) draws back first
     back: list[Primitive] = [Home(hand)] if float(np.max(np.abs(scene.robot.q(hand) - arm.rest))) > 0.5 else []
     return [*back, Fingers(hand, opening), Reach(hand, g.pre, g.orn, allow_table, pivot=g.pos if g.side else None,
-                                               max_turn=side_turn_limit(scene, x, opening) if g.side else math.pi),
+                                               max_turn=side_turn_limit(scene, x, g.yaw, opening) if g.side else math.pi),
             # from the side the fingers go around the object, not through it: a push tips it over (from
             # above, the fingers may nudge a short thing into place, and a wide thing's rim or wall is
             # pinched where its collision shape is solid)
@@ -294,7 +294,11 @@ def _button(scene: Scene, appliance: str) -> Point:
     return (pos[0], pos[1], pos[2])
 
 
-_CANONICAL = (side_grasp_orn(0.0), side_grasp_orn(0.0, math.pi / 2), top_grasp_orn(0.0), top_grasp_orn(math.pi / 2))
+#: The orientations a hand carries in: from the side, pointing ahead, to the right
+#: (`side_grasp_orn(0.0, pi / 2)` is `side_grasp_orn(-pi / 2)`: at a pitch of a quarter
+#: turn, roll and yaw turn about the same axis) or to the left; from above, either way.
+_CANONICAL = (side_grasp_orn(0.0), side_grasp_orn(0.0, math.pi / 2), side_grasp_orn(math.pi / 2),
+              top_grasp_orn(0.0), top_grasp_orn(math.pi / 2))
 
 
 def _orn(scene: Scene, hand: Hand) -> tuple[float, ...]:
@@ -310,8 +314,14 @@ def _orn(scene: Scene, hand: Hand) -> tuple[float, ...]:
 
 
 def _back(scene: Scene, hand: Hand, d: float, up: float = 0.0) -> Point:
-    pos, _ = scene.robot.ee_pose(hand)
-    return (float(pos[0]) - d, float(pos[1]), float(pos[2]) + up)
+    """`d` back the way the hand came and `up` higher: toward the robot, or
+    out sideways for a hand that took its object from the object's side."""
+    pos, orn = scene.robot.ee_pose(hand)
+    ahead = p.rotateVector(list(orn), [0.0, 0.0, 1.0])  # the hand's approach axis
+    bx, by = -1.0, 0.0
+    if abs(ahead[1]) > max(abs(ahead[0]), abs(ahead[2])):
+        bx, by = 0.0, -math.copysign(1.0, ahead[1])
+    return (float(pos[0]) + bx * d, float(pos[1]) + by * d, float(pos[2]) + up)
 
 
 #: A retreat's other ends (back, up) where the first is not free: the hand

@@ -271,15 +271,15 @@ def test_a_side_approach_to_a_box_turns_only_as_far_as_the_fingers_fit() -> None
         {"name": "cocacola", "category": "drink", "on": "table", "position": [0.5, -0.2, 0.82]}]})
     scene = Scene(w, planning=True)
     try:
-        assert side_turn_limit(scene, "cocacola", 0.08) == pytest.approx(np.pi)
+        assert side_turn_limit(scene, "cocacola", 0.0, 0.08) == pytest.approx(np.pi)
         room = 0.04 - PAD_INSET - TOUCH_CLEARANCE
         for name, expected in (("milk carton", 0.127), ("cereal box", 0.119)):
-            limit = side_turn_limit(scene, name, 0.08)
+            limit = side_turn_limit(scene, name, 0.0, 0.08)
             assert limit == pytest.approx(expected, abs=0.002)
             d, a = (scene.shapes[name].half[0], scene.shapes[name].half[1])
             for t in np.linspace(0.0, 0.7, 71):
                 assert (a * np.cos(t) + d * np.sin(t) <= room + 1e-9) == (t <= limit + 1e-9), (name, t)
-        assert side_turn_limit(scene, "milk carton", 0.07) == 0.0  # square on only: too tight turned at all
+        assert side_turn_limit(scene, "milk carton", 0.0, 0.07) == 0.0  # square on only: too tight turned at all
     finally:
         scene.close()
 
@@ -319,6 +319,43 @@ def test_the_check_opens_the_fingers_as_the_grasp_will() -> None:
         c._snapshot = c.live.snapshot()
         v = InternalSimulator(c.feasibility).check(c.world(), ("milk carton", "grasp", "milk carton"))
         assert v.executable, v.reason
+
+
+def test_a_side_grasp_may_come_from_the_objects_left_or_right_where_the_fingers_fit() -> None:
+    """A carton (6.6 cm square) may also be taken from its left or right
+    side; a cereal box (12 cm deep) only from the front, the fingers open 8
+    cm at most."""
+    from robot.geometry import grasp_variants, other_face
+
+    w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+        {"name": "milk carton", "category": "milk", "on": "table", "position": [0.55, 0.1, 0.82]},
+        {"name": "cereal box", "category": "cereal", "on": "table", "position": [0.5, -0.2, 0.86]}]})
+    scene = Scene(w, planning=True)
+    try:
+        milk = grasp_variants(scene, "milk carton")
+        assert [round(g.yaw, 3) for g in milk] == [0.0, round(-np.pi / 2, 3), round(np.pi / 2, 3)]
+        assert all(other_face(g, milk[0]) for g in milk[1:]) and all(g.side for g in milk)
+        left = milk[1]
+        assert left.pre[1] == pytest.approx(0.1 + 0.09) and left.pre[0] == pytest.approx(0.55)  # from the left
+        assert len(grasp_variants(scene, "cereal box")) == 1
+    finally:
+        scene.close()
+
+
+@pytest.mark.slow
+def test_a_carton_beside_a_grill_is_taken_from_its_far_side() -> None:
+    """Random layout cereal 8: a grill stands 5 cm to the carton's right,
+    as high as the side-turned hand's lower edge at the grasp.  From the
+    front, every arm pose of either hand and every base pose touches the
+    grill (which no repair moves); from its left side the left hand takes
+    it, and the verdict says so."""
+    w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+        {"name": "fresh milk", "category": "milk", "on": "table", "position": [0.599, -0.007, 0.82]},
+        {"name": "grill", "category": "toaster", "on": "table", "position": [0.554, -0.184, 0.8]}]})
+    for c in controller(w):
+        v = InternalSimulator(c.feasibility).check(c.world(), ("fresh milk", "grasp", "fresh milk"))
+        assert v.executable, v.reason
+        assert v.action is not None and v.action.hand == "left" and v.detail == "from its left side"
 
 
 def test_a_planned_path_keeps_clear_between_its_checked_states() -> None:
