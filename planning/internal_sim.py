@@ -64,6 +64,10 @@ class InternalSimulator:
                 return verdict
             tried.insert(0, Verdict(b, False, action=verdict.action, reason=after))
         if able:
+            # a hand that could do both but for objects beside the target: repair sets them aside
+            blocked = _blocked_approach(world, b.subject, tried[len(able):]) if len(tried) > len(able) else None
+            if blocked is not None:
+                return Verdict(b, False, action=ga, reason=blocked)
             reason = tried[0].reason
             assert reason is not None and follow is not None
             return Verdict(b, False, action=ga, reason=Reason(

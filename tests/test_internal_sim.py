@@ -175,6 +175,34 @@ def test_no_hand_that_can_do_the_whole_part_is_a_reason_before_anything_is_taken
     assert "left hand: then red arc toy throw toy box a: the left hand cannot get there" in v.reason.message
 
 
+class _BlockedOrStuck(_ThrowsFrom):
+    """The left hand grasps but cannot then throw; the right hand's grasp
+    runs into `blocker`, standing beside the toy."""
+
+    def __init__(self, blocker: str) -> None:
+        super().__init__(())
+        self.blocker = blocker
+
+    def check(self, world: World, action: GroundAction) -> Reason | None:
+        if action.action == "grasp" and action.hand == "right":
+            return Reason(ReasonKind.NO_PATH, f"the right hand's straight move is blocked by {self.blocker}",
+                          objects=(self.blocker,), hand="right")
+        return None
+
+
+def test_a_hand_that_could_do_the_whole_part_but_for_an_object_beside_it_is_an_obstruction() -> None:
+    """One hand can take the toy but not then throw it; the other is blocked
+    by a cup beside the toy: repair sets the cup aside (Experiment 2's milk
+    taken to the tray, a bottle beside it), where before the robot stopped."""
+    w = world([*TOYS, {"name": "cup", "category": "container", "on": "table", "position": [0.5, 0.0, 0.77]}])
+    v = InternalSimulator(geometry=_BlockedOrStuck("cup")).check(w, GRASP, "left", then=THROW)
+    assert not v.executable and v.reason is not None
+    assert v.reason.kind is ReasonKind.OBSTRUCTED and v.reason.objects == ("cup",), v.reason
+    # blocked by the robot's own other arm instead: nothing to set aside, the whole part's reason
+    v = InternalSimulator(geometry=_BlockedOrStuck("the other arm")).check(w, GRASP, "left", then=THROW)
+    assert not v.executable and v.reason is not None and v.reason.kind is ReasonKind.UNREACHABLE
+
+
 # The contract's plans, replayed action by action in unified-planning's
 # simulator: the domain must let every one of them run.
 PLANS = {
