@@ -26,7 +26,7 @@ from robot.primitive_planning import CONTROL_DT, SUBSTEPS, Planning
 from robot.render import render, save_png
 from robot.scene import Scene
 from robot.scene_state import Snapshot
-from robot.skills import BASE_SHIFTS, SHIFT_REACH_X
+from robot.skills import BASE_SHIFTS, SHIFT_REACH_X, to_park
 from robot.user import SimulatedUser, UserRecognizer
 
 LOOK_EVERY = 3.0  # seconds of sim time between camera renders, besides gaze changes
@@ -137,10 +137,8 @@ class RobotController:
         """The execution of `action`; an arm it does not use that a pause left
         out in the workspace goes back to rest first (holding what it holds)."""
         self._executions += 1
-        robot = self.live.robot
-        park = tuple(h for h in HANDS if h != action.hand and action.action not in ("go", "rest")
-                     and float(np.max(np.abs(robot.q(h) - robot.arms[h].rest))) > 0.5)
-        return Execution(self.live, self.planning, action, seed=self.seed + self._executions, park=park)
+        return Execution(self.live, self.planning, action, seed=self.seed + self._executions,
+                         park=to_park(self.live, action))
 
     def look_at_object(self, name: str | None) -> tuple[float, float, float] | None:
         """Gaze: the head at an object (or a hand: 'left hand'), None: ahead."""

@@ -42,6 +42,7 @@ from robot.skills import (
     primitives,
     set_down_spot,
     shifts_from,
+    to_park,
 )
 
 #: Set-down spots tried before a locate's geometric failure is final.
@@ -223,7 +224,7 @@ class ArmFeasibility:
 
     def _run(self, scene: Scene, action: GroundAction) -> Reason | None:
         rng = np.random.default_rng(self.seed)
-        for prim in primitives(scene, action, rng):
+        for prim in [*(Home(h) for h in to_park(scene, action)), *primitives(scene, action, rng)]:
             if isinstance(prim, Reach | Line | Home):
                 out = plan_primitive(self.planning, prim)(scene)
                 if out.reason is not None:

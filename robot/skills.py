@@ -17,7 +17,7 @@ import pybullet as p
 
 from core.actions import GroundAction
 from core.catalogue import category
-from core.world import Hand
+from core.world import HANDS, Hand
 from robot.geometry import Grasp, bottom, grasp_for, in_an_arms_way, in_corridor_of_any, side_turn_limit, top
 from robot.kinematics import orn_error, side_grasp_orn, top_grasp_orn
 from robot.scene import TABLE_TOP, Scene
@@ -140,6 +140,23 @@ BASE_SHIFTS: tuple[tuple[float, float], ...] = (
 #: The actions a base move may come before (a release lets go where its locate put the object).
 SHIFTABLE = ("grasp", "push", "move-to-item", "move-to-table", "pour", "water", "sprinkle", "squeeze", "put", "throw",
              "locate-back", "locate-table", "locate-on", "locate-at-place")
+
+
+#: Radians (an arm's largest joint) from its rest pose past which an arm
+#: counts as out in the workspace.
+OUT_FROM_REST = 0.5
+
+
+def to_park(scene: Scene, action: GroundAction) -> tuple[Hand, ...]:
+    """The arms `action` does not use that a pause left out in the
+    workspace: they go back to rest first, holding what they hold (the
+    execution does, and the check plans it too, so that the arm it would
+    have run into is not there)."""
+    robot = scene.robot
+    if action.action in ("go", "rest"):
+        return ()
+    return tuple(h for h in HANDS if h != action.hand
+                 and float(np.max(np.abs(robot.q(h) - robot.arms[h].rest))) > OUT_FROM_REST)
 
 
 def base_key(action: GroundAction) -> str:
@@ -270,7 +287,7 @@ def _grasp(scene: Scene, hand: Hand, x: str) -> list[Primitive]:
     opening = 0.08 if scene.shapes[x].wide else min(0.08, g.width + 0.025)
     arm = scene.robot.arms[hand]
     # an arm a failure left low over the table (someone took what it was setting down) draws back first
-    back: list[Primitive] = [Home(hand)] if float(np.max(np.abs(scene.robot.q(hand) - arm.rest))) > 0.5 else []
+    back: list[Primitive] = [Home(hand)] if float(np.max(np.abs(scene.robot.q(hand) - arm.rest))) > OUT_FROM_REST else []
     return [*back, Fingers(hand, opening), Reach(hand, g.pre, g.orn, allow_table, pivot=g.pos if g.side else None,
                                                max_turn=side_turn_limit(scene, x, g.yaw, opening) if g.side else math.pi),
             # from the side the fingers go around the object, not through it: a push tips it over (from

@@ -358,6 +358,30 @@ def test_a_carton_beside_a_grill_is_taken_from_its_far_side() -> None:
         assert v.action is not None and v.action.hand == "left" and v.detail == "from its left side"
 
 
+@pytest.mark.slow
+def test_the_check_parks_an_arm_left_out_as_the_execution_will() -> None:
+    """An arm a pause left out over the table goes back to rest before the
+    other arm moves (`robot.skills.to_park`); the check plans that too, so
+    the arm in the way is not there, and the grasp is done."""
+    w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+        {"name": "cocacola", "category": "drink", "on": "table", "position": [0.5, -0.12, 0.82]}]})
+    for c in controller(w):
+        robot = c.live.robot
+        q = solve_ik(robot, "left", (0.45, 0.0, 0.9), robot.ee_pose("left")[1], seeds=8)  # where the right hand goes
+        assert q is not None
+        robot.set_q("left", q)
+        robot.drive("left", q)
+        c._snapshot = c.live.snapshot()
+        right = GroundAction(B("cocacola", "grasp", "cocacola"), "grasp", ("cocacola", "right", "table"), "right")
+        from robot.skills import to_park
+        assert to_park(c.live, right) == ("left",)
+        assert c.feasibility.check(c.world(), right) is None
+        out = perform(c, ("cocacola", "grasp", "cocacola"))
+        assert out.ok, out.reason
+        assert c.world().hand_holding("cocacola") == "right"
+        assert float(np.max(np.abs(robot.q("left") - robot.arms["left"].rest))) < 0.1
+
+
 def test_a_planned_path_keeps_clear_between_its_checked_states() -> None:
     """The right hand from rest to a carton on the left: the straight line
     is free at its 0.03 rad checks and OMPL's paths at their own, but a
