@@ -37,7 +37,7 @@ from memory.rules import Intent  # noqa: E402
 from robot.scene import TABLE_TOP  # noqa: E402
 from robot.skills import REACH_X  # noqa: E402  (from the stand pose: the layouts ask no base move)
 
-TRIES, SPOT_TRIES = 40, 200  # draws per layout, spots per object
+TRIES, SPOT_TRIES = 200, 200  # draws per layout, spots per object
 GAP = 0.05  # metres between two footprints: room for a hand
 CAT = catalogue()
 #: (x range, largest |y|) in the table's frame: what the hands take within
