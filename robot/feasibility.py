@@ -20,7 +20,7 @@ from core.actions import GroundAction
 from core.language import Behaviour
 from core.reasons import Reason, ReasonKind
 from core.world import HANDS, World
-from robot.geometry import Grasp, corridor_blockers, grasp_variants, note_blocked, other_face
+from robot.geometry import Grasp, corridor_blockers, grasp_for, grasp_variants, note_blocked, other_face
 from robot.motion import CollisionCounter, get_collision_fn
 from robot.primitive_planning import Planned, Planning, plan_primitive, plan_turn
 from robot.scene import Scene
@@ -111,8 +111,9 @@ class ArmFeasibility:
         out = [] if shift is None else [f"the base {describe_shift(shift)} first"]
         variant = scene.grasp_chosen.get(action.args[0]) if action.action == "grasp" else None
         if variant and action.args[0] in scene.bodies:
-            variants = grasp_variants(scene, action.args[0])
-            out.append(_grasp_words(variants[min(variant, len(variants) - 1)], variants[0]))
+            usual, g = grasp_for(scene, action.args[0]), grasp_for(scene, action.args[0], variant)
+            if g != usual:
+                out.append(_grasp_words(g, usual))
         return ", ".join(out)
 
     def _reason(self, scene: Scene, action: GroundAction, *, move_base: bool = True) -> Reason | None:

@@ -100,7 +100,7 @@ def _default_grasp(scene: Scene, name: str) -> Grasp:
     x, y, z = scene.position(name)
     s = scene.shapes[name]
     if side_grasped(scene, name):
-        side = _side_grasp(scene, name, _near_face(scene, name)[0], fit=False)
+        side = _side_grasp(scene, name, _near_face(scene, name), fit=False)
         assert side is not None
         return side
     t = z + s.half[2]
@@ -142,22 +142,17 @@ def approach_extent(scene: Scene, name: str, yaw: float) -> tuple[float, float]:
     return (s.half[0], s.half[1]) if quarter % 2 == 0 else (s.half[1], s.half[0])
 
 
-def _near_face(scene: Scene, name: str) -> tuple[float, float, float]:
-    """The side approach to a box square to the face nearest facing the
-    robot (a box turned by a set-down or a bump is gripped across its
-    faces, not its corners): the approach's yaw, the box's half depth along
-    it and half width across it.  A cylinder, or a box turned by under a
-    degree, is approached straight ahead."""
-    s = scene.shapes[name]
-    if s.kind != "box":
-        return 0.0, s.half[0], s.half[1]
+def _near_face(scene: Scene, name: str) -> float:
+    """The yaw of the side approach to a box square to its face nearest
+    facing the robot (a box turned by a set-down or a bump is gripped
+    across its faces, not its corners; `approach_extent` gives its depth
+    and width that way).  A cylinder, or a box turned by under a degree, is
+    approached straight ahead."""
+    if scene.shapes[name].kind != "box":
+        return 0.0
     turn = p.getEulerFromQuaternion(scene.pose(name)[1])[2]
-    quarter = round(turn / (math.pi / 2))
-    yaw = turn - quarter * math.pi / 2  # in [-pi/4, pi/4]
-    if abs(yaw) < math.radians(1.0):
-        yaw = 0.0
-    depth, across = (s.half[0], s.half[1]) if quarter % 2 == 0 else (s.half[1], s.half[0])
-    return yaw, depth, across
+    yaw = turn - round(turn / (math.pi / 2)) * math.pi / 2  # in [-pi/4, pi/4]
+    return 0.0 if abs(yaw) < math.radians(1.0) else yaw
 
 
 #: Each finger pad's inner face stands this far inside half the opening
