@@ -25,6 +25,7 @@ from robot.scene import TABLE_HALF, TABLE_TOP, TABLE_X, Scene
 
 HAND_SPEED = 0.6  # m/s
 LIFT = 0.08
+MOVE_AWAY = 0.15  # metres at least between where a `move table` takes an object and where it stood
 
 
 @dataclass
@@ -193,20 +194,26 @@ class SimulatedUser:
 
     def _clear_spot(self, x: str) -> tuple[float, float]:
         """A spot in front of the robot, well clear of everything (so that it
-        reads as `move table`, not as moving next to something)."""
+        reads as `move table`, not as moving next to something) and of where
+        `x` stands now (so that it is a move, not a set-down back in place:
+        the recognizer reads under 5 cm as `x locate x`); on a table too
+        crowded for that, the clearest such spot."""
         s = self.scene
-        best: tuple[float, tuple[float, float]] | None = None
+        hx, hy, _ = s.position(x)
+        need = 0.12 + max(s.shapes[x].half[:2])
+        best: tuple[bool, float, tuple[float, float]] | None = None
         for lx in np.linspace(0.42, 0.62, 5):
             for ly in np.linspace(-0.45, 0.45, 19):
                 wx, wy = self.table.to_world(float(lx), float(ly))
+                if math.hypot(wx - hx, wy - hy) < MOVE_AWAY:
+                    continue
                 clear = min((math.hypot(wx - s.position(o)[0], wy - s.position(o)[1]) - max(s.shapes[o].half[:2])
                              for o in s.bodies if o != x), default=1.0)
-                if clear < 0.12 + max(s.shapes[x].half[:2]):
-                    continue
-                key = math.hypot(lx - 0.5, ly)
-                if best is None or key < best[0]:
-                    best = (key, (wx, wy))
-        return best[1] if best is not None else self.table.to_world(0.5, 0.0)
+                # clear enough and nearest the middle front, else the clearest
+                rank = (clear < need, math.hypot(lx - 0.5, ly) if clear >= need else -clear)
+                if best is None or rank < best[:2]:
+                    best = (*rank, (wx, wy))
+        return best[2] if best is not None else self.table.to_world(0.5, 0.0)
 
     def _hover(self, x: str, y: str) -> np.ndarray:
         s = self.scene

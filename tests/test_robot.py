@@ -156,6 +156,32 @@ def test_recognises_the_scripted_users_behaviours() -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("crowded", [False, True])
+def test_a_user_moving_a_cup_to_the_table_moves_it_away_and_is_recognised_so(crowded: bool) -> None:
+    """The simulated user's `move table` goes to a clear spot at least 15 cm
+    from where the object stood: a cup already standing at the user's
+    favourite spot (front middle) was set down where it was, and read as
+    `red cup locate red cup` (random layouts experiment3 18, 44); on a
+    crowded table, the clearest such spot, never next to a dish (37, 46)."""
+    objects = [{"name": "red cup", "category": "container", "on": "table", "position": [0.5, 0.0, 0.77]}]
+    if crowded:
+        objects += [{"name": n, "category": c, "on": "table", "position": p} for n, c, p in (
+            ("white dish", "plate", [0.56, 0.27, 0.728]), ("blue bowl", "bowl", [0.46, -0.2, 0.755]),
+            ("green square toy", "toy", [0.56, -0.36, 0.745]), ("pink cup", "container", [0.6, 0.05, 0.77]))]
+    script = [B("red cup", "grasp", "red cup"), B("red cup", "move", "table"), B("red cup", "locate", "table"),
+              B("red cup", "release", "red cup")]
+    for c in controller(World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": objects})):
+        before = np.asarray(c.live.position("red cup"))
+        c.user.perform(script)
+        for _ in range(3000):
+            c.step()
+            if not c.user.busy:
+                break
+        assert c.recognizer.behaviours == script
+        assert np.linalg.norm(np.asarray(c.live.position("red cup"))[:2] - before[:2]) > 0.14
+
+
+@pytest.mark.slow
 def test_pauses_mid_motion_and_resumes() -> None:
     w, _ = example("obstruction")
     for c in controller(w):
