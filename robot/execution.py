@@ -24,7 +24,6 @@ from robot.primitive_planning import CONTROL_DT, Planned, Planning, plan_primiti
 from robot.scene import Scene
 from robot.scene_state import Snapshot
 from robot.skills import (
-    SPOT_ACTIONS,
     Drive,
     Effect,
     Fingers,
@@ -38,6 +37,7 @@ from robot.skills import (
     WaitFor,
     primitives,
 )
+from robot.spots import SPOT_ACTIONS
 
 PUSH_LIMIT = 0.02  # metres an object a grasp approaches may be shoved before the motion stops
 POUR_REACH = 0.12  # metres beyond a receptacle's footprint that a tilted object still pours into it

@@ -26,9 +26,7 @@ from robot.primitive_planning import Planned, Planning, plan_primitive, plan_tur
 from robot.scene import Scene
 from robot.scene_state import Snapshot
 from robot.skills import (
-    SET_DOWNS,
     SHIFTABLE,
-    SPOT_ACTIONS,
     Drive,
     Fingers,
     Grab,
@@ -38,12 +36,11 @@ from robot.skills import (
     Reach,
     Turn,
     base_key,
-    carry_spot,
     primitives,
-    set_down_spot,
     shifts_from,
     to_park,
 )
+from robot.spots import SET_DOWNS, SPOT_ACTIONS, carry_spot, set_down_spot
 
 #: Set-down spots tried before a locate's geometric failure is final.
 SPOT_TRIES = 10

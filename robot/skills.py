@@ -18,9 +18,10 @@ import pybullet as p
 from core.actions import GroundAction
 from core.catalogue import category
 from core.world import HANDS, Hand
-from robot.geometry import Grasp, bottom, grasp_for, in_an_arms_way, in_corridor_of_any, side_turn_limit, top
+from robot.geometry import Grasp, bottom, grasp_for, side_turn_limit, top
 from robot.kinematics import orn_error, side_grasp_orn, top_grasp_orn
 from robot.scene import TABLE_TOP, Scene
+from robot.spots import SET_DOWNS, carry_spot, set_down_spot, surface_spot
 
 Point = tuple[float, float, float]
 
@@ -254,7 +255,7 @@ def _primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) ->
             support: tuple[str, ...] = (scene.attrs[x].origin_table if name == "locate-back" else args[2],)
         else:
             s = args[1]
-            spot = _surface_spot(scene, s, x) if category(scene.attrs[s].category).flat else \
+            spot = surface_spot(scene, s, x) if category(scene.attrs[s].category).flat else \
                 (scene.position(s)[0], scene.position(s)[1])
             z, support = top(scene, s), (s,)
         orn = _orn(scene, hand)
@@ -371,134 +372,12 @@ def _next_to(scene: Scene, y: str, x: str, offset: np.ndarray) -> Point:
     """Carried to `y`: over a free part of it when it is something to set
     things on (a tray), else over it, a little towards the robot."""
     if category(scene.attrs[y].category).flat:
-        return _above(scene, x, _surface_spot(scene, y, x), top(scene, y) + 0.04, offset)
+        return _above(scene, x, surface_spot(scene, y, x), top(scene, y) + 0.04, offset)
     yx, yy, _ = scene.position(y)
     return _above(scene, x, (yx - 0.03, yy), top(scene, y) + 0.04, offset)
-
-
-def _surface_spot(scene: Scene, support: str, x: str) -> tuple[float, float]:
-    """The free point of a tray or plate nearest its centre (things already
-    standing on it keep their place)."""
-    sx, sy, _ = scene.position(support)
-    h = scene.shapes[support].half
-    r = math.hypot(*scene.shapes[x].half[:2])
-    best: tuple[float, tuple[float, float]] | None = None
-    for dx in np.linspace(-max(0.0, h[0] - 0.03), max(0.0, h[0] - 0.03), 5):
-        for dy in np.linspace(-max(0.0, h[1] - 0.03), max(0.0, h[1] - 0.03), 7):
-            xy = (sx + float(dx), sy + float(dy))
-            if scene.is_free(xy, r, (x, support)) and _hand_room(scene, xy, x, (support,)):
-                d = math.hypot(dx, dy)
-                if best is None or d < best[0]:
-                    best = (d, xy)
-    return best[1] if best is not None else (sx, sy)
-
-
-def _hand_room(scene: Scene, xy: tuple[float, float], x: str, ignore: tuple[str, ...] = ()) -> bool:
-    """Room for the side-turned hand, which sticks out 11 cm to either side
-    of what it holds and a little behind it."""
-    for other, (ox, oy, _), shape in scene.standing((x, *ignore)):
-        h = shape.half
-        if category(scene.attrs[other].category).flat and top(scene, other) < TABLE_TOP + 0.03:
-            continue  # the hand passes over trays and plates
-        if abs(ox - xy[0]) < h[0] + 0.07 and abs(oy - xy[1]) < h[1] + 0.12:
-            return False
-    return True
 
 
 def _pour_point(scene: Scene, y: str, x: str, offset: np.ndarray) -> Point:
     """Over the target, high enough that the tilted object clears it."""
     yx, yy, _ = scene.position(y)
     return _above(scene, x, (yx - 0.03, yy), top(scene, y) + POUR_HEIGHT, offset)
-
-
-def _free(scene: Scene, xy: tuple[float, float], x: str) -> bool:
-    r = math.hypot(*scene.shapes[x].half[:2])
-    return scene.is_free(xy, r, (x,))
-
-
-#: The locates that put the held object down on a table spot of their own choosing.
-SET_DOWNS = ("locate-back", "locate-table")
-
-
-def set_down_spot(scene: Scene, action: GroundAction, rng: np.random.Generator) -> tuple[float, float] | None:
-    """Where `locate-back` or `locate-table` puts the held object down on its
-    table (None for the other locates, whose spot is their support's): its
-    original place when free, else a free spot nearest it (or nearest the
-    hand), never one the arm already failed at (`Scene.spot_vetoes`)."""
-    name, args, hand = action.action, action.args, action.hand
-    x = args[0]
-    if name not in SET_DOWNS:
-        return None
-    chosen = _still_chosen(scene, x)
-    if chosen is not None:
-        return chosen
-    if name == "locate-back":
-        a = scene.attrs[x]
-        if a.origin_xy is not None and _free(scene, a.origin_xy, x) and not _vetoed(scene, x, a.origin_xy):
-            return a.origin_xy
-        return _table_spot(scene, x, a.origin_table, rng, a.origin_xy, hand=hand)
-    held_pos = scene.position(x)
-    return _table_spot(scene, x, args[2], rng, (held_pos[0], held_pos[1]))
-
-
-def carry_spot(scene: Scene, action: GroundAction, rng: np.random.Generator) -> tuple[float, float]:
-    """Where `move-to-table` carries the held object: the spot the geometric
-    check accepted while it is still free, else above a free spot in easy
-    reach on the hand's side, never one the arm already failed at."""
-    x = action.args[0]
-    chosen = _still_chosen(scene, x)
-    if chosen is not None:
-        return chosen
-    return _table_spot(scene, x, action.args[2], rng, hand=action.hand)
-
-
-def _still_chosen(scene: Scene, x: str) -> tuple[float, float] | None:
-    """The spot the geometric check accepted for `x`, while it is free and not vetoed."""
-    chosen = scene.spot_chosen.get(x)
-    return chosen if chosen is not None and _free(scene, chosen, x) and not _vetoed(scene, x, chosen) else None
-
-
-#: The actions that take the held object to a table spot of their own choosing.
-SPOT_ACTIONS = ("move-to-table", *SET_DOWNS)
-
-
-#: A spot this close to a vetoed one is vetoed too (what blocked the arm there blocks it nearby).
-VETO_RADIUS = 0.08
-
-
-def _vetoed(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
-    return any(math.dist(xy, v) < VETO_RADIUS for v in scene.spot_vetoes.get(x, ()))
-
-
-def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
-                near: tuple[float, float] | None = None, hand: Hand | None = None) -> tuple[float, float]:
-    """A free spot in easy reach that blocks nobody's approach, nearest
-    `near` (else on the hand's side).  Deterministic: the feasibility check
-    and the execution pick the same spot."""
-    shape = scene.shapes[x]
-    r = math.hypot(shape.half[0], shape.half[1])
-    t = scene.tables[table]
-    bx, by = scene.base_shift() if scene.current_table().name == table else (0.0, 0.0)
-    if near is None:
-        side = -0.3 if hand == "right" else 0.3
-        near = t.to_world(bx + 0.5, by + side)
-    best: tuple[float, tuple[float, float]] | None = None
-    for lx in np.arange(0.48, 0.63, 0.03):  # the arms' comfortable band, ahead of the base where it stands
-        for ly in np.arange(-0.48, 0.49, 0.03):
-            xy = t.to_world(float(lx) + bx, float(ly) + by)
-            if not t.contains_xy(*xy, margin=r):
-                continue
-            if not scene.is_free(xy, r, (x,)) or in_corridor_of_any(scene, xy, r, (x,)) or \
-                    not _hand_room(scene, xy, x) or _vetoed(scene, x, xy) or in_an_arms_way(scene, x, xy):
-                continue
-            d = math.dist(xy, near)
-            if best is None or d < best[0]:
-                best = (d, xy)
-    if best is None:
-        # sampled over the reachable part of the table, still blocking nobody's approach
-        spot = scene.free_spot(table, shape, rng, near=near, ignore=(x,), reject=lambda xy: _vetoed(scene, x, xy) or (
-            in_corridor_of_any(scene, xy, r, (x,)) or not _hand_room(scene, xy, x) or in_an_arms_way(scene, x, xy)))
-        if spot is None:
-            spot = scene.free_spot(table, shape, rng, near=near, ignore=(x,), reject=lambda xy: _vetoed(scene, x, xy))
-        return spot if spot is not None else t.to_world(0.5, 0.0)
-    return best[1]

@@ -639,7 +639,7 @@ def test_a_carry_goes_where_its_check_chose_and_a_vetoed_spot_is_chosen_again_el
     """The check of `X move table` picks the spot; the execution carries X
     there (not to a spot it would pick again from a scene a few millimetres
     different); once the arm fails at it, the next choice is another."""
-    from robot.skills import VETO_RADIUS, carry_spot
+    from robot.spots import VETO_RADIUS, carry_spot
 
     w = world([{"name": "salt", "category": "shaker", "on": "table", "position": [0.5, -0.2, 0.78]},
                {"name": "bowl", "category": "bowl", "on": "table", "position": [0.5, 0.1, 0.76]}])
