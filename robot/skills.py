@@ -148,16 +148,19 @@ SHIFTABLE = ("grasp", "push", "move-to-item", "move-to-table", "pour", "water", 
 OUT_FROM_REST = 0.5
 
 
+def _out(scene: Scene, hand: Hand) -> bool:
+    """Is `hand`'s arm out in the workspace (`OUT_FROM_REST` from rest)?"""
+    return float(np.max(np.abs(scene.robot.q(hand) - scene.robot.arms[hand].rest))) > OUT_FROM_REST
+
+
 def to_park(scene: Scene, action: GroundAction) -> tuple[Hand, ...]:
     """The arms `action` does not use that a pause left out in the
     workspace: they go back to rest first, holding what they hold (the
     execution does, and the check plans it too, so that the arm it would
     have run into is not there)."""
-    robot = scene.robot
     if action.action in ("go", "rest"):
         return ()
-    return tuple(h for h in HANDS if h != action.hand
-                 and float(np.max(np.abs(robot.q(h) - robot.arms[h].rest))) > OUT_FROM_REST)
+    return tuple(h for h in HANDS if h != action.hand and _out(scene, h))
 
 
 def base_key(action: GroundAction) -> str:
@@ -286,9 +289,8 @@ def _grasp(scene: Scene, hand: Hand, x: str) -> list[Primitive]:
     if inside is not None:  # taken out of the toaster: the fingers go in
         allow_table = (*allow_table, inside)
     opening = 0.08 if scene.shapes[x].wide else min(0.08, g.width + 0.025)
-    arm = scene.robot.arms[hand]
     # an arm a failure left low over the table (someone took what it was setting down) draws back first
-    back: list[Primitive] = [Home(hand)] if float(np.max(np.abs(scene.robot.q(hand) - arm.rest))) > OUT_FROM_REST else []
+    back: list[Primitive] = [Home(hand)] if _out(scene, hand) else []
     return [*back, Fingers(hand, opening), Reach(hand, g.pre, g.orn, allow_table, pivot=g.pos if g.side else None,
                                                max_turn=side_turn_limit(scene, x, g.yaw, opening) if g.side else math.pi),
             # from the side the fingers go around the object, not through it: a push tips it over (from
