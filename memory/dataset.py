@@ -48,6 +48,11 @@ CAT = catalogue()
 #: Family weights: the paper's five scenarios, then the two experiment families.
 WEIGHTS = {"toys": 8, "watering": 8, "toast": 8, "cereal": 8, "drinks": 8, "tidy": 5, "drink on request": 5}
 
+#: The share of toy tables where one colour's box is missing, so its toys
+#: stay where they are (the rules skip them): without it only crowding put a
+#: toy without its box on a table, and the network threw it into another box.
+BOXLESS_SHARE = 0.2
+
 #: Object pairs training never shows together (the held-out combination split).
 HELD_OUT_PAIRS: dict[str, list[tuple[str, str]]] = {
     "toys": [("red triangle toy", "blue arc toy"), ("green cylinder toy", "red square toy")],
@@ -230,6 +235,8 @@ class Generator:
         boxes = sorted({{"red": "toy box a", "green": "toy box b", "blue": "toy box c"}[t.split()[0]] for t in toys})
         if self.rng.random() < 0.3:
             boxes = sorted(set(boxes) | set(self._sample(CAT["toy box"], 1)))
+        if len(boxes) > 1 and self.rng.random() < BOXLESS_SHARE:  # a colour's box is missing: its toys stay
+            boxes.remove(self.rng.choice(boxes))
         objects = toys + boxes
         if self.rng.random() < 0.5:
             self.rng.shuffle(objects)

@@ -1,7 +1,8 @@
 """The layers the episodic memory's network is built of, beside torch's own:
 an SRU (Lei et al. 2018) for the encoders and the generator, an LSTM cell
 with its state packed as one tensor, Bahdanau attention for many queries at
-once, and a linear call without the module call's overhead."""
+once, a linear call without the module call's overhead, and the relevance
+stage's self-attention over the listed objects (`memory/relevance.py`)."""
 
 from __future__ import annotations
 
@@ -97,3 +98,28 @@ class Attention(nn.Module):
         if shared:
             return torch.bmm(weights, keys)  # (B, T, key)
         return (weights.unsqueeze(-1) * keys).sum(2)  # (B, T, key)
+
+
+class RelevanceNet(nn.Module):
+    """Per distinct object, the logit of its being named by the plan (B, E):
+    a per-object layer over its encoding, its words and the command, then
+    self-attention among the objects (pre-norm: the post-norm stack learnt
+    next to nothing in four epochs here)."""
+
+    def __init__(self, h2: int, emb: int, width: int = 128, heads: int = 4, layers: int = 2) -> None:
+        super().__init__()
+        self.inp, self.words, self.com = nn.Linear(h2, width), nn.Linear(emb, width), nn.Linear(h2, width)
+        self.per_object = nn.Sequential(nn.ReLU(), nn.Linear(width, width))
+        layer = nn.TransformerEncoderLayer(width, heads, 2 * width, dropout=0.0, batch_first=True, norm_first=True)
+        self.mix = nn.TransformerEncoder(layer, layers, enable_nested_tensor=False)
+        self.head = nn.Linear(width, 1)
+        # untrained, it keeps everything: a network grown with this stage decodes as it did
+        nn.init.zeros_(self.head.weight)
+        nn.init.constant_(self.head.bias, 8.0)
+
+    def forward(self, entries: Tensor, words: Tensor, com_h: Tensor, entry_mask: Tensor) -> Tensor:
+        """entries (B, E, 2H), each object's mean word vector (B, E, emb), E_com's last state (B, 2H)."""
+        x = self.per_object(self.inp(entries) + self.words(words) + self.com(com_h).unsqueeze(1))  # (B, E, W)
+        x = self.mix(x, src_key_padding_mask=~entry_mask)  # (B, E, W)
+        out: Tensor = self.head(torch.relu(x)).squeeze(-1)  # (B, E)
+        return out

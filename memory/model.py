@@ -28,7 +28,7 @@ from torch import Tensor, nn
 from torch.nn.utils.rnn import pack_padded_sequence, pad_packed_sequence
 
 from memory.grammar import EOS, N_FIXED, additive, grammar_mask, grammar_table, typed_mask
-from memory.layers import SRU, Attention, LSTMCell, SRUCell, linear
+from memory.layers import SRU, Attention, LSTMCell, RelevanceNet, SRUCell, linear
 
 
 @dataclass
@@ -87,6 +87,8 @@ class MemoryConfig:
     #: a listed tray only when the command names it ("breakfast cereal
     #: please" names no place, so it is no tidy); unnamed without a command
     table_named: bool = False
+    #: a relevance stage over long lists before decoding (`memory/relevance.py`)
+    relevance: bool = False
 
     def to_dict(self) -> dict[str, float | int]:
         return asdict(self)
@@ -183,6 +185,10 @@ class EpisodicNet(nn.Module):
             nn.init.zeros_(self.waiting_out.weight)
         for e in (self.cov_subject, self.cov_object, self.multiplicity):
             nn.init.zeros_(e.weight)  # start as the plain pointer; learn what counts
+        self.relevance: RelevanceNet | None = None
+        if cfg.relevance:
+            with torch.random.fork_rng():  # leave every other weight's draw as it was
+                self.relevance = RelevanceNet(h2, cfg.emb)
         self.drop = nn.Dropout(cfg.dropout)
 
     # -- encoding ------------------------------------------------------------

@@ -13,6 +13,7 @@ import torch.nn.functional as F
 from core.language import Behaviour, sequence_text, split_parts
 from memory.grammar import EOS, typed_tables
 from memory.model import EpisodicNet
+from memory.relevance import kept
 from memory.rules import FAMILIES, continuations
 from memory.vocab import Vocab, collate, distinct, plan_symbols, symbols_to_plan
 
@@ -69,11 +70,26 @@ def decode(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: st
            constrained: bool = True, batch: int = 256, beam: int = 1,
            typed: bool = True) -> list[tuple[list[Behaviour], bool, bool]]:
     """(plan, well formed, ended) per example, in input order; a plan that
-    did not end within the network's `max_steps` symbols is cut short.
-    Examples are decoded in batches of equal prefix length and of similar
-    list length, since a batch decodes until its longest plan ends (a list's
-    length bounds its plan's)."""
+    did not end within the network's `max_steps` symbols is cut short.  In
+    command mode, a long list is first cut to what the relevance stage keeps
+    (`memory/relevance.py`), where the network has one; a cut list whose plan
+    comes out empty is decoded whole, so the stage never empties a plan."""
     net.eval()
+    cut = kept(net, vocab, examples) if mode == "command" else list(examples)
+    out = _decode(net, vocab, cut, mode, constrained, batch, beam, typed)
+    again = [i for i, (plan, _, _) in enumerate(out) if not plan and cut[i] is not examples[i]]
+    if again:
+        whole = _decode(net, vocab, [examples[i] for i in again], mode, constrained, batch, beam, typed)
+        for i, result in zip(again, whole, strict=True):
+            out[i] = result
+    return out
+
+
+def _decode(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: str, constrained: bool, batch: int,
+            beam: int, typed: bool) -> list[tuple[list[Behaviour], bool, bool]]:
+    """`decode` of the lists as they are.  Examples are decoded in batches
+    of equal prefix length and of similar list length, since a batch decodes
+    until its longest plan ends (a list's length bounds its plan's)."""
     out: list[tuple[list[Behaviour], bool, bool] | None] = [None] * len(examples)
     groups: dict[int, list[int]] = {}
     for i in sorted(range(len(examples)), key=lambda i: len(examples[i].objects)):

@@ -43,6 +43,7 @@ from memory import checkpoint
 from memory.checkpoint import CheckpointError
 from memory.dataset import another_drink, user_mode_pairs, write_splits
 from memory.model import EpisodicNet, MemoryConfig
+from memory.relevance import train_relevance
 from memory.rules import Intent, plan_for
 from memory.scoring import Example, evaluate, user_examples
 from memory.splitfiles import DatasetError, dataset_folder, read_pairs
@@ -81,6 +82,9 @@ class TrainConfig:
     waiting_max: bool = True
     hall_named: bool = True
     table_named: bool = True
+    relevance: bool = True
+    relevance_epochs: int = 8
+    relevance_lr: float = 2e-3
     limit: int | None = None  # use only this many training pairs (CI's tiny run)
     val: int = 2000
     threads: int = 2
@@ -118,7 +122,6 @@ def train(cfg: TrainConfig, init: tuple[EpisodicNet, Vocab, dict[str, Any]] | No
     `init` is `cfg.init` already loaded (`main` checks it before anything)."""
     world, rank = int(os.environ.get("WORLD_SIZE", "1")), int(os.environ.get("RANK", "0"))
     torch.manual_seed(cfg.seed)
-    torch.set_num_threads(max(1, cfg.threads // world))
     rng = random.Random(cfg.seed)
     # the files given are read before any data is written or trained on: a bad one is said at once
     if init is None and cfg.init is not None:
@@ -139,13 +142,14 @@ def train(cfg: TrainConfig, init: tuple[EpisodicNet, Vocab, dict[str, Any]] | No
     if init is not None:
         init_net, vocab, init_payload = init
         init_net = grown(init_net, cfg)
-        # the curves go on from the main epochs that made the starting point
-        cfg.history[:] = [h for h in init_payload.get("metrics", {}).get("history", []) if h.get("phase") == "main"]
+        # the curves go on from the phases that made the starting point, less those trained again
+        again = {"hall": cfg.hall_epochs, "user": cfg.user_epochs, "relevance": cfg.relevance_epochs}
+        cfg.history[:] = [h for h in init_payload.get("metrics", {}).get("history", []) if not again.get(h.get("phase"))]
     else:
         vocab = Vocab.build([e.command for e in train_set])
     start = time.perf_counter()
     net = _train_main(cfg, vocab, train_set, val, rng, start, world, rank, init_net)
-    if rank == 0 and not cfg.out.exists():  # a resumed run that never beat its best: keep what it has
+    if rank == 0 and (not cfg.out.exists() or not cfg.epochs):  # a resumed run that never beat its best: keep what it has
         checkpoint.save(cfg.out, net, vocab, {"history": cfg.history})
     if world > 1:
         dist.destroy_process_group()
@@ -154,6 +158,7 @@ def train(cfg: TrainConfig, init: tuple[EpisodicNet, Vocab, dict[str, Any]] | No
     net, vocab, _ = checkpoint.load(cfg.out)
     _train_hall(net, vocab, train_set, cfg, rng, start)
     _train_user(net, vocab, train_set, cfg, rng, start)
+    cfg.history += train_relevance(net, vocab, train_set, cfg.relevance_epochs, cfg.relevance_lr, cfg.batch, rng, batches)
     metrics: dict[str, Any] = {"val": evaluate(net, vocab, val), "embeddings": "minilm" if cfg.pretrained else "trained",
                                "val_user": evaluate(net, vocab, user_examples(val), mode="hall"),
                                "history": cfg.history, "train_s": time.perf_counter() - start, "world_size": world}
@@ -179,7 +184,7 @@ def one_cycle(total: int, warmup: float = 0.15) -> Callable[[int], float]:
 
 #: The network's switches that training passes on to `MemoryConfig` as they are
 MODEL_FEATURES = ("coverage_attention", "lexical_match", "modifier_match", "unserved_pool", "unspoken_unnamed",
-                  "occurrence_keys", "order_rank", "waiting_max", "hall_named", "table_named")
+                  "occurrence_keys", "order_rank", "waiting_max", "hall_named", "table_named", "relevance")
 
 #: Features a trained network can gain (their weights start at zero): the
 #: modules each one adds
@@ -187,7 +192,7 @@ GROWABLE: dict[str, tuple[str, ...]] = {
     "lexical_match": ("match_first", "match_all", "unserved"), "modifier_match": ("match_modifier",),
     "unserved_pool": ("pool_unserved",), "occurrence_keys": ("occurrence",), "order_rank": ("order",),
     "waiting_max": ("waiting_in", "waiting_out"), "hall_named": ("hall_named_head",),
-    "table_named": ("table_match",),
+    "table_named": ("table_match",), "relevance": ("relevance",),
 }
 
 
@@ -432,7 +437,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--data", type=Path, default=Path("data"))
     ap.add_argument("--out", type=Path, default=DEFAULT_OUT,
                     help=f"checkpoint to write (default {DEFAULT_OUT}; the shipped one only when named)")
-    ap.add_argument("--epochs", type=int_in(1, 1000), default=TrainConfig.epochs)
+    ap.add_argument("--epochs", type=int_in(0, 1000), default=TrainConfig.epochs,
+                    help="main epochs (0 with --init: train only the later phases)")
     ap.add_argument("--hall-epochs", type=int_in(0, 1000), default=TrainConfig.hall_epochs)
     ap.add_argument("--user-epochs", type=int_in(0, 1000), default=TrainConfig.user_epochs)
     ap.add_argument("--cell", choices=("gru", "lstm", "sru"), default="gru")
@@ -457,6 +463,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                     help="tell every step how well the command names the table (default: on)")
     ap.add_argument("--order-rank", action=argparse.BooleanOptionalAction, default=TrainConfig.order_rank,
                     help="key each object by the list-order rank of its next unserved occurrence (default: on)")
+    ap.add_argument("--relevance", action=argparse.BooleanOptionalAction, default=TrainConfig.relevance,
+                    help="a relevance stage before decoding long lists (default: on)")
+    ap.add_argument("--relevance-epochs", type=int_in(0, 1000), default=TrainConfig.relevance_epochs)
     ap.add_argument("--limit", type=int_in(1), default=None)
     ap.add_argument("--threads", type=int_in(1, 256), default=TrainConfig.threads,
                     help="torch threads (per process under torchrun); 1 where another job holds a core")
@@ -469,6 +478,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                     help="what the user phase trains: E_hall alone (command mode stays as it is) or the generator")
     ap.add_argument("--init", type=Path, default=None, help="fine-tune this checkpoint (keeps its vocabulary)")
     args = ap.parse_args(argv)
+    if args.epochs == 0 and args.init is None:
+        ap.error("argument --epochs: expected at least 1 without --init (0 trains only the later phases of --init)")
     # every path before the work: an --out that cannot be written would lose the training at its end
     writable_file(args.out, "--out")
     init = checkpoint.load(args.init) if args.init is not None else None
@@ -477,8 +488,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                       user_epochs=args.user_epochs, limit=args.limit, seed=args.seed, batch=args.batch,
                       resume=args.resume, lr=args.lr, init=args.init, cell=args.cell,
                       pretrained=args.pretrained, user_lr=args.user_lr, user_tunes=args.user_tunes,
-                      threads=args.threads, **{k: getattr(args, k) for k in MODEL_FEATURES})
+                      threads=args.threads, relevance_epochs=args.relevance_epochs,
+                      **{k: getattr(args, k) for k in MODEL_FEATURES})
     keep_freed_memory()
+    torch.set_num_threads(max(1, cfg.threads // int(os.environ.get("WORLD_SIZE", "1"))))  # the process's, so here
     metrics = train(cfg, init)
     if not metrics:  # a DDP worker other than rank 0
         return 0

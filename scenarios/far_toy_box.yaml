@@ -10,14 +10,14 @@ world:
   robot: {at: table}
   objects:
     - {name: red triangle toy, category: toy, on: table, position: [0.5, -0.25, 0.75]}
-    - {name: green arc toy, category: toy, on: table, position: [0.5, 0.2, 0.75]}
+    - {name: red arc toy, category: toy, on: table, position: [0.5, 0.2, 0.75]}
     - {name: toy box a, category: toy box, on: table, position: [0.92, 0.0, 0.75]}
 timeline:
   - {at: 0.5, command: put the toys in the box}
 expect:
   end:
     - in(red triangle toy, toy box a)
-    - in(green arc toy, toy box a)
+    - in(red arc toy, toy box a)
     - hands empty
     - nothing on the floor
   run:

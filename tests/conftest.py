@@ -2,10 +2,14 @@
 blackboard for every test (no state leaks between tests).
 
 The test process sets what the CLI sets for its process (and a library
-never does): Python's thread switch interval, for OMPL's callbacks."""
+never does): Python's thread switch interval, for OMPL's callbacks, and,
+in each of pytest-xdist's workers, one torch thread: two workers of two
+threads each on two cores spin in OpenMP's barriers (a test of 80 s ran
+past 500 s beside a training test)."""
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Iterator
 from pathlib import Path
@@ -19,6 +23,13 @@ from core.world import World
 from core.yamlio import load_yaml
 
 sys.setswitchinterval(SWITCH_INTERVAL_S)
+if "PYTEST_XDIST_WORKER" in os.environ:
+    try:
+        import torch
+    except ImportError:  # the tests run without torch too (.ci/without_pybullet.py --torch)
+        pass
+    else:
+        torch.set_num_threads(1)
 
 ROOT = Path(__file__).resolve().parents[1]
 WORLDS = ROOT / "scenarios" / "worlds"

@@ -91,11 +91,13 @@ def test_training_pipeline_on_a_tiny_dataset(tmp_path: Path) -> None:
     write_splits(tmp_path / "data", seed=5, size=900, held_out_size=50)
     out = tmp_path / "tiny.pt"
     metrics = train(TrainConfig(data=tmp_path / "data", out=out, epochs=1, hall_epochs=1, user_epochs=1,
-                                batch=32, val=100))
+                                relevance_epochs=2, batch=32, val=100))
     assert out.exists()
     phases = [h["phase"] for h in metrics["history"]]
-    assert phases == ["main", "hall", "user"]
+    assert phases == ["main", "hall", "user", "relevance", "relevance"]
     assert metrics["history"][0]["train_loss"] < 3.0
+    first, second = (h["relevance_loss"] for h in metrics["history"][3:])
+    assert second < first
     net, vocab, _ = checkpoint.load(out)
     result = evaluate(net, vocab, [Example("water the yellow pot", OBJECTS, PLAN)])
     assert result["well_formed"] == 1.0
@@ -271,6 +273,51 @@ def test_growing_features_keeps_what_a_network_computes(vocab: Vocab) -> None:
     b, _ = bigger(collate(vocab, examples, bigger.cfg))
     assert torch.allclose(a, b)  # the new features start at zero; fine-tuning moves them
     assert grown(bigger, everything) is bigger  # nothing left to add
+
+
+def test_an_untrained_relevance_stage_keeps_every_object(vocab: Vocab) -> None:
+    """A network grown with the stage decodes every list as it did before."""
+    from memory.relevance import APPLY_ABOVE, kept
+    from memory.train import TrainConfig, grown
+
+    torch.manual_seed(3)
+    net = EpisodicNet(MemoryConfig(vocab_size=len(vocab), max_steps=30)).eval()
+    bigger = grown(net, TrainConfig(relevance=True)).eval()
+    assert bigger.relevance is not None and net.relevance is None
+    crowded = OBJECTS + tuple(f"toy {i}" for i in range(APPLY_ABOVE))
+    examples = [Example("water the yellow pot", crowded, ()), Example("water the yellow pot", OBJECTS, ())]
+    assert kept(bigger, vocab, examples) == examples
+    assert predict(net, vocab, examples) == predict(bigger, vocab, examples)
+
+
+def test_the_relevance_stage_cuts_long_lists_only_to_what_it_keeps(vocab: Vocab) -> None:
+    """Every occurrence of a kept name, in list order; short lists whole; a
+    list the stage would empty stays whole."""
+    from memory.layers import RelevanceNet
+    from memory.relevance import APPLY_ABOVE, kept
+
+    class FirstAndLast(RelevanceNet):  # keeps the first and the last distinct name
+        def __init__(self, keep: bool) -> None:
+            super().__init__(2 * MemoryConfig().hidden, MemoryConfig().emb)
+            self.keep = keep
+
+        def forward(self, entries: torch.Tensor, words: torch.Tensor, com_h: torch.Tensor,
+                    entry_mask: torch.Tensor) -> torch.Tensor:
+            logits = torch.full(entry_mask.shape, -8.0)
+            if self.keep:
+                last = entry_mask.sum(1) - 1
+                logits[:, 0] = 8.0
+                logits[torch.arange(len(last)), last] = 8.0
+            return logits
+
+    net = EpisodicNet(MemoryConfig(vocab_size=len(vocab), max_steps=30, relevance=True)).eval()
+    crowded = ("yellow pot", *(f"toy {i}" for i in range(APPLY_ABOVE)), "red sprinkler", "yellow pot")
+    short = Example("water the yellow pot", OBJECTS, ())
+    examples = [Example("water the yellow pot", crowded, ()), short]
+    net.relevance = FirstAndLast(keep=True)
+    assert [e.objects for e in kept(net, vocab, examples)] == [("yellow pot", "red sprinkler", "yellow pot"), OBJECTS]
+    net.relevance = FirstAndLast(keep=False)
+    assert kept(net, vocab, examples) == examples
 
 
 def test_occurrence_keys_tell_the_repeats_of_a_name_apart(vocab: Vocab) -> None:

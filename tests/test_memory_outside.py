@@ -41,9 +41,10 @@ def test_shipped_checkpoint_on_the_handwritten_set(mem: EpisodicMemory) -> None:
 
 
 @pytest.mark.slow
-# the shipped checkpoint measures 0.977 and 0.887 on these pairs (0.962 and 0.892 on the crowded splits;
-# the checkpoints before it 0.932 / 0.619 and 0.467 / 0.020); the issue asks 0.98 and 0.95
-@pytest.mark.parametrize(("size", "at_least"), [(20, 0.95), (60, 0.85)])
+# the shipped checkpoint, with its relevance stage, measures 0.993 and 0.993 on these pairs (0.990 and
+# 0.978 on the crowded splits; the checkpoints before it 0.977 / 0.887, 0.932 / 0.619 and 0.467 / 0.020);
+# the issue asks 0.98 and 0.95
+@pytest.mark.parametrize(("size", "at_least"), [(20, 0.97), (60, 0.95)])
 def test_shipped_checkpoint_on_crowded_tables(mem: EpisodicMemory, size: int, at_least: float) -> None:
     # the crowded splits' generator with another seed: every list padded to `size` objects that leave
     # the plan as it is
@@ -52,3 +53,16 @@ def test_shipped_checkpoint_on_crowded_tables(mem: EpisodicMemory, size: int, at
     result = api_exact_match(mem, rows)
     assert result["well_typed"] == 1.0
     assert result["em"] >= at_least, result
+
+
+@pytest.mark.slow
+def test_the_relevance_stage_keeps_what_crowded_plans_name(mem: EpisodicMemory) -> None:
+    """Before decoding a long list, the shipped stage cuts it to a few of its
+    objects and keeps every object the plan names in nearly every list."""
+    from memory.relevance import recall
+    from memory.scoring import Example
+
+    examples = [Example(p.command, p.objects, p.plan, p.family) for p in generate(300, 102, size=40)]
+    result = recall(mem.net, mem.vocab, examples)
+    assert mem.net.relevance is not None and result["n"] == 300
+    assert result["lists"] >= 0.99 and result["kept"] <= 0.3, result

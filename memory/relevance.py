@@ -1,0 +1,156 @@
+"""The relevance stage: which listed objects a command's plan can name, read
+before decoding a crowded list.
+
+The generator decodes a short list almost perfectly and slips on a crowded
+one.  With the checkpoint before this stage, lists of 60 objects scored EM
+0.65 on toys, and 0.99 once the same lists were cut down to the objects
+their plans name plus four others.  So a list of more than `APPLY_ABOVE`
+distinct names is first scored object by object, on the network's own
+encodings (E_obj pooled per object, with the command's lexical match), the
+object's words and E_com's last state, by a small self-attention stack in
+which every object sees every other (`layers.RelevanceNet`).  The objects
+whose chance of being named is at least `THRESHOLD` are decoded, in list
+order and with every occurrence, so the contract's list-order rules read
+the same list less its clutter.  A false keep costs little (the generator
+was trained with clutter); a false drop loses a behaviour, so the threshold
+is low.  On 300 lists of 40 objects the shipped stage keeps 12 % of the
+objects and every named one.
+
+It is trained last, with everything else frozen (`train_relevance`), and it
+is part of the checkpoint (`MemoryConfig.relevance`); a checkpoint without
+it decodes every list whole.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import replace
+from typing import TYPE_CHECKING, Any
+
+import torch
+import torch.nn.functional as F
+from torch import Tensor, nn
+
+from memory.model import EpisodicNet
+from memory.vocab import Vocab, collate, distinct
+
+if TYPE_CHECKING:
+    from memory.scoring import Example
+
+#: Lists of up to this many distinct names are decoded whole: the generator
+#: was trained mostly on such lists and is near perfect there (forty red arc
+#: toys are one name, which the stage, never trained on such repeats, dropped).
+APPLY_ABOVE = 12
+#: An object is kept when the stage gives it at least this chance of being named.
+THRESHOLD = 0.02
+#: How much more a named object's loss weighs in training than clutter's.
+POSITIVE_WEIGHT = 10.0
+#: Examples scored at once.
+BATCH = 256
+
+
+def _logits(net: EpisodicNet, vocab: Vocab, chunk: Sequence[Example]) -> tuple[Tensor, Tensor]:
+    """(logits, entry mask), each (B, E), with the rest of the network fixed."""
+    assert net.relevance is not None
+    b = collate(vocab, [(e.command, e.objects, None) for e in chunk], net.cfg)
+    was = net.training
+    net.eval()
+    with torch.no_grad():
+        enc = net.encode(b, "command")
+        words = torch.bmm(b["pool"], net.words(b["obj"], b.get("obj_ng")))  # (B, E, emb)
+    net.train(was)
+    stage: nn.Module = net.relevance
+    logits: Tensor = stage(enc["entries"], words, enc["com_h"], b["entry_mask"])
+    return logits, b["entry_mask"]
+
+
+def _crowded(e: Example, above: int = APPLY_ABOVE) -> bool:
+    return len(set(e.objects)) > above
+
+
+def _named(e: Example) -> set[str]:
+    return {n for b in e.plan for n in (b.subject, b.object)}
+
+
+def _targets(chunk: Sequence[Example], width: int) -> Tensor:
+    rows = []
+    for e in chunk:
+        named = _named(e)
+        names = distinct(e.objects)
+        rows.append([float(n in named) for n in names] + [0.0] * (width - len(names)))
+    return torch.tensor(rows)  # (B, E)
+
+
+def kept(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], threshold: float = THRESHOLD,
+         above: int = APPLY_ABOVE) -> list[Example]:
+    """`examples` with each list of more than `above` distinct names cut to
+    the objects the stage keeps (every occurrence, in list order); unchanged
+    without the stage.  A list the stage would empty is kept whole."""
+    if net.relevance is None:
+        return list(examples)
+    out = list(examples)
+    long = [i for i, e in enumerate(examples) if _crowded(e, above)]
+    with torch.inference_mode():
+        for start in range(0, len(long), BATCH):
+            idx = long[start:start + BATCH]
+            logits, mask = _logits(net, vocab, [examples[i] for i in idx])
+            keep = (torch.sigmoid(logits) >= threshold) & mask
+            for row, i in zip(keep.tolist(), idx, strict=True):
+                e = examples[i]
+                chosen = {n for n, k in zip(distinct(e.objects), row, strict=False) if k}
+                objects = tuple(o for o in e.objects if o in chosen)
+                if objects:
+                    out[i] = replace(e, objects=objects)
+    return out
+
+
+def recall(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], threshold: float = THRESHOLD,
+           above: int = APPLY_ABOVE) -> dict[str, float]:
+    """Over the lists the stage cuts: the share whose every named object is
+    kept (`lists`), and the share of their objects kept (`kept`)."""
+    long = [e for e in examples if _crowded(e, above)]
+    cut = kept(net, vocab, long, threshold, above)
+    whole = sum(set(_named(e)) - {"table", "button"} <= set(c.objects) for e, c in zip(long, cut, strict=True))
+    share = sum(len(c.objects) for c in cut) / max(1, sum(len(e.objects) for e in long))
+    return {"n": len(long), "lists": whole / max(1, len(long)), "kept": share}
+
+
+def train_relevance(net: EpisodicNet, vocab: Vocab, train_set: Sequence[Example], epochs: int, lr: float,
+                    batch: int, rng: random.Random, batches: Callable[[Sequence[Example], int, random.Random],
+                                                                      list[list[Example]]]) -> list[dict[str, Any]]:
+    """Only the stage learns (binary cross-entropy per object), on the
+    training pairs whose lists it will cut; the rest of the network stays
+    exactly as it was.  Named objects weigh `POSITIVE_WEIGHT` times more,
+    since a drop costs a behaviour and a keep little."""
+    stage = net.relevance
+    if stage is None or epochs <= 0:
+        return []
+    train_set = [e for e in train_set if _crowded(e)]
+    if not train_set:
+        return []
+    opt = torch.optim.Adam(stage.parameters(), lr=lr)
+    steps = epochs * max(1, len(train_set) // batch)
+    sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda step: 0.5 * (1 + math.cos(math.pi * min(1.0, step / steps))))
+    history = []
+    start = time.perf_counter()
+    for epoch in range(1, epochs + 1):
+        stage.train()
+        total, n = 0.0, 0
+        for chunk in batches(train_set, batch, rng):
+            logits, mask = _logits(net, vocab, chunk)
+            target = _targets(chunk, logits.size(1))
+            weight = mask.float() * (1.0 + (POSITIVE_WEIGHT - 1.0) * target)
+            loss = F.binary_cross_entropy_with_logits(logits, target, weight=weight, reduction="sum") / mask.sum()
+            opt.zero_grad()
+            loss.backward()  # type: ignore[no-untyped-call]
+            opt.step()
+            sched.step()
+            total, n = total + loss.item() * len(chunk), n + len(chunk)
+        stage.eval()
+        history.append({"epoch": epoch, "phase": "relevance", "relevance_loss": total / n,
+                        "elapsed_s": time.perf_counter() - start})
+        print(f"relevance epoch {epoch}: loss {total / n:.4f}", flush=True)
+    return history
