@@ -54,15 +54,16 @@ BATCH = 256
 
 def _logits(net: EpisodicNet, vocab: Vocab, chunk: Sequence[Example]) -> tuple[Tensor, Tensor]:
     """(logits, entry mask), each (B, E), with the rest of the network fixed."""
-    assert net.relevance is not None
+    stage: nn.Module | None = net.relevance
+    assert stage is not None
     b = collate(vocab, [(e.command, e.objects, None) for e in chunk], net.cfg)
-    was = net.training
+    was, stage_was = net.training, stage.training
     net.eval()
     with torch.no_grad():
         enc = net.encode(b, "command")
         words = torch.bmm(b["pool"], net.words(b["obj"], b.get("obj_ng")))  # (B, E, emb)
     net.train(was)
-    stage: nn.Module = net.relevance
+    stage.train(stage_was)
     logits: Tensor = stage(enc["entries"], words, enc["com_h"], b["entry_mask"])
     return logits, b["entry_mask"]
 

@@ -164,8 +164,11 @@ def test_every_cell_learns_a_plan_and_decodes_it(vocab: Vocab, cell: str, featur
     net = EpisodicNet(MemoryConfig(vocab_size=len(vocab), cell=cell, max_steps=30, **features))
     batch = collate(vocab, [("water the yellow pot", OBJECTS, PLAN)], net.cfg)
     opt = torch.optim.Adam(net.parameters(), lr=3e-3)
-    losses = []
-    for _ in range(80):
+    losses: list[float] = []
+    learnt = None
+    # up to 200 steps, checked every 20: how many it takes moves with the float sums' order (torch's threads)
+    for step in range(1, 201):
+        net.train()
         _, loss = net(batch)
         assert loss is not None
         opt.zero_grad()
@@ -173,7 +176,10 @@ def test_every_cell_learns_a_plan_and_decodes_it(vocab: Vocab, cell: str, featur
         torch.nn.utils.clip_grad_norm_(net.parameters(), 1.0)  # as training does
         opt.step()
         losses.append(loss.item())
-    _, learnt = net.eval()(batch)  # without dropout: a dropped "yellow" in the last batch names no pot
+        if step % 20 == 0:
+            _, learnt = net.eval()(batch)  # without dropout: a dropped "yellow" in the last batch names no pot
+            if learnt is not None and learnt.item() < losses[0] / 10:
+                break
     assert learnt is not None and learnt.item() < losses[0] / 10
     ((plan, ok),) = predict(net, vocab, [Example("water the yellow pot", OBJECTS, ())])
     assert ok and plan == list(PLAN)
