@@ -44,6 +44,7 @@ from memory.checkpoint import CheckpointError
 from memory.dataset import another_drink, user_mode_pairs, write_splits
 from memory.model import EpisodicNet, MemoryConfig
 from memory.relevance import train_relevance
+from memory.resume import read_resume, rng_list, rng_state, state_path
 from memory.rules import Intent, plan_for
 from memory.scoring import Example, evaluate, user_examples
 from memory.splitfiles import DatasetError, dataset_folder, read_pairs
@@ -126,8 +127,8 @@ def train(cfg: TrainConfig, init: tuple[EpisodicNet, Vocab, dict[str, Any]] | No
     # the files given are read before any data is written or trained on: a bad one is said at once
     if init is None and cfg.init is not None:
         init = checkpoint.load(cfg.init)
-    if cfg.resume and _state_path(cfg.out).exists():
-        read_resume(_state_path(cfg.out))
+    if cfg.resume and state_path(cfg.out).exists():
+        read_resume(state_path(cfg.out))
     if rank == 0 and not (cfg.data / "train.tsv").exists():
         write_splits(cfg.data, seed=cfg.seed)
     if world > 1:
@@ -213,24 +214,6 @@ def grown(net: EpisodicNet, cfg: TrainConfig) -> EpisodicNet:
     return out
 
 
-def _state_path(out: Path) -> Path:
-    return out.with_name(out.stem + ".resume.pt")
-
-
-#: What a resume state holds (`_train_main` writes it after every epoch).
-RESUME_KEYS = ("model", "optimizer", "schedule", "epoch", "best", "bad", "history", "rng")
-
-
-def read_resume(path: Path) -> dict[str, Any]:
-    """A resume state file, read as safely as a checkpoint (`checkpoint.read`)."""
-    state = checkpoint.read(path)
-    missing = [k for k in RESUME_KEYS if not isinstance(state, dict) or k not in state]
-    if missing:
-        raise CheckpointError(str(path), missing[0], "expected a training's resume state, which holds it; "
-                                                     "delete the file to start afresh")
-    return dict(state)
-
-
 def _train_main(cfg: TrainConfig, vocab: Vocab, train_set: list[Example], val: list[Example], rng: random.Random,
                 start: float, world: int, rank: int, init: EpisodicNet | None = None) -> EpisodicNet:
     """Phase 1, keeping the best epoch on `cfg.out`; resumable from the
@@ -249,7 +232,7 @@ def _train_main(cfg: TrainConfig, vocab: Vocab, train_set: list[Example], val: l
     sched = torch.optim.lr_scheduler.LambdaLR(opt, one_cycle(cfg.epochs * max(1, len(train_set) // cfg.batch // world)))
     first, best, bad = 1, -1.0, 0
     before = len(cfg.history)  # main epochs of the checkpoint being fine-tuned
-    state_file = _state_path(cfg.out)
+    state_file = state_path(cfg.out)
     if cfg.resume and state_file.exists():
         state = read_resume(state_file)
         try:
@@ -258,7 +241,7 @@ def _train_main(cfg: TrainConfig, vocab: Vocab, train_set: list[Example], val: l
             sched.load_state_dict(state["schedule"])
             first, best, bad = int(state["epoch"]) + 1, float(state["best"]), int(state["bad"])
             cfg.history[:] = list(state["history"])
-            rng.setstate(_rng_state(state["rng"]))
+            rng.setstate(rng_state(state["rng"]))
         except (KeyError, IndexError, TypeError, ValueError, RuntimeError) as exc:
             raise CheckpointError(str(state_file), "", f"expected the resume state of this training ({clip(str(exc), 160)}); "
                                                        "delete the file to start afresh") from None
@@ -298,7 +281,7 @@ def _train_main(cfg: TrainConfig, vocab: Vocab, train_set: list[Example], val: l
                 bad += 1
             torch.save({"model": net.state_dict(), "optimizer": opt.state_dict(), "schedule": sched.state_dict(),
                         "epoch": epoch, "best": best,
-                        "bad": bad, "history": cfg.history, "rng": _rng_list(rng.getstate())}, state_file)
+                        "bad": bad, "history": cfg.history, "rng": rng_list(rng.getstate())}, state_file)
             if bad >= cfg.patience:
                 print(f"early stop: no gain for {cfg.patience} epochs", flush=True)
                 stop[0] = 1.0
@@ -307,15 +290,6 @@ def _train_main(cfg: TrainConfig, vocab: Vocab, train_set: list[Example], val: l
         if stop.item():
             break
     return net
-
-
-def _rng_list(state: tuple[Any, ...]) -> list[Any]:
-    """random's state as plain lists, so weights_only loading accepts it."""
-    return [state[0], list(state[1]), state[2]]
-
-
-def _rng_state(saved: list[Any]) -> tuple[Any, ...]:
-    return (saved[0], tuple(saved[1]), saved[2])
 
 
 def _train_hall(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: TrainConfig,
