@@ -150,7 +150,8 @@ def train(cfg: TrainConfig, init: tuple[EpisodicNet, Vocab, dict[str, Any]] | No
         vocab = Vocab.build([e.command for e in train_set])
     start = time.perf_counter()
     net = _train_main(cfg, vocab, train_set, val, rng, start, world, rank, init_net)
-    if rank == 0 and (not cfg.out.exists() or not cfg.epochs):  # a resumed run that never beat its best: keep what it has
+    # a resumed run that never beat its best keeps what it has; with no main epochs the starting point is the best
+    if rank == 0 and (not cfg.out.exists() or not cfg.epochs):
         checkpoint.save(cfg.out, net, vocab, {"history": cfg.history})
     if world > 1:
         dist.destroy_process_group()
