@@ -145,19 +145,26 @@ def held_after(world: World, name: str, hand: Hand) -> World | None:
 
 
 def _blocked_approach(world: World, target: str, tried: list[Verdict]) -> Reason | None:
-    """Every hand's grasp of `target` ran into objects standing beside it at
+    """The hands' grasps of `target` ran into objects standing beside it at
     its table: a geometric obstruction, which repair can fix by setting
-    them aside (the corridor rule sees only what stands in front)."""
+    them aside (the corridor rule sees only what stands in front).  A hand
+    that reaches no pose for it at all, or whose way only something that
+    stays (a toy box, an appliance) blocks, adds nothing; another hand's
+    blockers still count."""
     blockers: dict[str, None] = {}
     for v in tried:
         r = v.reason
+        if r is not None and r.kind is ReasonKind.UNREACHABLE and not r.objects:
+            continue
         if r is None or r.kind is not ReasonKind.NO_PATH or not r.objects:
             return None
-        for name in r.objects:
-            if name == target or name not in world or world.hand_holding(name) is not None \
-                    or world.table_of(name) != world.table_of(target):
-                return None
-            blockers[name] = None
+        if any(name == target or name not in world or world.hand_holding(name) is not None
+               or world.table_of(name) != world.table_of(target) for name in r.objects):
+            return None
+        if all("graspable" in world.affordances(name) for name in r.objects):
+            blockers.update(dict.fromkeys(r.objects))
+    if not blockers:
+        return None
     return Reason(ReasonKind.OBSTRUCTED,
                   f"'{target}' is obstructed by {', '.join(map(repr, blockers))} ({_each_hand(tried)})",
                   objects=tuple(blockers))

@@ -61,6 +61,11 @@ class ArmFeasibility:
         #: instead of planning the same grasp again.
         self._from: Snapshot | None = None
         self._grasped: dict[tuple[object, ...], Snapshot] = {}
+        #: The alternatives the current check tried (another grasp, another
+        #: base pose), in words, with why each failed: where the usual way
+        #: is blocked by what no repair can move, one blocked only by objects
+        #: the robot can set aside is the reason repair gets.
+        self._alternatives: list[tuple[str, Reason]] = []
 
     def check(self, world: World, action: GroundAction) -> Reason | None:
         self.checks += 1
@@ -117,6 +122,7 @@ class ArmFeasibility:
         scene.base_chosen.pop(base_key(action), None)  # a fresh choice at every check
         if action.action == "grasp":
             scene.grasp_chosen.pop(action.args[0], None)
+        self._alternatives = []
         missing = [n for n in action.items if n not in scene.bodies and n not in scene.tables and n != "button"]
         if missing:
             return Reason(ReasonKind.NOT_FOUND, f"'{missing[0]}' is not in the scene", objects=(missing[0],))
@@ -147,6 +153,12 @@ class ArmFeasibility:
                 return None
             if faces:
                 reason = replace(reason, message=f"{reason.message} (nor {'; nor '.join(faces)})")
+        if reason is not None and action.action == "grasp" and not set_aside_fixes(scene, reason, action.args[0]):
+            # the usual way runs into what stays (a toy box, an appliance): another way is blocked only by
+            # objects repair can set aside (then the next check finds that way free)
+            alt = next(((w, r) for w, r in self._alternatives if set_aside_fixes(scene, r, action.args[0])), None)
+            if alt is not None:
+                reason = replace(alt[1], message=f"{reason.message}; {alt[0]}: {alt[1].message}")
         return reason
 
     def _from_the_base(self, scene: Scene, action: GroundAction, reason: Reason) -> Reason | None:
@@ -158,6 +170,7 @@ class ArmFeasibility:
             alt = self._spots(scene, action, SHIFT_SPOT_TRIES)
             if alt is None:
                 return None
+            self._alternatives.append((f"with the base {describe_shift(shift)}", alt))
             tried.setdefault(alt.message, []).append(describe_shift(shift))
         scene.base_chosen.pop(base_key(action), None)
         if not tried:
@@ -180,7 +193,9 @@ class ArmFeasibility:
             reason = self._spots(scene, action, 1)
             if reason is None:
                 return True
-            why.append(f"{_grasp_words(variants[variant], variants[0])}: {reason.message}")
+            words = _grasp_words(variants[variant], variants[0])
+            self._alternatives.append((words, reason))
+            why.append(f"{words}: {reason.message}")
         scene.grasp_chosen.pop(x, None)
         return why
 
@@ -247,6 +262,15 @@ class ArmFeasibility:
                 if blocked is not None:
                     return blocked
         return None
+
+
+def set_aside_fixes(scene: Scene, reason: Reason, target: str) -> bool:
+    """Is `reason` a motion blocked only by objects the robot could set
+    aside (graspable, free, not `target` itself)?"""
+    held = {h.name for h in scene.held.values()}
+    return reason.kind is ReasonKind.NO_PATH and bool(reason.objects) and all(
+        o != target and o in scene.bodies and o not in held and "graspable" in scene.affordances(o)
+        for o in reason.objects)
 
 
 def _grasp_key(scene: Scene, action: GroundAction) -> tuple[object, ...]:

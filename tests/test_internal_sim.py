@@ -118,6 +118,37 @@ def test_every_hand_blocked_by_objects_beside_it_is_an_obstruction_repair_can_fi
     assert v.executable and v.action is not None and v.action.hand == "left"
 
 
+class _BesideOrOut(_Beside):
+    """`_Beside`, and the hands in `out` reach no pose for a grasp at all."""
+
+    def __init__(self, blockers: dict[str, str], out: tuple[str, ...]) -> None:
+        super().__init__(blockers)
+        self.out = out
+
+    def check(self, world: World, action: GroundAction) -> Reason | None:
+        if action.action == "grasp" and action.hand in self.out:
+            return Reason(ReasonKind.UNREACHABLE, f"the {action.hand} hand cannot get there", hand=action.hand)
+        return super().check(world, action)
+
+
+def test_an_obstruction_counts_only_the_blockers_a_repair_can_set_aside() -> None:
+    """A hand that reaches no pose for the object, or whose way only a toy
+    box blocks, does not hide the other hand's blocker that repair can move
+    (random layout toys 29: the palm ran into a toy box one way, a juice
+    the other)."""
+    w = world([{"name": "ketchup", "category": "squeezer", "on": "table", "position": [0.48, -0.3, 0.8]},
+               {"name": "toy box a", "category": "toy box", "on": "table", "position": [0.6, 0.05, 0.8]},
+               {"name": "soy sauce", "category": "sauce", "on": "table", "position": [0.6, -0.2, 0.8]}])
+    for geometry in (_Beside({"right": "ketchup", "left": "toy box a"}), _BesideOrOut({"right": "ketchup"}, ("left",))):
+        v = InternalSimulator(geometry=geometry).check(w, ("soy sauce", "grasp", "soy sauce"))
+        assert not v.executable and v.reason is not None
+        assert v.reason.kind is ReasonKind.OBSTRUCTED and v.reason.objects == ("ketchup",), v.reason
+    # only the toy box in the way: no obstruction to repair
+    v = InternalSimulator(geometry=_Beside({"right": "toy box a", "left": "toy box a"})).check(
+        w, ("soy sauce", "grasp", "soy sauce"))
+    assert not v.executable and v.reason is not None and v.reason.kind is not ReasonKind.OBSTRUCTED
+
+
 def test_a_hand_blocked_by_what_the_other_holds_is_not_an_obstruction() -> None:
     w = world([{"name": "ketchup", "category": "squeezer", "hand": "left"},
                {"name": "soy sauce", "category": "sauce", "on": "table", "position": [0.6, -0.2, 0.8]}])
