@@ -369,6 +369,36 @@ def test_a_command_becomes_the_schedule_and_each_behaviour_runs_in_order(make: C
     assert find(h.root, Idle).status is Status.RUNNING and h.root.status is Status.RUNNING, h.show()
 
 
+def test_an_object_that_comes_into_view_asks_the_command_again_and_only_the_new_part_runs(
+        make: Callable[..., Harness]) -> None:
+    """A toy the robot could not see when asked (behind a cereal box) comes
+    into view once the plan is done: the command is asked again with it,
+    the part already done is dropped, the new toy's part runs, and the same
+    objects never ask again."""
+    h = make()
+    h.command("arrange the toys")
+    h.until(h.logged("finished", behaviour=list(THROW)), within=4.0, what="the plan runs")
+    h.ticks(5)
+    assert len(h.memory.commands) == 1, "nothing new in view: the command is not asked again" + h.show()
+    blue = [Behaviour("blue cylinder toy", "grasp", "blue cylinder toy"),
+            Behaviour("blue cylinder toy", "throw", "toy box b")]
+    done = toy_world().to_dict()
+    for obj in done["objects"]:
+        if obj["name"] == "red arc toy":
+            obj.pop("on"), obj.pop("position")
+            obj["in"] = "toy box a"
+    done["objects"].append({"name": "blue cylinder toy", "category": "toy", "on": "table",
+                            "position": [0.5, 0.3, 0.75]})
+    h.robot._world = World.from_dict(done)
+    h.memory.plan = [*PLAN, *blue]
+    h.until(h.logged("finished", behaviour=list(blue[-1])), within=4.0, what="the new toy's part runs")
+    h.ticks(5)
+    assert len(h.memory.commands) == 2 and "blue cylinder toy" in h.memory.commands[1][1], h.show()
+    again = [e for e in h.log.of("command") if e.get("again")]
+    assert len(again) == 1 and "blue cylinder toy came into view" in again[0]["text"], h.show()
+    assert [e.action.behaviour for e in h.robot.executions] == [*PLAN, *blue], "the done part ran again" + h.show()
+
+
 # -- 2. the user interrupts -----------------------------------------------------------
 def test_the_user_interrupts_the_robot_pauses_then_takes_the_behaviour_up_again(
         make: Callable[..., Harness]) -> None:
