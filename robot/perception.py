@@ -40,6 +40,7 @@ class Perception:
 
     def look(self) -> set[str]:
         """Render the head camera's mask; returns the objects visible now."""
+        self._note_let_go()  # before what the camera shows now, which is newer
         mask = head_mask(self.scene)
         self.renders += 1
         ids = set(np.unique(mask).tolist())
@@ -47,6 +48,11 @@ class Perception:
         for name in visible:
             self.seen[name] = self.scene.position(name)
         return visible
+
+    def _note_let_go(self) -> None:
+        for name, pos in self.scene.let_go.items():
+            self.seen[name] = pos
+        self.scene.let_go.clear()
 
     def look_around(self) -> None:
         """Look at every table once (the start of a run, and after a failure
@@ -81,6 +87,10 @@ class Perception:
             robot.look_at(None)
 
     def known(self) -> list[str]:
+        """What is held, and what was seen (or let go by the robot's hand:
+        a set-down spot that the arm at rest hides from the head camera)
+        and has not moved since."""
+        self._note_let_go()
         held = {h.name for h in self.scene.held.values()}
         out = []
         for name in self.scene.bodies:

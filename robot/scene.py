@@ -111,6 +111,10 @@ class Scene:
         #: that would pass through an object live must not be planned to,
         #: and one that would push it must not be planned through it.
         self.ghosts: set[tuple[Hand, str]] = set()
+        #: Where the robot's hands let objects go since perception last
+        #: asked (`Perception.known`): the robot knows where it put
+        #: something down, in view or not, until it moves.
+        self.let_go: dict[str, tuple[float, float, float]] = {}
         self._positions: dict[str, tuple[float, float, float]] = {}
         try:
             self._build(world)
@@ -367,6 +371,8 @@ class Scene:
             return None
         if held.constraint is not None:
             p.removeConstraint(held.constraint, physicsClientId=self.client)
+        if held.name in self.bodies:
+            self.let_go[held.name] = self.position(held.name)
         return held.name
 
     def set_ghosts(self, pairs: Set[tuple[Hand, str]]) -> None:

@@ -476,6 +476,24 @@ def test_the_perceived_world_is_read_again_only_when_something_moved() -> None:
         assert moved == read_world(c.live, c.perception.known()) != first
 
 
+def test_what_the_hand_let_go_is_known_where_it_was_put_until_it_moves() -> None:
+    """The robot knows where it set something down even where the head
+    camera cannot see it (a far corner the arm at rest hides: random layout
+    experiment1 6 set a toy aside there and then could not find it); once
+    it moves, it must be seen again."""
+    w = world([{"name": "orange juice", "category": "drink", "on": "table", "position": [0.55, -0.3, 0.8]}])
+    for c in controller(w):
+        live = c.live
+        live.attach("right", "orange juice")
+        live.set_pose("orange juice", (0.75, -0.45, 0.8), (0.0, 0.0, 0.0, 1.0))
+        c.perception.seen.clear()  # never seen where it is now
+        assert "orange juice" in c.perception.known()  # held
+        live.detach("right")
+        assert "orange juice" in c.perception.known(), "let go here: known here"
+        live.set_pose("orange juice", (0.75, -0.35, 0.8), (0.0, 0.0, 0.0, 1.0))
+        assert "orange juice" not in c.perception.known(), "moved out of sight: not known until seen"
+
+
 @pytest.mark.slow
 def test_a_toy_box_beyond_the_arms_is_reached_by_moving_the_base() -> None:
     """The arms reach about 0.62 m ahead of the stand pose; a box at 0.84 m
