@@ -72,6 +72,8 @@ class SimulatedUser:
     def update(self, dt: float) -> None:
         """Move the hand (and what it holds) one control step."""
         while not self.plan and self.script:
+            if self.script[0].verb == "grasp" and self._robot_holds(self.script[0].subject):
+                break  # a person does not take a thing out of the robot's hand: they wait for it
             b = self.script.popleft()
             if all(n in self.scene.bodies or n in self.scene.tables or n == "table" for n in b.names):
                 self.plan.extend(self._waypoints(b))
@@ -85,27 +87,40 @@ class SimulatedUser:
             dtilt = wp.tilt - self.tilt
             self.tilt += float(np.clip(dtilt, -2.5 * dt, 2.5 * dt))
             if d <= step and abs(dtilt) < 1e-6:
-                if wp.grab is not None and wp.grab in self.scene.bodies:
-                    self._grab(wp.grab)
-                    wp.grab = None
-                if wp.drop:
-                    self._drop()
-                    wp.drop = False
-                if wp.effect is not None and wp.effect[2] in self.scene.attrs:
-                    kind, x, y = wp.effect
-                    if x not in self.scene.attrs[y].contains:
-                        self.scene.attrs[y].contains.append(x)
-                    if kind == "water":
-                        self.scene.attrs[y].watered = True
-                    wp.effect = None
-                self._dwell += dt
-                if self._dwell >= wp.dwell:
-                    self.plan.popleft()
-                    self._dwell = 0.0
+                if wp.grab is not None and self._robot_holds(wp.grab):
+                    # the robot took it first: draw back and wait until it is set down
+                    self.script.appendleft(self.done.pop())
+                    self.plan.clear()
+                    self.plan.append(_Waypoint(self.rest.copy()))
+                else:
+                    self._arrived(wp, dt)
         p.resetBasePositionAndOrientation(self.body, list(self.pos), [0, 0, 0, 1], physicsClientId=self.scene.client)
         if self.holding is not None:
             orn = p.getQuaternionFromEuler([self.tilt, 0, 0])
             self.scene.set_pose(self.holding, self.pos + self.hold_offset, orn)
+
+    def _arrived(self, wp: _Waypoint, dt: float) -> None:
+        """At `wp`: grab, drop or apply there, then dwell."""
+        if wp.grab is not None and wp.grab in self.scene.bodies:
+            self._grab(wp.grab)
+            wp.grab = None
+        if wp.drop:
+            self._drop()
+            wp.drop = False
+        if wp.effect is not None and wp.effect[2] in self.scene.attrs:
+            kind, x, y = wp.effect
+            if x not in self.scene.attrs[y].contains:
+                self.scene.attrs[y].contains.append(x)
+            if kind == "water":
+                self.scene.attrs[y].watered = True
+            wp.effect = None
+        self._dwell += dt
+        if self._dwell >= wp.dwell:
+            self.plan.popleft()
+            self._dwell = 0.0
+
+    def _robot_holds(self, name: str) -> bool:
+        return any(h.name == name for h in self.scene.held.values())
 
     def forget(self, name: str) -> None:
         """Someone else took `name`: the hand lets go of it (it goes on with its script)."""

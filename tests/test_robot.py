@@ -182,6 +182,38 @@ def test_a_user_moving_a_cup_to_the_table_moves_it_away_and_is_recognised_so(cro
 
 
 @pytest.mark.slow
+def test_the_user_waits_for_what_the_robot_holds_and_takes_it_once_set_down() -> None:
+    """A person does not take a thing out of the robot's hand: the user's
+    grasp of what the robot holds waits (or, where the robot took it while
+    the hand reached for it, the hand draws back) until the robot has let
+    it go.  The simulated user once grabbed a cereal box the robot was
+    setting aside, and the two hands' tug put it on the floor (random
+    layout experiment1 42)."""
+    w = world([{"name": "cereal box", "category": "cereal", "on": "table", "position": [0.5, -0.2, 0.86]},
+               {"name": "bowl", "category": "bowl", "on": "table", "position": [0.5, 0.15, 0.755]}])
+    script = [B("cereal box", "grasp", "cereal box"), B("cereal box", "move", "bowl"), B("cereal box", "pour", "bowl"),
+              B("cereal box", "locate", "cereal box"), B("cereal box", "release", "cereal box")]
+    for c in controller(w):
+        for reach_first in (False, True):
+            before = len(c.recognizer.behaviours)
+            c.user.perform(script)
+            if reach_first:  # the user's hand is on its way when the robot takes it
+                for _ in range(20):
+                    c.step()
+            c.live.attach("right", "cereal box")
+            for _ in range(240):
+                c.step()
+                assert c.user.holding is None, "the user took it out of the robot's hand"
+            assert len(c.recognizer.behaviours) == before and c.user.busy
+            c.live.detach("right")
+            for _ in range(3000):
+                c.step()
+                if not c.user.busy:
+                    break
+            assert c.recognizer.behaviours[before:] == script and not c.things_on_floor()
+
+
+@pytest.mark.slow
 def test_pauses_mid_motion_and_resumes() -> None:
     w, _ = example("obstruction")
     for c in controller(w):
