@@ -118,17 +118,21 @@ def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
     allowed |= {scene.buttons[n] for n in allow if n in scene.buttons}  # an appliance's button goes with it
     held = scene.held.get(hand)
     held_body = scene.bodies[held.name] if held is not None else None
-    held_ok = allowed | {arm.body, scene.robot.base}
-    if held is not None:
-        held_ok |= {b for n, b in scene.bodies.items() if n == held.name}
     counter = counter if counter is not None else CollisionCounter()
     names = scene.names
     other_arms = {a.body for a in scene.robot.arms.values()} - {arm.body}
     labels = {scene.robot.base: "robot base", **{b: "the other arm" for b in other_arms},
               **{b: f"the button of {n}" for n, b in scene.buttons.items()}}
+    held_ok = allowed | {arm.body, scene.robot.base}
+    if held is not None:
+        held_ok |= {b for n, b in scene.bodies.items() if n == held.name}
+    started_against: set[int] = set()
     if ignore_labels:  # e.g. "the other arm" when the move starts touching it: moving away is fine
-        allowed |= {b for b, label in labels.items() if label in ignore_labels}
-        allowed |= {b for b, n in names.items() if n in ignore_labels}
+        started_against = {b for b, label in labels.items() if label in ignore_labels}
+        started_against |= {b for b, n in names.items() if n in ignore_labels}
+        allowed |= started_against
+        # ... for the arm; what it carries may come nearer than its clearance to them, not into them
+        # (a bread lifted out of a toaster would be planned through the toaster's wall)
 
     def label(body: int) -> str:
         return names.get(body, labels.get(body, "itself" if body == arm.body else "the table"))
@@ -153,12 +157,18 @@ def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
                 continue
             hits.add(other)
         if held_body is not None:
-            for pt in p.getContactPoints(bodyA=held_body, physicsClientId=c):
-                # a held object keeps HELD_CLEARANCE from everything it is not set on:
-                # execution tracks the plan to a few millimetres, not exactly
-                if pt[2] in held_ok or pt[8] > HELD_CLEARANCE:
-                    continue
-                hits.add(pt[2])
+            # a held object keeps HELD_CLEARANCE from everything it is not set on: execution tracks
+            # the plan to a few millimetres, not exactly.  Measured, not read from the contacts: Bullet's
+            # box-box detector reports only touching pairs, so a carried cereal box passed 1 mm from a
+            # milk carton as if clear (random layout experiment2 7)
+            lo, hi = p.getAABB(held_body, physicsClientId=c)
+            near = p.getOverlappingObjects([v - HELD_CLEARANCE for v in lo], [v + HELD_CLEARANCE for v in hi],
+                                           physicsClientId=c) or ()
+            for other in {body for body, _ in near} - held_ok - hits - {held_body}:
+                keep = -margin if other in started_against else HELD_CLEARANCE
+                if any(pt[8] < keep for pt in p.getClosestPoints(held_body, other, HELD_CLEARANCE,
+                                                                  physicsClientId=c)):
+                    hits.add(other)
         if not hits:
             return False
         # what it names, whatever order the contacts came in (that order follows the engine's pair
@@ -261,11 +271,15 @@ class MotionPlanner:
         self.seed = seed
 
     def plan(self, hand: Hand, goal: np.ndarray, *, start: np.ndarray | None = None,
-             allow: Sequence[str] = (), timeout: float | None = None) -> MotionResult:
+             allow: Sequence[str] = (), timeout: float | None = None,
+             started_against: Sequence[str] = ()) -> MotionResult:
+        """`started_against`: what the arm starts touching (it may move off
+        them; what it holds, not into them)."""
         t0 = time.perf_counter()
         arm = self.scene.robot.arms[hand]
         counter = CollisionCounter()
-        collision_fn = get_collision_fn(self.scene, hand, allow=allow, counter=counter)
+        collision_fn = get_collision_fn(self.scene, hand, allow=allow, counter=counter,
+                                        ignore_labels=set(started_against) or None)
         q0 = self.scene.robot.q(hand) if start is None else start
         before = self.scene.robot.q(hand)
         try:

@@ -151,13 +151,19 @@ def _plan_line(scene: Scene, prim: Line, pos: Point, counter: CollisionCounter) 
         path = [q0, *get_extend_fn(0.02)(q0, goal_q)]
     touching = set(counter.last) if collision(q0) else set()  # contacts the move starts in may stay
     counter.last = ()
+    allow = prim.allow
     if touching:
-        collision = get_collision_fn(scene, hand, allow=prim.allow, counter=counter, ignore_labels=touching,
+        collision = get_collision_fn(scene, hand, allow=allow, counter=counter, ignore_labels=touching,
                                      clearance=clearance, touch=touch)
+        if collision(q0) and counter.last and counter.last[0] in touching:  # what it holds starts inside it
+            allow = (*allow, *(n for n in touching if n in scene.bodies))
+            collision = get_collision_fn(scene, hand, allow=allow, counter=counter, ignore_labels=touching,
+                                         clearance=clearance, touch=touch)
+        counter.last = ()
     # on the way the fingers keep clear of what they go around (a finger sliding along it shoves
     # it); only where the move ends may they touch it
     on_the_way = collision if not touch else get_collision_fn(
-        scene, hand, allow=prim.allow, counter=counter, ignore_labels=touching or None, clearance=clearance,
+        scene, hand, allow=allow, counter=counter, ignore_labels=touching or None, clearance=clearance,
         touch=touch, touch_depth=-TOUCH_CLEARANCE)
     bad = next((q for q in path[1:-1] if on_the_way(q)), None)
     if bad is None and len(path) > 1 and collision(path[-1]):
@@ -219,13 +225,17 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
                                           f"it collides" + (f" (with {what})" if what else ""),
                                           objects=(what,) if what in scene.bodies else (), hand=hand), blocked_at=plain)
             goal = goal_or_none
-        allow = prim.allow
-        for _ in range(3):  # the arm starts against objects (a fault or a slip left it there): it may move off them
+        allow, against = prim.allow, set[str]()
+        for _ in range(4):  # the arm starts against objects (a fault or a slip left it there): it may move off them
             if not collision(q0) or not counter.last or counter.last[0] not in scene.bodies:
                 break
-            allow = (*allow, counter.last[0])
-            collision = get_collision_fn(scene, hand, allow=allow, counter=counter, clearance=clearance)
-        result = planning.motion.plan(hand, goal, allow=allow)
+            what = counter.last[0]
+            if what in against:  # what it holds starts inside it, too: it may pass through
+                allow = (*allow, what)
+            against.add(what)
+            collision = get_collision_fn(scene, hand, allow=allow, counter=counter, clearance=clearance,
+                                         ignore_labels=against)
+        result = planning.motion.plan(hand, goal, allow=allow, started_against=tuple(sorted(against)))
         if not result.ok:
             return Planned([], Reason(ReasonKind.NO_PATH, f"the {hand} arm: {result.reason}", hand=hand),
                            result.planning_time)

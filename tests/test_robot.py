@@ -213,6 +213,35 @@ def test_the_user_waits_for_what_the_robot_holds_and_takes_it_once_set_down() ->
             assert c.recognizer.behaviours[before:] == script and not c.things_on_floor()
 
 
+def test_a_carried_box_keeps_its_clearance_from_a_box_beside_its_path() -> None:
+    """A held object keeps `HELD_CLEARANCE` from what it passes, box beside
+    box too: Bullet's box-box detector reports only touching pairs, and a
+    carried cereal box was planned 1 mm past a milk carton, then knocked it
+    over (random layout experiment2 7)."""
+    import pybullet as p
+
+    from robot.motion import HELD_CLEARANCE
+
+    w = world([{"name": "cereal box", "category": "cereal", "hand": "right"},
+               {"name": "milk carton", "category": "milk", "on": "table", "position": [0.5, -0.3, 0.82]}])
+    scene = Scene(w, planning=True)
+    try:
+        q = scene.robot.q("right")
+        collides = get_collision_fn(scene, "right")
+        assert not collides(q)
+        bx, by, bz = scene.position("cereal box")
+        seen = []
+        for dy in np.arange(0.065, 0.11, 0.005):  # the carton beside the box (away from the arm), near, then not
+            scene.set_pose("milk carton", (bx, by - dy, bz), (0.0, 0.0, 0.0, 1.0))
+            gap = min(pt[8] for pt in p.getClosestPoints(scene.bodies["cereal box"], scene.bodies["milk carton"], 0.2,
+                                                          physicsClientId=scene.client))
+            assert collides(q) is (gap < HELD_CLEARANCE), gap
+            seen.append(gap)
+        assert any(0.0 < g < HELD_CLEARANCE for g in seen) and any(g > HELD_CLEARANCE for g in seen), seen
+    finally:
+        scene.close()
+
+
 @pytest.mark.slow
 def test_pauses_mid_motion_and_resumes() -> None:
     w, _ = example("obstruction")
