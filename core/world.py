@@ -85,7 +85,8 @@ class WorldObject(_Frozen):
     set_down: bool = False
     contains: tuple[str, ...] = ()
     #: Held and carried next to these objects or over these tables (what
-    #: `move` achieved; perception reads it from the poses).
+    #: `move` achieved; perception reads it from the poses); once set down,
+    #: what it stands on (an object or a table).
     near: tuple[str, ...] = ()
     watered: bool = False
     toasted: bool = False

@@ -126,6 +126,13 @@ def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
     held_ok = allowed | {arm.body, scene.robot.base}
     if held is not None:
         held_ok |= {b for n, b in scene.bodies.items() if n == held.name}
+    # what it is carried over it may touch but go no deeper into than it starts (a bread taken out of a
+    # toaster starts sunk a centimetre into the table under it)
+    tables: dict[int, float] = {}
+    if held_body is not None:
+        for t in scene.tables.values():
+            depth = min((pt[8] for pt in p.getClosestPoints(held_body, t.body, 0.0, physicsClientId=c)), default=0.0)
+            tables[t.body] = min(-margin, depth - 0.001)
     started_against: set[int] = set()
     if ignore_labels:  # e.g. "the other arm" when the move starts touching it: moving away is fine
         started_against = {b for b, label in labels.items() if label in ignore_labels}
@@ -165,7 +172,7 @@ def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
             near = p.getOverlappingObjects([v - HELD_CLEARANCE for v in lo], [v + HELD_CLEARANCE for v in hi],
                                            physicsClientId=c) or ()
             for other in {body for body, _ in near} - held_ok - hits - {held_body}:
-                keep = -margin if other in started_against else HELD_CLEARANCE
+                keep = tables.get(other, -margin if other in started_against else HELD_CLEARANCE)
                 if any(pt[8] < keep for pt in p.getClosestPoints(held_body, other, HELD_CLEARANCE,
                                                                   physicsClientId=c)):
                     hits.add(other)

@@ -210,10 +210,15 @@ def _resting(scene: Scene, name: str, kept: set[str]) -> bool:
 
 
 def _near(scene: Scene, name: str, kept: set[str], here: str) -> list[str]:
-    """What the held `name` has been carried next to or over."""
+    """What the held `name` has been carried next to or over; set down,
+    what it stands on (a held bread just lifted onto the toaster's top is
+    not located on the plate)."""
     x, y, z = scene.position(name)
     if _resting(scene, name, kept):
-        return []
+        b = bottom(scene, name)
+        under = [o for o in supports_of(scene, name) if o in kept and abs(top(scene, o) - b) < 0.015]
+        table = scene.table_at(x, y)
+        return under or ([table.name] if table is not None else [])
     out = []
     for o in kept:
         if o == name:

@@ -84,3 +84,22 @@ def test_yaml_syntax_error_names_the_line(tmp_path: Path) -> None:
     f.write_text("tables: [table\nrobot: {at: table}\n")
     with pytest.raises(WorldError, match=r"broken.yaml: line \d+: expected valid YAML"):
         World.from_yaml(f)
+
+
+def test_a_locate_is_done_only_where_it_puts_the_object() -> None:
+    """A held bread that stands on the toaster's top (just lifted out) is
+    set down, but not on the plate: `bread locate white plate` is still to
+    do (the executive once skipped it as already true and let go of the
+    bread in the toaster)."""
+    from core.language import Behaviour
+    from core.progress import already_done
+
+    w = world([{"name": "bread", "category": "bread", "hand": "left", "set_down": True, "near": ["toaster"]},
+               {"name": "toaster", "category": "toaster", "on": "table"},
+               {"name": "white plate", "category": "plate", "on": "table"}])
+    assert already_done(w, Behaviour("bread", "locate", "toaster"))
+    assert not already_done(w, Behaviour("bread", "locate", "white plate"))
+    assert not already_done(w, Behaviour("bread", "locate", "table"))
+    assert already_done(w, Behaviour("bread", "locate", "bread"))  # back at its place: wherever it stands
+    on_table = world([{"name": "bread", "category": "bread", "hand": "left", "set_down": True, "near": ["table"]}])
+    assert already_done(on_table, Behaviour("bread", "locate", "table"))
