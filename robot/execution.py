@@ -43,6 +43,9 @@ PUSH_LIMIT = 0.02  # metres an object a grasp approaches may be shoved before th
 POUR_REACH = 0.12  # metres beyond a receptacle's footprint that a tilted object still pours into it
 GRAB_REACH = 0.08  # metres from the hand beyond the object's half-diagonal: it is not between the fingers
 DRIVE_SPEED = 0.8  # m/s
+#: Metres and radians what a hand holds may be off its grip before the motion stops: a bread caught on
+#: the toaster's slot turned 0.4 rad in the hand and was dragged on, into a soda (random layout toast 41).
+SLIP_LIMIT = (0.02, 0.25)
 
 
 class Execution:
@@ -144,6 +147,12 @@ class Execution:
             if held is None or held.name != name:
                 return Reason(ReasonKind.DISTURBED, f"'{name}' is no longer in the {hand} hand", objects=(name,),
                               hand=hand)
+            off, turn = live.grip_error(hand)
+            if off > SLIP_LIMIT[0] or turn > SLIP_LIMIT[1]:
+                # caught on something: stop, hold it where it hangs, and let the executive look and check again
+                live.regrip(hand)
+                return Reason(ReasonKind.DISTURBED, f"'{name}' slipped in the {hand} hand ({100 * off:.0f} cm, "
+                              f"{turn:.2f} rad)", objects=(name,), hand=hand)
         return None
 
     def _missed_effect(self) -> Reason | None:

@@ -102,14 +102,16 @@ class CollisionCounter:
 def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
                      counter: CollisionCounter | None = None, margin: float = 0.001,
                      ignore_labels: set[str] | None = None, clearance: float = 0.008,
-                     touch: Sequence[str] = (), touch_depth: float = TOUCH_DEPTH) -> CollisionFn:
+                     touch: Sequence[str] = (), touch_depth: float = TOUCH_DEPTH,
+                     held_clearance: float = HELD_CLEARANCE) -> CollisionFn:
     """True when the arm at `q` touches anything but itself's neighbours: the
     world's bodies, the other arm, its own links, with the held object
     carried along (and checked too).  `allow` names objects it may touch
     (the surface it sets something on), `touch` those it may touch but not
     press into by more than `TOUCH_DEPTH` (what the open fingers go
     around: a finger through it would shove it; a negative depth is a
-    clearance to keep from them)."""
+    clearance to keep from them); `held_clearance`, what the held object
+    keeps from everything it is not set on."""
     c = scene.client
     arm = scene.robot.arms[hand]
     touchable = {scene.bodies[n] for n in touch if n in scene.bodies}
@@ -169,11 +171,11 @@ def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
             # box-box detector reports only touching pairs, so a carried cereal box passed 1 mm from a
             # milk carton as if clear (random layout experiment2 7)
             lo, hi = p.getAABB(held_body, physicsClientId=c)
-            near = p.getOverlappingObjects([v - HELD_CLEARANCE for v in lo], [v + HELD_CLEARANCE for v in hi],
+            near = p.getOverlappingObjects([v - held_clearance for v in lo], [v + held_clearance for v in hi],
                                            physicsClientId=c) or ()
             for other in {body for body, _ in near} - held_ok - hits - {held_body}:
-                keep = tables.get(other, -margin if other in started_against else HELD_CLEARANCE)
-                if any(pt[8] < keep for pt in p.getClosestPoints(held_body, other, HELD_CLEARANCE,
+                keep = tables.get(other, -margin if other in started_against else held_clearance)
+                if any(pt[8] < keep for pt in p.getClosestPoints(held_body, other, held_clearance,
                                                                   physicsClientId=c)):
                     hits.add(other)
         if not hits:

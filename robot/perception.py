@@ -202,11 +202,18 @@ def _under(scene: Scene, name: str, kept: set[str]) -> str | None:
 
 def _resting(scene: Scene, name: str, kept: set[str]) -> bool:
     """Held, but standing on a surface (located, not yet released)."""
+    return bool(_stands_on(scene, name, kept))
+
+
+def _stands_on(scene: Scene, name: str, kept: set[str]) -> list[str]:
+    """What `name` stands on: the objects under it, else its table (empty
+    when it is in the air)."""
     b = bottom(scene, name)
-    x, y, _ = scene.position(name)
-    if scene.table_at(x, y) is not None and abs(b - TABLE_TOP) < 0.015:
-        return True
-    return any(abs(top(scene, o) - b) < 0.015 for o in supports_of(scene, name) if o in kept)
+    under = [o for o in supports_of(scene, name) if o in kept and abs(top(scene, o) - b) < 0.015]
+    if under:
+        return under
+    table = scene.table_at(*scene.position(name)[:2])
+    return [table.name] if table is not None and abs(b - TABLE_TOP) < 0.015 else []
 
 
 def _near(scene: Scene, name: str, kept: set[str], here: str) -> list[str]:
@@ -214,11 +221,9 @@ def _near(scene: Scene, name: str, kept: set[str], here: str) -> list[str]:
     what it stands on (a held bread just lifted onto the toaster's top is
     not located on the plate)."""
     x, y, z = scene.position(name)
-    if _resting(scene, name, kept):
-        b = bottom(scene, name)
-        under = [o for o in supports_of(scene, name) if o in kept and abs(top(scene, o) - b) < 0.015]
-        table = scene.table_at(x, y)
-        return under or ([table.name] if table is not None else [])
+    standing = _stands_on(scene, name, kept)
+    if standing:
+        return standing
     out = []
     for o in kept:
         if o == name:

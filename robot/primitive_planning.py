@@ -57,6 +57,7 @@ class Planned:
     blocked_at: np.ndarray | None = None
 
 
+TILT_CLEARANCE = 0.005  # metres a tilted held object keeps from what it is not poured into
 LATENCY_S = 0.15  # sim seconds from asking for a plan to seeing it
 
 
@@ -111,7 +112,10 @@ def plan_turn(prim: Turn) -> Callable[[Scene], Planned]:
         q = robot.q(prim.hand)
         arm = robot.arms[prim.hand]
         j = len(ARM_JOINTS) - 1
-        collision = get_collision_fn(scene, prim.hand, allow=(prim.target,) if prim.target else ())
+        # only the wrist turns, slowly, and the arm tracks that to a millimetre: what it holds may
+        # tilt within 5 mm of what stands beside the receptacle (a cereal box beside the bowl)
+        collision = get_collision_fn(scene, prim.hand, allow=(prim.target,) if prim.target else (),
+                                     held_clearance=TILT_CLEARANCE)
         for angle, sign in ((prim.angle, 1.0), (prim.angle, -1.0), (0.75 * prim.angle, 1.0), (0.75 * prim.angle, -1.0)):
             end = float(np.clip(q[j] + sign * angle, arm.lower[j], arm.upper[j]))
             if abs(end - q[j]) < 0.8 * angle:

@@ -414,6 +414,31 @@ class Scene:
                                                                  GHOST_CLEAR, physicsClientId=self.client):
                 self.restore_collisions(hand, name)
 
+    def grip_error(self, hand: Hand) -> tuple[float, float]:
+        """How far (metres, radians) what `hand` holds is from where its grip
+        holds it: near zero, unless it caught on something and slipped."""
+        want_pos, want_orn = self.held_pose(hand)
+        pos, orn = self.pose(self.held[hand].name)
+        turn = p.getDifferenceQuaternion(list(want_orn), list(orn))
+        return math.dist(pos, want_pos), 2.0 * math.acos(min(1.0, abs(turn[3])))
+
+    def regrip(self, hand: Hand) -> None:
+        """The grip as it is now: what slipped is held where it hangs (the
+        plans that follow carry it there, not where it was grasped)."""
+        held = self.held[hand]
+        arm = self.robot.arms[hand]
+        ee_pos, ee_orn = self.robot.ee_pose(hand)
+        pos, orn = self.pose(held.name)
+        inv_pos, inv_orn = p.invertTransform(list(ee_pos), list(ee_orn))
+        rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
+        cid = held.constraint
+        if cid is not None:
+            p.removeConstraint(cid, physicsClientId=self.client)
+            cid = p.createConstraint(arm.body, EE_LINK, self.bodies[held.name], -1, p.JOINT_FIXED, [0, 0, 0],
+                                     list(rel_pos), [0, 0, 0], list(rel_orn), physicsClientId=self.client)
+            p.changeConstraint(cid, maxForce=500, physicsClientId=self.client)
+        self.held[hand] = replace(held, rel_pos=tuple(rel_pos), rel_orn=tuple(rel_orn), constraint=cid)
+
     def held_pose(self, hand: Hand) -> tuple[tuple[float, ...], tuple[float, ...]]:
         held = self.held[hand]
         ee_pos, ee_orn = self.robot.ee_pose(hand)
