@@ -34,8 +34,8 @@ from core.catalogue import catalogue, categories_of, category, kind_of  # noqa: 
 from core.errors import InputError  # noqa: E402
 from memory.dataset import CLUTTER  # noqa: E402
 from memory.rules import Intent  # noqa: E402
-from robot.scene import TABLE_TOP  # noqa: E402
 from robot.skills import REACH_X  # noqa: E402  (from the stand pose: the layouts ask no base move)
+from robot.tables import TABLE_TOP  # noqa: E402
 
 TRIES, SPOT_TRIES = 200, 200  # draws per layout, spots per object
 GAP = 0.05  # metres between two footprints: room for a hand

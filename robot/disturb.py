@@ -22,8 +22,9 @@ from core.faults import Fault, FaultKind
 from core.world import HANDS, WorldObject
 from robot.geometry import bottom, supports_of, top
 from robot.perception import Perception
-from robot.scene import TABLE_HALF, TABLE_TOP, TABLE_X, Scene, Table
+from robot.scene import Scene
 from robot.shapes import Shape, has_model, shape_of
+from robot.tables import TABLE_HALF, TABLE_TOP, TABLE_X, Table
 from robot.user import SimulatedUser, UserRecognizer
 
 FLOOR_GAP = 0.2  # metres beside the table's end where a dropped object lands on the floor

@@ -147,7 +147,7 @@ class Execution:
             if held is None or held.name != name:
                 return Reason(ReasonKind.DISTURBED, f"'{name}' is no longer in the {hand} hand", objects=(name,),
                               hand=hand)
-            off, turn = live.grip_error(hand)
+            off, turn = grip_error(live, hand)
             if off > SLIP_LIMIT[0] or turn > SLIP_LIMIT[1]:
                 # caught on something: stop, hold it where it hangs, and let the executive look and check again
                 live.regrip(hand)
@@ -306,6 +306,15 @@ class Execution:
         ee, _ = self.live.robot.ee_pose(hand)
         return bool(np.linalg.norm(np.asarray(self.live.position(name)) - np.asarray(ee)) <
                     GRAB_REACH + float(np.linalg.norm(self.live.shapes[name].half)))
+
+
+def grip_error(scene: Scene, hand: Hand) -> tuple[float, float]:
+    """How far (metres, radians) what `hand` holds is from where its grip
+    holds it: near zero, unless it caught on something and slipped."""
+    want_pos, want_orn = scene.held_pose(hand)
+    pos, orn = scene.pose(scene.held[hand].name)
+    turn = p.getDifferenceQuaternion(list(want_orn), list(orn))
+    return math.dist(pos, want_pos), 2.0 * math.acos(min(1.0, abs(turn[3])))
 
 
 def apply_effect(scene: Scene, e: Effect) -> None:

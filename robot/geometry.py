@@ -14,7 +14,8 @@ import pybullet as p
 from core.world import Hand
 from robot.kinematics import orn_error, side_grasp_orn, top_grasp_orn
 from robot.motion import TOUCH_CLEARANCE
-from robot.scene import TABLE_TOP, Scene
+from robot.scene import Scene
+from robot.tables import TABLE_TOP
 
 APPROACH = 0.09  # pre-grasp distance behind the grasp point
 LIFT = 0.06

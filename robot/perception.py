@@ -18,7 +18,8 @@ import pybullet as p
 
 from core.world import HANDS, Obstruction, RobotState, World, WorldObject
 from robot.geometry import bottom, corridor_blockers, supports_of, top
-from robot.scene import TABLE_TOP, Scene
+from robot.scene import Scene
+from robot.tables import TABLE_TOP
 
 CAMERA_SIZE = (160, 120)
 CAMERA_FOV = 80.0

@@ -11,7 +11,8 @@ import numpy as np
 import pybullet as p
 
 from robot.perception import CAMERA_FOV, view_matrices
-from robot.scene import TABLE_TOP, TABLE_X, Scene
+from robot.scene import Scene
+from robot.tables import TABLE_TOP, TABLE_X
 
 Camera = Literal["overview", "head"]
 

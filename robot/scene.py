@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterator, Set
 from contextlib import contextmanager
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 import pybullet as p
@@ -24,39 +24,13 @@ from robot.body import EE_LINK, Robot
 from robot.errors import RobotError, SceneError
 from robot.scene_state import Attrs, Held, Snapshot
 from robot.shapes import Shape, has_model, make_shape, shape_of
+from robot.tables import TABLE_HALF, TABLE_SPACING, TABLE_TOP, TABLE_X, Table
 
-TABLE_TOP = 0.72
-TABLE_X = 0.70  # table centre ahead of the base at its stand pose
-TABLE_HALF = (0.32, 0.6)
-TABLE_SPACING = 3.0  # tables stand along the world's y axis
 DT = 1.0 / 240.0
 #: How far a hand must be from what it let go of before the two collide again.
 GHOST_CLEAR = 0.01
 #: An axis-aligned box in the world: (lower corner, upper corner).
 Box = tuple[tuple[float, float, float], tuple[float, float, float]]
-
-
-@dataclass(frozen=True)
-class Table:
-    name: str
-    body: int
-    offset: tuple[float, float]  # world (x, y) of the robot's stand pose at this table
-
-    def to_world(self, x: float, y: float) -> tuple[float, float]:
-        return (self.offset[0] + x, self.offset[1] + y)
-
-    def to_local(self, x: float, y: float) -> tuple[float, float]:
-        return (x - self.offset[0], y - self.offset[1])
-
-    def off_table(self, x: float, y: float, margin: float) -> str:
-        """Why local (x, y) keeps no `margin` inside the table: the expected ranges."""
-        lo, hi = TABLE_X - TABLE_HALF[0] + margin, TABLE_X + TABLE_HALF[0] - margin
-        return (f"({x:.3f}, {y:.3f}) is off table '{self.name}'; expected x in [{lo:.3f}, {hi:.3f}] and y in "
-                f"[{-TABLE_HALF[1] + margin:.3f}, {TABLE_HALF[1] - margin:.3f}]")
-
-    def contains_xy(self, x: float, y: float, margin: float = 0.0) -> bool:
-        lx, ly = self.to_local(x, y)
-        return abs(lx - TABLE_X) <= TABLE_HALF[0] - margin and abs(ly) <= TABLE_HALF[1] - margin
 
 
 class Scene:
@@ -348,22 +322,34 @@ class Scene:
     # -- grasping --------------------------------------------------------------
     def attach(self, hand: Hand, name: str, *, at_hand: bool = False) -> None:
         """Hold `name` in `hand`: a fixed constraint at the current relative pose."""
-        arm = self.robot.arms[hand]
         ee_pos, ee_orn = self.robot.ee_pose(hand)
         if at_hand:  # held from the start: upright in the hand, as if it had been grasped standing
             self.set_pose(name, ee_pos, (0.0, 0.0, 0.0, 1.0))
+        self._ghost(hand, name)
+        self._grip(hand, name, tuple(ee_orn))
+        if not self.planning:
+            self.handled.add(name)
+
+    def regrip(self, hand: Hand) -> None:
+        """The grip as it is now: what slipped is held where it hangs (the
+        plans that follow carry it there, not where it was grasped)."""
+        held = self.held[hand]
+        if held.constraint is not None:
+            p.removeConstraint(held.constraint, physicsClientId=self.client)
+        self._grip(hand, held.name, held.grasp_orn)
+
+    def _grip(self, hand: Hand, name: str, grasp_orn: tuple[float, ...] | None) -> None:
+        """`hand` holds `name` where it is now relative to the hand."""
+        ee_pos, ee_orn = self.robot.ee_pose(hand)
         pos, orn = self.pose(name)
         inv_pos, inv_orn = p.invertTransform(list(ee_pos), list(ee_orn))
         rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
-        self._ghost(hand, name)
         cid = None
         if not self.planning:
-            cid = p.createConstraint(arm.body, EE_LINK, self.bodies[name], -1, p.JOINT_FIXED, [0, 0, 0], list(rel_pos), [0, 0, 0],
-                                     list(rel_orn), physicsClientId=self.client)
+            cid = p.createConstraint(self.robot.arms[hand].body, EE_LINK, self.bodies[name], -1, p.JOINT_FIXED,
+                                     [0, 0, 0], list(rel_pos), [0, 0, 0], list(rel_orn), physicsClientId=self.client)
             p.changeConstraint(cid, maxForce=500, physicsClientId=self.client)
-        self.held[hand] = Held(name, tuple(rel_pos), tuple(rel_orn), cid, tuple(ee_orn))
-        if not self.planning:
-            self.handled.add(name)
+        self.held[hand] = Held(name, tuple(rel_pos), tuple(rel_orn), cid, grasp_orn)
 
     def detach(self, hand: Hand) -> str | None:
         held = self.held.pop(hand, None)
@@ -413,31 +399,6 @@ class Scene:
             if name not in self.bodies or not p.getClosestPoints(self.robot.arms[hand].body, self.bodies[name],
                                                                  GHOST_CLEAR, physicsClientId=self.client):
                 self.restore_collisions(hand, name)
-
-    def grip_error(self, hand: Hand) -> tuple[float, float]:
-        """How far (metres, radians) what `hand` holds is from where its grip
-        holds it: near zero, unless it caught on something and slipped."""
-        want_pos, want_orn = self.held_pose(hand)
-        pos, orn = self.pose(self.held[hand].name)
-        turn = p.getDifferenceQuaternion(list(want_orn), list(orn))
-        return math.dist(pos, want_pos), 2.0 * math.acos(min(1.0, abs(turn[3])))
-
-    def regrip(self, hand: Hand) -> None:
-        """The grip as it is now: what slipped is held where it hangs (the
-        plans that follow carry it there, not where it was grasped)."""
-        held = self.held[hand]
-        arm = self.robot.arms[hand]
-        ee_pos, ee_orn = self.robot.ee_pose(hand)
-        pos, orn = self.pose(held.name)
-        inv_pos, inv_orn = p.invertTransform(list(ee_pos), list(ee_orn))
-        rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
-        cid = held.constraint
-        if cid is not None:
-            p.removeConstraint(cid, physicsClientId=self.client)
-            cid = p.createConstraint(arm.body, EE_LINK, self.bodies[held.name], -1, p.JOINT_FIXED, [0, 0, 0],
-                                     list(rel_pos), [0, 0, 0], list(rel_orn), physicsClientId=self.client)
-            p.changeConstraint(cid, maxForce=500, physicsClientId=self.client)
-        self.held[hand] = replace(held, rel_pos=tuple(rel_pos), rel_orn=tuple(rel_orn), constraint=cid)
 
     def held_pose(self, hand: Hand) -> tuple[tuple[float, ...], tuple[float, ...]]:
         held = self.held[hand]

@@ -20,8 +20,9 @@ from core.catalogue import category
 from core.world import HANDS, Hand
 from robot.geometry import Grasp, bottom, grasp_for, side_turn_limit, top
 from robot.kinematics import orn_error, side_grasp_orn, top_grasp_orn
-from robot.scene import TABLE_TOP, Scene
+from robot.scene import Scene
 from robot.spots import SET_DOWNS, carry_spot, set_down_spot, surface_spot
+from robot.tables import TABLE_TOP
 
 Point = tuple[float, float, float]
 

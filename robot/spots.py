@@ -14,7 +14,8 @@ from core.actions import GroundAction
 from core.catalogue import category
 from core.world import Hand
 from robot.geometry import in_an_arms_way, in_corridor_of_any, top
-from robot.scene import TABLE_TOP, Scene
+from robot.scene import Scene
+from robot.tables import TABLE_TOP
 
 
 def surface_spot(scene: Scene, support: str, x: str) -> tuple[float, float]:

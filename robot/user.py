@@ -21,7 +21,8 @@ import pybullet as p
 from core.catalogue import category
 from core.language import Behaviour, applying_verb
 from robot.geometry import bottom, top
-from robot.scene import TABLE_HALF, TABLE_TOP, TABLE_X, Scene
+from robot.scene import Scene
+from robot.tables import TABLE_HALF, TABLE_TOP, TABLE_X
 
 HAND_SPEED = 0.6  # m/s
 LIFT = 0.08

@@ -249,7 +249,7 @@ def test_what_slips_in_the_hand_stops_the_motion_and_is_held_where_it_hangs() ->
     what it is now, so the plans that follow carry it where it hangs (a
     bread caught on the toaster's slot was dragged on, into a soda: random
     layout toast 41)."""
-    from robot.execution import SLIP_LIMIT
+    from robot.execution import SLIP_LIMIT, grip_error
 
     w = world([{"name": "orange juice", "category": "drink", "on": "table", "position": [0.5, -0.25, 0.82]},
                {"name": "bowl", "category": "bowl", "on": "table", "position": [0.5, 0.15, 0.755]}])
@@ -262,13 +262,13 @@ def test_what_slips_in_the_hand_stops_the_motion_and_is_held_where_it_hangs() ->
         for _ in range(40):
             ex.update()
             c.step()
-        assert ex.status is ExecStatus.RUNNING and c.live.grip_error(hand)[0] < 0.005
+        assert ex.status is ExecStatus.RUNNING and grip_error(c.live, hand)[0] < 0.005
         x, y, z = c.live.position("orange juice")
         c.live.set_pose("orange juice", (x, y, z - SLIP_LIMIT[0] - 0.01), c.live.pose("orange juice")[1])
         ex.update()
         assert ex.status is ExecStatus.FAILURE and ex.reason is not None, ex.reason
         assert ex.reason.kind is ReasonKind.DISTURBED and "slipped" in ex.reason.message, ex.reason
-        assert c.live.grip_error(hand)[0] < 1e-3 and c.holding() == {hand: "orange juice"}
+        assert grip_error(c.live, hand)[0] < 1e-3 and c.holding() == {hand: "orange juice"}
 
 
 @pytest.mark.slow
