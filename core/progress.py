@@ -23,8 +23,10 @@ def already_done(world: World, b: Behaviour) -> bool:
     if b.verb == "grasp":
         return obj.hand is not None
     if b.verb == "locate":  # set down where the behaviour puts it (anywhere, for back at its place)
-        if obj.hand is None or not obj.set_down or b.object == b.subject:
-            return obj.hand is not None and obj.set_down
+        if obj.hand is None or not obj.set_down:
+            return False
+        if b.object == b.subject:
+            return True
         if b.object == "table":
             return any(n in world.tables for n in obj.near)
         return b.object in obj.near
