@@ -163,7 +163,7 @@ def main() -> None:
             goal = None
             for turn in TURNS:  # the goal as the executive picks it (robot/primitive_planning.py)
                 orn = g.orn if turn == 0.0 else turned(g.orn, turn)
-                goal = solve_ik(scene.robot, hand, g.pre, orn, seeds=10, collision_fn=free,
+                goal = solve_ik(scene.robot, hand, g.pre, orn, seeds=10, collision_fn=free, seed_q=start,
                                 rng=np.random.default_rng(qi))
                 if goal is not None:
                     break

@@ -39,9 +39,6 @@ MAX_SPEED = 1.5  # rad/s, per joint
 #: joint box's diagonal (about 0.05 rad), between which a finger sweeps
 #: centimetres, past the clearance objects keep.
 DENSE = 0.01
-#: OMPL's checking resolution (that fraction) for a second try when the
-#: first path grazes something between its checks.
-FINE_RESOLUTION = 0.0008
 
 
 class MotionStatus(StrEnum):
@@ -275,7 +272,10 @@ class MotionPlanner:
     def __init__(self, scene: Scene, backend: str = "RRTConnect", *, timeout: float = 1.0, seed: int = 0) -> None:
         self.scene, self.timeout = scene, timeout
         self.backend = OmplPlanner(backend, direct_first=False)  # plan() tries the straight line itself
-        self.fine = OmplPlanner(backend, FINE_RESOLUTION, direct_first=False)
+        # a second try when the first path grazes something between its checks: OMPL then checks its edges
+        # at DENSE, as the path is checked (its resolution is a fraction of the joint box's diagonal)
+        self.fine = {hand: OmplPlanner(backend, DENSE / float(np.linalg.norm(arm.upper - arm.lower)),
+                                       direct_first=False) for hand, arm in scene.robot.arms.items()}
         self.rng = np.random.default_rng(seed)
         self.seed = seed
 
@@ -305,7 +305,7 @@ class MotionPlanner:
                 return MotionResult(MotionStatus.SOLVED, path, planning_time=time.perf_counter() - t0,
                                     checks=counter.checks, planner="direct")
             path, timed_out = [], False
-            for backend in (self.backend, self.fine):  # the finer one when the path grazes something between checks
+            for backend in (self.backend, self.fine[hand]):
                 self.seed += 1
                 path, timed_out = backend.plan(np.clip(q0, arm.lower, arm.upper), goal, arm.lower, arm.upper,
                                                collision_fn, timeout=timeout or self.timeout, seed=self.seed)

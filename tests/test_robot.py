@@ -22,7 +22,7 @@ from robot.controller import Outcome, RobotController
 from robot.errors import SceneError
 from robot.geometry import grasp_for
 from robot.kinematics import solve_ik
-from robot.motion import MotionPlanner, MotionStatus, get_collision_fn, get_extend_fn
+from robot.motion import DENSE, MotionPlanner, MotionStatus, get_collision_fn, get_extend_fn
 from robot.scene import Scene
 from robot.shapes import has_model
 from tests.conftest import example, world
@@ -523,6 +523,22 @@ def test_a_planned_path_keeps_clear_between_its_checked_states() -> None:
         scene.close()
 
 
+def test_the_second_try_checks_its_edges_as_densely_as_a_path_is_accepted() -> None:
+    """When OMPL's first path grazes something between its checks, the
+    second plans at the acceptance check's step (`robot.motion.DENSE`):
+    coarser, its rope shortcuts grazed a milk carton at every try, and the
+    arm could not go home (random layout experiment1 22)."""
+    w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": []})
+    scene = Scene(w, planning=True)
+    try:
+        planner = MotionPlanner(scene)
+        for hand, arm in scene.robot.arms.items():
+            step = planner.fine[hand].resolution * float(np.linalg.norm(arm.upper - arm.lower))
+            assert step <= DENSE + 1e-12, f"{hand}: OMPL's edges checked every {step:.4f} rad"
+    finally:
+        scene.close()
+
+
 def test_the_planning_copy_collides_with_what_the_live_hand_let_go_of() -> None:
     """A hand passes through what it holds; once it has let go and drawn
     clear, the object is solid again, in the live scene and in the planning
@@ -761,3 +777,4 @@ def test_a_carry_goes_where_its_check_chose_and_a_vetoed_spot_is_chosen_again_el
         assert carry_spot(c.live, action, rng) == chosen
         c.live.spot_vetoes["salt"] = [c.live.spot_chosen.pop("salt")]
         assert np.hypot(*np.subtract(carry_spot(c.live, action, rng), chosen)) >= VETO_RADIUS
+
