@@ -35,6 +35,7 @@ from robot.skills import (
     Reach,
     Turn,
     WaitFor,
+    draw_back,
     primitives,
 )
 from robot.spots import SPOT_ACTIONS
@@ -117,7 +118,7 @@ class Execution:
             if planned.reason is not None:
                 self._fail(planned.reason)
                 return self.status
-            self.queue = [*(Home(h) for h in self.park), *planned.prims]
+            self.queue = [*(prim for h in self.park for prim in draw_back(self.live, h)), *planned.prims]
             self._future = None
         if self.current is None:
             if not self.queue:

@@ -36,6 +36,7 @@ from robot.skills import (
     Reach,
     Turn,
     base_key,
+    draw_back,
     primitives,
     shifts_from,
     to_park,
@@ -237,7 +238,8 @@ class ArmFeasibility:
 
     def _run(self, scene: Scene, action: GroundAction) -> Reason | None:
         rng = np.random.default_rng(self.seed)
-        for prim in [*(Home(h) for h in to_park(scene, action)), *primitives(scene, action, rng)]:
+        for prim in [*(prim for h in to_park(scene, action) for prim in draw_back(scene, h)),
+                     *primitives(scene, action, rng)]:
             if isinstance(prim, Reach | Line | Home):
                 out = plan_primitive(self.planning, prim)(scene)
                 if out.reason is not None:

@@ -147,11 +147,24 @@ SHIFTABLE = ("grasp", "push", "move-to-item", "move-to-table", "pour", "water", 
 #: Radians (an arm's largest joint) from its rest pose past which an arm
 #: counts as out in the workspace.
 OUT_FROM_REST = 0.5
+#: The fingers' widest opening (metres).
+FINGERS_OPEN = 0.08
 
 
 def _out(scene: Scene, hand: Hand) -> bool:
     """Is `hand`'s arm out in the workspace (`OUT_FROM_REST` from rest)?"""
     return float(np.max(np.abs(scene.robot.q(hand) - scene.robot.arms[hand].rest))) > OUT_FROM_REST
+
+
+def draw_back(scene: Scene, hand: Hand) -> list[Primitive]:
+    """`hand`'s arm back to rest.  Holding nothing, it opens its fingers
+    first: a grasp a pause or a failure interrupted may have closed them on
+    its object, which the arm would drag along unheld (a toy dragged into a
+    milk carton and off the table: random layout experiment1 30)."""
+    width = scene.robot.finger_width[hand]
+    if hand in scene.held or width >= FINGERS_OPEN:
+        return [Home(hand)]
+    return [Fingers(hand, min(FINGERS_OPEN, width + 0.02)), Home(hand)]
 
 
 def to_park(scene: Scene, action: GroundAction) -> tuple[Hand, ...]:
@@ -201,17 +214,17 @@ def primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) -> 
     chosen = scene.base_chosen.get(base_key(action)) if action.action in SHIFTABLE else None
     if chosen is None or math.dist(chosen, scene.base_shift()) < 1e-3:
         return _primitives(scene, action, rng)
-    homes: list[Primitive] = [Home(h) for h, arm in scene.robot.arms.items()
-                              if float(np.max(np.abs(scene.robot.q(h) - arm.rest))) > 0.05]
+    homes = [prim for h, arm in scene.robot.arms.items()
+             if float(np.max(np.abs(scene.robot.q(h) - arm.rest))) > 0.05 for prim in draw_back(scene, h)]
     return [*homes, Drive(scene.current_table().name, chosen), *_primitives(scene, action, rng)]
 
 
 def _primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) -> list[Primitive]:
     name, args, hand = action.action, action.args, action.hand
     if name == "go":
-        return [Home("left"), Home("right"), Drive(args[1])]
+        return [*draw_back(scene, "left"), *draw_back(scene, "right"), Drive(args[1])]
     if name == "rest":  # the initial state's arms (going home)
-        return [Home("left"), Home("right")]
+        return [*draw_back(scene, "left"), *draw_back(scene, "right")]
     if name == "wait":
         return [WaitFor(args[0])]
     if name == "push":
@@ -222,7 +235,7 @@ def _primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) ->
     if name == "grasp":
         return _grasp(scene, hand, x)
     if name == "release":
-        opening = min(0.08, scene.robot.finger_width[hand] + 0.02)
+        opening = min(FINGERS_OPEN, scene.robot.finger_width[hand] + 0.02)
         return [Fingers(hand, opening), LetGo(hand),
                 Line(hand, _back(scene, hand, 0.03, up=0.08), _orn(scene, hand), (x,), fallbacks=_retreats(scene, hand)),
                 Home(hand)]
@@ -243,14 +256,14 @@ def _primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) ->
         inside = (scene.position(y)[0], scene.position(y)[1], top(scene, y) - 0.01)
         return [Reach(hand, _above(scene, x, inside[:2], top(scene, y) + 0.02, held_now), _orn(scene, hand)),
                 Line(hand, _above(scene, x, inside[:2], top(scene, y) - 0.01, held_now), _orn(scene, hand), (y,)),
-                Fingers(hand, 0.08), LetGo(hand, 0.6), Line(hand, _back(scene, hand, 0.1, up=0.04), _orn(scene, hand),
+                Fingers(hand, FINGERS_OPEN), LetGo(hand, 0.6), Line(hand, _back(scene, hand, 0.1, up=0.04), _orn(scene, hand),
                                                             (x, y), fallbacks=_retreats(scene, hand)),
                 Home(hand, (x,))]
     if name == "throw":
         y = args[1]
         above = _drop_point(scene, y, x)
         return [Reach(hand, _above(scene, x, above, top(scene, y) + 0.06, held_now), _orn(scene, hand)),
-                Fingers(hand, 0.08), LetGo(hand, 0.8), Home(hand, (x,))]
+                Fingers(hand, FINGERS_OPEN), LetGo(hand, 0.8), Home(hand, (x,))]
     if name.startswith("locate"):
         table_spot = set_down_spot(scene, action, rng)
         if table_spot is not None:
@@ -289,9 +302,9 @@ def _grasp(scene: Scene, hand: Hand, x: str) -> list[Primitive]:
     inside = scene.inside_of(x)
     if inside is not None:  # taken out of the toaster: the fingers go in
         allow_table = (*allow_table, inside)
-    opening = 0.08 if scene.shapes[x].wide else min(0.08, g.width + 0.025)
+    opening = FINGERS_OPEN if scene.shapes[x].wide else min(FINGERS_OPEN, g.width + 0.025)
     # an arm a failure left low over the table (someone took what it was setting down) draws back first
-    back: list[Primitive] = [Home(hand)] if _out(scene, hand) else []
+    back = draw_back(scene, hand) if _out(scene, hand) else []
     return [*back, Fingers(hand, opening), Reach(hand, g.pre, g.orn, allow_table, pivot=g.pos if g.side else None,
                                                max_turn=side_turn_limit(scene, x, g.yaw, opening) if g.side else math.pi),
             # from the side the fingers go around the object, not through it: a push tips it over (from

@@ -778,3 +778,31 @@ def test_a_carry_goes_where_its_check_chose_and_a_vetoed_spot_is_chosen_again_el
         c.live.spot_vetoes["salt"] = [c.live.spot_chosen.pop("salt")]
         assert np.hypot(*np.subtract(carry_spot(c.live, action, rng), chosen)) >= VETO_RADIUS
 
+
+def test_an_arm_whose_grasp_was_interrupted_leaves_its_object_where_it_stands() -> None:
+    """A pause can come after the fingers close on a toy, before it is
+    held.  The next behaviour draws that arm back to rest: its fingers open
+    first, so the toy is not dragged along unheld (random layout
+    experiment1 30: into a milk carton and off the table)."""
+    w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+        {"name": "red square toy", "category": "toy", "on": "table", "position": [0.53, 0.02, 0.745]},
+        {"name": "milk", "category": "milk", "on": "table", "position": [0.46, 0.3, 0.82]}]})
+    for c in controller(w):
+        from robot.skills import Fingers
+        action = ground(c.world(), B("red square toy", "grasp", "red square toy"))
+        assert isinstance(action, GroundAction)
+        ex = c.start(action)
+        for _ in range(3000):
+            ex.update()
+            c.step()
+            if isinstance(ex.current, Fingers) and ex.current.width < 0.07 and ex._t > 0.2:
+                break
+        else:
+            pytest.fail("the fingers never closed on the toy")
+        before = c.live.position("red square toy")
+        ex.cancel()
+        assert "red square toy" not in c.holding().values()
+        out = perform(c, ("milk", "grasp", "milk"))
+        assert out.ok, out.reason
+        after = c.live.position("red square toy")
+        assert np.linalg.norm(np.subtract(after, before)) < 0.02, f"the toy went from {before} to {after}"
