@@ -232,8 +232,8 @@ def explain(built: BuiltProblem, ga: GroundAction, failed: Iterable[Literal]) ->
                       world.held_by("right")))), conditions=conds, hand=h)
     if "blocking" in by:
         blockers = tuple(dict.fromkeys(lit.args[0] for lit in failed if lit.fluent == "blocking"))
-        h = by["blocking"].args[2]
-        return Reason(ReasonKind.OBSTRUCTED, f"'{b.subject}' is obstructed by {', '.join(map(repr, blockers))}",
+        y, h = by["blocking"].args[1:]
+        return Reason(ReasonKind.OBSTRUCTED, f"'{y}' is obstructed by {', '.join(map(repr, blockers))}",
                       objects=blockers, conditions=conds, hand=h)
     if "set-down" in by:
         x = by["set-down"].args[0]

@@ -132,10 +132,12 @@ def learn(world: World, b: Behaviour, reason: Reason | None) -> World:
         hands = (reason.hand,) if reason.hand in HANDS else HANDS
         for blocker in beside:
             world = world.with_obstruction(blocker, target, hands)
-    if reason.kind is ReasonKind.NO_PATH and b.verb == "grasp" and beside and len(beside) == len(reason.objects):
-        # the hand's way to it runs into objects standing at its table: set them aside, as a blocker in front
+    if reason.kind is ReasonKind.NO_PATH and beside and len(beside) == len(reason.objects):
+        # the hand's way to it runs into objects standing at its table: set them aside, as a blocker in
+        # front.  A grasp's check has tried both hands; any other verb's, the hand that holds its subject
+        hands = HANDS if b.verb == "grasp" or reason.hand not in HANDS else (reason.hand,)
         for blocker in beside:
-            world = world.with_obstruction(blocker, target, HANDS)
+            world = world.with_obstruction(blocker, target, hands)
         return world
     if reason.kind in (ReasonKind.UNREACHABLE, ReasonKind.NO_PATH) and reason.hand in HANDS and target in world:
         world = world.with_unreachable(target, reason.hand)

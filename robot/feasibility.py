@@ -39,6 +39,7 @@ from robot.skills import (
     draw_back,
     primitives,
     shifts_from,
+    target_of,
     to_park,
 )
 from robot.spots import SET_DOWNS, SPOT_ACTIONS, carry_spot, set_down_spot
@@ -243,8 +244,8 @@ class ArmFeasibility:
             if isinstance(prim, Reach | Line | Home):
                 out = plan_primitive(self.planning, prim)(scene)
                 if out.reason is not None:
-                    if action.action == "grasp" and out.blocked_at is not None and out.reason.objects:
-                        note_blocked(scene, action.args[0], prim.hand, out.blocked_at)
+                    if target_of(action) and out.blocked_at is not None and out.reason.objects:
+                        note_blocked(scene, target_of(action), prim.hand, out.blocked_at)
                     return out.reason
                 if out.trajectory:
                     scene.robot.set_q(prim.hand, out.trajectory[-1])

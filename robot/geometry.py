@@ -259,10 +259,11 @@ def in_corridor_of_any(scene: Scene, xy: tuple[float, float], r: float, ignore: 
 
 
 def note_blocked(scene: Scene, target: str, hand: Hand, q: np.ndarray) -> None:
-    """A motion of `hand` toward grasping `target` ran into a standing object
-    at arm pose `q`: remember where the arm's links were (`Scene.keep_clear`),
-    so that the object, set aside, goes somewhere else than in the arm's way
-    again.  The boxes are only true from this base pose."""
+    """A motion of `hand` toward `target` (to grasp it, or to set something
+    down on it, pour into it, ...) ran into a standing object at arm pose
+    `q`: remember where the arm's links were (`Scene.keep_clear`), so that
+    the object, set aside, goes somewhere else than in the arm's way again.
+    The boxes are only true from this base pose."""
     robot, c = scene.robot, scene.client
     key = (scene.current_table().name, scene.base_shift(), hand, tuple(np.round(q, 2)))
     boxes = scene.keep_clear.setdefault(target, {})
@@ -279,7 +280,7 @@ def note_blocked(scene: Scene, target: str, hand: Hand, q: np.ndarray) -> None:
 
 def in_an_arms_way(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
     """Would `x`, standing at `xy`, be where an arm was blocked on its way to
-    grasp another object still to be taken (`note_blocked`), from this base pose?"""
+    another object it still goes to (`note_blocked`), from this base pose?"""
     hx, hy, hz = scene.shapes[x].half
     lo, hi = (xy[0] - hx, xy[1] - hy, TABLE_TOP), (xy[0] + hx, xy[1] + hy, TABLE_TOP + 2 * hz)
     where = (scene.current_table().name, scene.base_shift())

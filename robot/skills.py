@@ -188,7 +188,7 @@ def shifts_from(scene: Scene, action: GroundAction) -> list[tuple[float, float]]
     into, sets on) within `SHIFT_REACH_X` ahead of the base and
     `SHIFT_REACH_Y` to its side."""
     here = scene.base_shift()
-    target = _target(action)
+    target = target_of(action)
     table = scene.current_table()
     at = table.to_local(*scene.position(target)[:2]) if target in scene.bodies else None
     return sorted((s for s in BASE_SHIFTS if math.dist(s, here) > 1e-3 and (at is None or (
@@ -196,7 +196,7 @@ def shifts_from(scene: Scene, action: GroundAction) -> list[tuple[float, float]]
                   key=lambda s: math.dist(s, here))
 
 
-def _target(action: GroundAction) -> str:
+def target_of(action: GroundAction) -> str:
     """Where an action's hand goes: the object for a grasp or a push, the
     receiver or support otherwise (none for a set-down or a carry, whose
     spots are chosen ahead of the base wherever it stands)."""

@@ -11,7 +11,7 @@ from planning.engines import get_engine
 from planning.grounding import ground
 from planning.problem import build_problem, relevant_items
 from planning.pyperplan_ff import compile_for_pyperplan
-from planning.repair import RepairPlanner, RepairStatus
+from planning.repair import RepairPlanner, RepairStatus, learn
 from tests.conftest import example, world
 
 ENGINES = ["pyperplan", "fast-downward"]
@@ -84,6 +84,24 @@ def test_a_hand_blocked_on_its_way_by_an_object_beside_is_repaired_by_setting_it
     blocked = Reason(ReasonKind.NO_PATH, "the right hand's straight move is blocked by the other arm", hand="right")
     r = RepairPlanner().repair(w, ("milk carton", "grasp", "milk carton"), blocked)
     assert r.status is RepairStatus.FAILED and "the other arm" in r.reason
+
+
+def test_a_set_down_blocked_by_an_object_on_the_way_sets_it_aside_with_the_free_hand(planner: RepairPlanner) -> None:
+    """The held milk's set-down on the tray runs the left arm into a bottle
+    (random layout experiment2 11).  The free hand sets the bottle aside on
+    the table, never on the tray it blocked, and the milk stays in hand."""
+    w = world([{"name": "tray", "category": "place", "on": "table"},
+               {"name": "blue bottle", "category": "container", "on": "table"},
+               {"name": "chocolate milk", "category": "milk", "hand": "left", "near": ["tray"]}])
+    reason = Reason(ReasonKind.NO_PATH, "the left hand's straight move is blocked by blue bottle",
+                    objects=("blue bottle",), hand="left")
+    r = planner.repair(w, ("chocolate milk", "locate", "tray"), reason)
+    assert r.status is RepairStatus.REPAIRED and r.valid
+    assert list(r.plan or ()) == [("blue bottle", "grasp", "blue bottle"), ("blue bottle", "move", "table"),
+                                  ("blue bottle", "locate", "table"), ("blue bottle", "release", "blue bottle")]
+    # an obstruction of the tray for the left hand only: the right hand's set-down is not held up
+    learned = learn(w, Behaviour("chocolate milk", "locate", "tray"), reason)
+    assert learned.blockers_of("tray", "left") == ("blue bottle",) and learned.blockers_of("tray", "right") == ()
 
 
 def test_located_object_is_released_before_the_hand_is_needed() -> None:

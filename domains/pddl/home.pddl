@@ -8,11 +8,14 @@
 ; come from an object's category; the problem generator writes them.
 ;
 ; Obstruction: (blocking ?o ?y ?h) says that ?o, standing where it stands now,
-; is in the way of hand ?h reaching ?y; lifting ?o clears it.  (blocker ?o)
+; is in the way of hand ?h reaching ?y (to grasp it, or to carry, pour, throw,
+; put or set something down at it); lifting ?o clears it.  (blocker ?o)
 ; marks the objects that blocked something when the problem was made: putting
 ; one back at its original place (`X locate X`) would block again, so
 ; locate-back is not offered for them and a repair sets a blocker aside on a
-; free spot instead (move to the table, locate on the table).  This keeps the
+; free spot instead (move to the table, locate on the table): only there, never
+; carried to, set on, put or thrown into another object (a bottle in the way of
+; a tray would otherwise be set on the tray).  This keeps the
 ; domain free of conditional effects, which pyperplan cannot take and which
 ; compile away only at an exponential cost.
 (define (domain home)
@@ -68,7 +71,8 @@
 
   (:action move-to-item
     :parameters (?x - item ?y - item ?h - hand ?t - table)
-    :precondition (and (holding ?h ?x) (destination ?y) (robot-at ?t) (at ?y ?t))
+    :precondition (and (holding ?h ?x) (not (blocker ?x)) (destination ?y) (robot-at ?t) (at ?y ?t)
+                       (forall (?o - item) (not (blocking ?o ?y ?h))))
     :effect (and (near ?x ?y) (not (set-down ?x)) (not (at ?x ?t))))
 
   (:action move-to-table
@@ -79,42 +83,49 @@
   (:action pour
     :parameters (?x - item ?y - item ?h - hand ?t - table)
     :precondition (and (holding ?h ?x) (pourable ?x) (receptacle ?y)
-                       (robot-at ?t) (at ?y ?t) (not (in-hand ?y)))
+                       (robot-at ?t) (at ?y ?t) (not (in-hand ?y))
+                       (forall (?o - item) (not (blocking ?o ?y ?h))))
     :effect (and (contains ?y ?x)))
 
   (:action water
     :parameters (?x - item ?y - item ?h - hand ?t - table)
     :precondition (and (holding ?h ?x) (sprinkler ?x) (plant ?y)
-                       (robot-at ?t) (at ?y ?t) (not (in-hand ?y)))
+                       (robot-at ?t) (at ?y ?t) (not (in-hand ?y))
+                       (forall (?o - item) (not (blocking ?o ?y ?h))))
     :effect (and (watered ?y)))
 
   (:action sprinkle
     :parameters (?x - item ?y - item ?h - hand ?t - table)
     :precondition (and (holding ?h ?x) (shaker ?x) (receptacle ?y)
-                       (robot-at ?t) (at ?y ?t) (not (in-hand ?y)))
+                       (robot-at ?t) (at ?y ?t) (not (in-hand ?y))
+                       (forall (?o - item) (not (blocking ?o ?y ?h))))
     :effect (and (contains ?y ?x)))
 
   (:action squeeze
     :parameters (?x - item ?y - item ?h - hand ?t - table)
     :precondition (and (holding ?h ?x) (squeezer ?x) (receptacle ?y)
-                       (robot-at ?t) (at ?y ?t) (not (in-hand ?y)))
+                       (robot-at ?t) (at ?y ?t) (not (in-hand ?y))
+                       (forall (?o - item) (not (blocking ?o ?y ?h))))
     :effect (and (contains ?y ?x)))
 
   (:action put
     :parameters (?x - item ?y - item ?h - hand ?t - table)
-    :precondition (and (holding ?h ?x) (appliance ?y) (robot-at ?t) (at ?y ?t))
+    :precondition (and (holding ?h ?x) (not (blocker ?x)) (appliance ?y) (robot-at ?t) (at ?y ?t)
+                       (forall (?o - item) (not (blocking ?o ?y ?h))))
     :effect (and (in ?x ?y) (at ?x ?t) (hand-free ?h) (not (holding ?h ?x))
                  (not (in-hand ?x)) (not (set-down ?x))))
 
   (:action locate-on
     :parameters (?x - item ?s - item ?h - hand ?t - table)
-    :precondition (and (holding ?h ?x) (support ?s) (robot-at ?t) (at ?s ?t))
+    :precondition (and (holding ?h ?x) (not (blocker ?x)) (support ?s) (robot-at ?t) (at ?s ?t)
+                       (forall (?o - item) (not (blocking ?o ?s ?h))))
     :effect (and (at ?x ?t) (set-down ?x)))
 
   (:action locate-at-place
     :parameters (?x - item ?s - item ?h - hand ?t - table)
     :precondition (and (holding ?h ?x) (place ?s) (near ?x ?s)
-                       (robot-at ?t) (at ?s ?t))
+                       (robot-at ?t) (at ?s ?t)
+                       (forall (?o - item) (not (blocking ?o ?s ?h))))
     :effect (and (at ?x ?t) (set-down ?x)))
 
   (:action locate-table
@@ -146,7 +157,8 @@
 
   (:action throw
     :parameters (?x - item ?y - item ?h - hand ?t - table)
-    :precondition (and (holding ?h ?x) (box ?y) (robot-at ?t) (at ?y ?t))
+    :precondition (and (holding ?h ?x) (not (blocker ?x)) (box ?y) (robot-at ?t) (at ?y ?t)
+                       (forall (?o - item) (not (blocking ?o ?y ?h))))
     :effect (and (in ?x ?y) (at ?x ?t) (hand-free ?h) (not (holding ?h ?x))
                  (not (in-hand ?x)) (not (set-down ?x))))
 
