@@ -20,6 +20,7 @@ import pybullet as p
 from core.jobs import Job, SimTimeExecutor
 from core.reasons import Reason, ReasonKind
 from robot.body import ARM_JOINTS
+from robot.grip import Point
 from robot.kinematics import line_ik, orn_error, solve_ik
 from robot.motion import (
     TOUCH_CLEARANCE,
@@ -34,7 +35,6 @@ from robot.scene_state import Snapshot
 from robot.skills import (
     Home,
     Line,
-    Point,
     Primitive,
     Reach,
     Turn,

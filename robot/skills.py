@@ -19,12 +19,11 @@ from core.actions import GroundAction
 from core.catalogue import category
 from core.world import HANDS, Hand
 from robot.geometry import Grasp, bottom, grasp_for, side_turn_limit, top
-from robot.kinematics import orn_error, side_grasp_orn, top_grasp_orn
+from robot.grip import HOVER, Point, carry_orn, hand_over, held_offset
+from robot.kinematics import top_grasp_orn
 from robot.scene import Scene
 from robot.spots import SET_DOWNS, carry_spot, set_down_spot, surface_spot
 from robot.tables import TABLE_TOP
-
-Point = tuple[float, float, float]
 
 
 @dataclass(frozen=True)
@@ -119,7 +118,6 @@ class Drive:
 
 
 Primitive = Reach | Line | Home | Turn | Fingers | Grab | LetGo | Effect | WaitFor | Drive
-HOVER = 0.07
 POUR_HEIGHT = 0.12
 
 
@@ -237,32 +235,33 @@ def _primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) ->
     if name == "release":
         opening = min(FINGERS_OPEN, scene.robot.finger_width[hand] + 0.02)
         return [Fingers(hand, opening), LetGo(hand),
-                Line(hand, _back(scene, hand, 0.03, up=0.08), _orn(scene, hand), (x,), fallbacks=_retreats(scene, hand)),
+                Line(hand, _back(scene, hand, 0.03, up=0.08), carry_orn(scene, hand), (x,), fallbacks=_retreats(scene, hand)),
                 Home(hand)]
-    held_now = _held_offset(scene, hand)
+    held_now = held_offset(scene, hand)
     if name == "move-to-item":
-        return [Reach(hand, _next_to(scene, args[1], x, held_now), _orn(scene, hand))]
+        return [Reach(hand, _next_to(scene, args[1], x, held_now), carry_orn(scene, hand))]
     if name == "move-to-table":
         spot = carry_spot(scene, action, rng)
-        return [Reach(hand, _above(scene, x, spot, TABLE_TOP + HOVER, held_now), _orn(scene, hand))]
+        return [Reach(hand, hand_over(scene, x, spot, TABLE_TOP + HOVER, held_now), carry_orn(scene, hand))]
     if name in ("pour", "water", "sprinkle", "squeeze"):
         y = args[1]
         angle = {"sprinkle": 2.2, "squeeze": 1.6}.get(name, 1.9)
         effect: Literal["contents", "water"] = "water" if name == "water" else "contents"
-        return [Reach(hand, _pour_point(scene, y, x, held_now), _orn(scene, hand)), Turn(hand, angle, target=y),
+        return [Reach(hand, _pour_point(scene, y, x, held_now), carry_orn(scene, hand)), Turn(hand, angle, target=y),
                 Effect(effect, x, y)]
     if name == "put":
         y = args[1]
         inside = (scene.position(y)[0], scene.position(y)[1], top(scene, y) - 0.01)
-        return [Reach(hand, _above(scene, x, inside[:2], top(scene, y) + 0.02, held_now), _orn(scene, hand)),
-                Line(hand, _above(scene, x, inside[:2], top(scene, y) - 0.01, held_now), _orn(scene, hand), (y,)),
-                Fingers(hand, FINGERS_OPEN), LetGo(hand, 0.6), Line(hand, _back(scene, hand, 0.1, up=0.04), _orn(scene, hand),
-                                                            (x, y), fallbacks=_retreats(scene, hand)),
+        orn = carry_orn(scene, hand)
+        return [Reach(hand, hand_over(scene, x, inside[:2], top(scene, y) + 0.02, held_now), orn),
+                Line(hand, hand_over(scene, x, inside[:2], top(scene, y) - 0.01, held_now), orn, (y,)),
+                Fingers(hand, FINGERS_OPEN), LetGo(hand, 0.6),
+                Line(hand, _back(scene, hand, 0.1, up=0.04), orn, (x, y), fallbacks=_retreats(scene, hand)),
                 Home(hand, (x,))]
     if name == "throw":
         y = args[1]
         above = _drop_point(scene, y, x)
-        return [Reach(hand, _above(scene, x, above, top(scene, y) + 0.06, held_now), _orn(scene, hand)),
+        return [Reach(hand, hand_over(scene, x, above, top(scene, y) + 0.06, held_now), carry_orn(scene, hand)),
                 Fingers(hand, FINGERS_OPEN), LetGo(hand, 0.8), Home(hand, (x,))]
     if name.startswith("locate"):
         table_spot = set_down_spot(scene, action, rng)
@@ -275,9 +274,9 @@ def _primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) ->
             spot = surface_spot(scene, s, x) if category(scene.attrs[s].category).flat else \
                 (scene.position(s)[0], scene.position(s)[1])
             z, support = top(scene, s), (s,)
-        orn = _orn(scene, hand)
-        return [Reach(hand, _above(scene, x, spot, z + 0.05, held_now), orn),
-                Line(hand, _above(scene, x, spot, z + 0.004, held_now), orn, support)]
+        orn = carry_orn(scene, hand)
+        return [Reach(hand, hand_over(scene, x, spot, z + 0.05, held_now), orn),
+                Line(hand, hand_over(scene, x, spot, z + 0.004, held_now), orn, support)]
     raise AssertionError(f"no skill for {name}")
 
 
@@ -331,22 +330,6 @@ def _button(scene: Scene, appliance: str) -> Point:
 #: The orientations a hand carries in: from the side, pointing ahead, to the right
 #: (`side_grasp_orn(0.0, pi / 2)` is `side_grasp_orn(-pi / 2)`: at a pitch of a quarter
 #: turn, roll and yaw turn about the same axis) or to the left; from above, either way.
-_CANONICAL = (side_grasp_orn(0.0), side_grasp_orn(0.0, math.pi / 2), side_grasp_orn(math.pi / 2),
-              top_grasp_orn(0.0), top_grasp_orn(math.pi / 2))
-
-
-def _orn(scene: Scene, hand: Hand) -> tuple[float, ...]:
-    """The hand's grasp orientation (side or top, as it took the object),
-    snapped to the canonical one: a motion stopped half-way leaves the wrist
-    anywhere, and the next pose should not inherit that."""
-    held = scene.held.get(hand)
-    if held is not None and held.grasp_orn is not None:
-        orn: tuple[float, ...] | np.ndarray = held.grasp_orn
-    else:
-        orn = scene.robot.ee_pose(hand)[1]
-    return min(_CANONICAL, key=lambda c: orn_error(c, orn))
-
-
 def _back(scene: Scene, hand: Hand, d: float, up: float = 0.0) -> Point:
     """`d` back the way the hand came and `up` higher: toward the robot, or
     out sideways for a hand that took its object from the object's side."""
@@ -367,33 +350,16 @@ def _retreats(scene: Scene, hand: Hand) -> tuple[Point, ...]:
     return tuple(_back(scene, hand, d, up=up) for d, up in RETREATS)
 
 
-def _held_offset(scene: Scene, hand: Hand) -> np.ndarray:
-    """The held object's centre minus the hand's position, in the world,
-    once the hand has its carrying orientation (`_orn`); a pause or the
-    rest pose may have left the wrist turned, the grip is what counts."""
-    held = scene.held.get(hand)
-    if held is None:
-        return np.zeros(3)
-    pos, _ = p.multiplyTransforms([0, 0, 0], list(_orn(scene, hand)), list(held.rel_pos), [0, 0, 0, 1])
-    return np.asarray(pos)
-
-
-def _above(scene: Scene, x: str, xy: tuple[float, float], surface: float, offset: np.ndarray) -> Point:
-    """The hand pose that puts the held `x`'s bottom at `surface` over `xy`."""
-    cz = surface + scene.shapes[x].half[2]
-    return (xy[0] - float(offset[0]), xy[1] - float(offset[1]), cz - float(offset[2]))
-
-
 def _next_to(scene: Scene, y: str, x: str, offset: np.ndarray) -> Point:
     """Carried to `y`: over a free part of it when it is something to set
     things on (a tray), else over it, a little towards the robot."""
     if category(scene.attrs[y].category).flat:
-        return _above(scene, x, surface_spot(scene, y, x), top(scene, y) + 0.04, offset)
+        return hand_over(scene, x, surface_spot(scene, y, x), top(scene, y) + 0.04, offset)
     yx, yy, _ = scene.position(y)
-    return _above(scene, x, (yx - 0.03, yy), top(scene, y) + 0.04, offset)
+    return hand_over(scene, x, (yx - 0.03, yy), top(scene, y) + 0.04, offset)
 
 
 def _pour_point(scene: Scene, y: str, x: str, offset: np.ndarray) -> Point:
     """Over the target, high enough that the tilted object clears it."""
     yx, yy, _ = scene.position(y)
-    return _above(scene, x, (yx - 0.03, yy), top(scene, y) + POUR_HEIGHT, offset)
+    return hand_over(scene, x, (yx - 0.03, yy), top(scene, y) + POUR_HEIGHT, offset)
