@@ -14,7 +14,7 @@ import pybullet as p
 from core.world import Hand
 from robot.kinematics import orn_error, side_grasp_orn, top_grasp_orn
 from robot.motion import TOUCH_CLEARANCE
-from robot.scene import Scene
+from robot.scene import Box, Scene
 from robot.tables import TABLE_TOP
 
 APPROACH = 0.09  # pre-grasp distance behind the grasp point
@@ -258,6 +258,10 @@ def in_corridor_of_any(scene: Scene, xy: tuple[float, float], r: float, ignore: 
     return False
 
 
+#: How near a link of the blocked arm comes to a standing object to count as one that ran into it (metres).
+BLOCKED_LINK_DISTANCE = 0.02
+
+
 def note_blocked(scene: Scene, target: str, hand: Hand, q: np.ndarray) -> None:
     """A motion of `hand` toward `target` (to grasp it, or to set something
     down on it, pour into it, ...) ran into a standing object at arm pose
@@ -272,15 +276,26 @@ def note_blocked(scene: Scene, target: str, hand: Hand, q: np.ndarray) -> None:
     q0 = robot.q(hand)
     robot.set_q(hand, q)
     body = robot.arms[hand].body
-    boxes[key] = [tuple(map(tuple, p.getAABB(body, link, physicsClientId=c)))  # type: ignore[misc]
-                  for link in range(-1, p.getNumJoints(body, physicsClientId=c))]
+    standing = set(scene.names) - {scene.bodies[h.name] for h in scene.held.values()}
+    touching = sorted({pt[3] for other in standing
+                       for pt in p.getClosestPoints(body, other, BLOCKED_LINK_DISTANCE, physicsClientId=c)})
+    every = range(-1, p.getNumJoints(body, physicsClientId=c))
+    boxes[key] = ([_link_box(body, link, c) for link in every],
+                  [_link_box(body, link, c) for link in touching or every])
     robot.set_q(hand, q0)
     scene.follow_held()
 
 
-def in_an_arms_way(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
+def _link_box(body: int, link: int, client: int) -> Box:
+    lo, hi = p.getAABB(body, link, physicsClientId=client)
+    return (lo[0], lo[1], lo[2]), (hi[0], hi[1], hi[2])
+
+
+def in_an_arms_way(scene: Scene, x: str, xy: tuple[float, float], *, touching_only: bool = False) -> bool:
     """Would `x`, standing at `xy`, be where an arm was blocked on its way to
-    another object it still goes to (`note_blocked`), from this base pose?"""
+    another object it still goes to (`note_blocked`), from this base pose?
+    `touching_only`: where the links that ran into something were, not the
+    whole arm (the whole arm's boxes can cover half the table)."""
     hx, hy, hz = scene.shapes[x].half
     lo, hi = (xy[0] - hx, xy[1] - hy, TABLE_TOP), (xy[0] + hx, xy[1] + hy, TABLE_TOP + 2 * hz)
     where = (scene.current_table().name, scene.base_shift())
@@ -291,6 +306,7 @@ def in_an_arms_way(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
         for key, boxes in records.items():
             if key[:2] != where:
                 continue
-            if any(all(lo[i] < b_hi[i] + 0.01 and b_lo[i] - 0.01 < hi[i] for i in range(3)) for b_lo, b_hi in boxes):
+            if any(all(lo[i] < b_hi[i] + 0.01 and b_lo[i] - 0.01 < hi[i] for i in range(3))
+                   for b_lo, b_hi in boxes[touching_only]):
                 return True
     return False

@@ -74,11 +74,12 @@ class Scene:
         self.base_chosen: dict[str, tuple[float, float]] = {}
         #: The grasp variant (`robot.geometry.grasp_variants`) the check last accepted per object, shared the same way.
         self.grasp_chosen: dict[str, int] = {}
-        #: Per object still to be grasped: the boxes (world AABBs) of the arm's
+        #: Per object the arm still goes to: the boxes (world AABBs) of the arm's
         #: links where a motion to it ran into a standing object, keyed by the
-        #: base pose, the hand and the arm's pose (`robot.geometry.note_blocked`):
-        #: a set-aside keeps out of them.  Shared the same way; the grasp clears it.
-        self.keep_clear: dict[str, dict[tuple[object, ...], list[Box]]] = {}
+        #: base pose, the hand and the arm's pose (`robot.geometry.note_blocked`),
+        #: every link's and those of the links that ran into it: a set-aside
+        #: keeps out of them.  Shared the same way; the grasp clears it.
+        self.keep_clear: dict[str, dict[tuple[object, ...], tuple[list[Box], list[Box]]]] = {}
         #: (hand, object) pairs that do not collide: what a hand holds, and
         #: what it let go of until the hand is clear of it (`step`).  A
         #: planning copy mirrors the live scene's pairs (`apply`): a hand
@@ -424,6 +425,13 @@ class Scene:
         """A free (x, y) on a table or on top of a flat object: sampled,
         checked against every other object's footprint, nearest `near` first
         (`reject`: spots ruled out besides)."""
+        return next(self.free_spots(support, shape, rng, near=near, ignore=ignore, tries=tries, reject=reject), None)
+
+    def free_spots(self, support: str, shape: Shape, rng: np.random.Generator, *,
+                   near: tuple[float, float] | None = None, ignore: tuple[str, ...] = (),
+                   tries: int = 300, reject: Callable[[tuple[float, float]], bool] | None = None,
+                   ) -> Iterator[tuple[float, float]]:
+        """Every spot `free_spot` would consider, in its order."""
         r = math.hypot(shape.half[0], shape.half[1])
         if support in self.tables:
             t = self.tables[support]
@@ -431,15 +439,16 @@ class Scene:
             hi = (t.offset[0] + TABLE_X + 0.05, t.offset[1] + TABLE_HALF[1] - r - 0.02)  # within the arms' reach
         else:
             sx, sy, _ = self.position(support)
-            return (sx, sy) if self.is_free((sx, sy), r, (*ignore, support)) else None
+            if self.is_free((sx, sy), r, (*ignore, support)):
+                yield (sx, sy)
+            return
         candidates = rng.uniform(lo, hi, size=(tries, 2))
         if near is not None:
             candidates = candidates[np.argsort(np.linalg.norm(candidates - np.array(near), axis=1))]
         for x, y in candidates:
             xy = (float(x), float(y))
             if self.is_free(xy, r, ignore) and (reject is None or not reject(xy)):
-                return xy
-        return None
+                yield xy
 
     def standing(self, ignore: tuple[str, ...] = ()) -> Iterator[tuple[str, tuple[float, float, float], Shape]]:
         """Every object not in a hand (and not ignored), with its position and shape."""

@@ -6,7 +6,9 @@ there; the spots the geometric check ruled out stay ruled out
 
 from __future__ import annotations
 
+import itertools
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -14,6 +16,8 @@ from core.actions import GroundAction
 from core.catalogue import category
 from core.world import Hand
 from robot.geometry import in_an_arms_way, in_corridor_of_any, top
+from robot.grip import HOVER, carry_orn, hand_over, held_offset
+from robot.kinematics import solve_ik
 from robot.scene import Scene
 from robot.tables import TABLE_TOP
 
@@ -74,7 +78,7 @@ def set_down_spot(scene: Scene, action: GroundAction, rng: np.random.Generator) 
             return a.origin_xy
         return _table_spot(scene, x, a.origin_table, rng, a.origin_xy, hand=hand)
     held_pos = scene.position(x)
-    return _table_spot(scene, x, args[2], rng, (held_pos[0], held_pos[1]))
+    return _table_spot(scene, x, args[2], rng, (held_pos[0], held_pos[1]), hand=hand)
 
 
 def carry_spot(scene: Scene, action: GroundAction, rng: np.random.Generator) -> tuple[float, float]:
@@ -110,7 +114,16 @@ def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
                 near: tuple[float, float] | None = None, hand: Hand | None = None) -> tuple[float, float]:
     """A free spot in easy reach that blocks nobody's approach, nearest
     `near` (else on the hand's side).  Deterministic: the feasibility check
-    and the execution pick the same spot."""
+    and the execution pick the same spot.
+
+    The rules relax in turn (`_LEVELS`): room for the side-turned hand and
+    out of the whole arm's way where a motion was blocked, then out of the
+    way of the links that ran into something, then only out of every
+    approach.  At each, the spots in the arms' comfortable band come first,
+    then spots sampled over the table's reachable part; in a planning copy
+    the first the hand reaches over is taken (`_reaches`).  Where the hand
+    reaches none, the first at the strictest rules, as if unreached, and
+    the check's vetoes go on from there."""
     shape = scene.shapes[x]
     r = math.hypot(shape.half[0], shape.half[1])
     t = scene.tables[table]
@@ -118,23 +131,62 @@ def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
     if near is None:
         side = -0.3 if hand == "right" else 0.3
         near = t.to_world(bx + 0.5, by + side)
-    best: tuple[float, tuple[float, float]] | None = None
-    for lx in np.arange(0.48, 0.63, 0.03):  # the arms' comfortable band, ahead of the base where it stands
-        for ly in np.arange(-0.48, 0.49, 0.03):
-            xy = t.to_world(float(lx) + bx, float(ly) + by)
-            if not t.contains_xy(*xy, margin=r):
-                continue
-            if not scene.is_free(xy, r, (x,)) or in_corridor_of_any(scene, xy, r, (x,)) or \
-                    not _hand_room(scene, xy, x) or _vetoed(scene, x, xy) or in_an_arms_way(scene, x, xy):
-                continue
-            d = math.dist(xy, near)
-            if best is None or d < best[0]:
-                best = (d, xy)
-    if best is None:
-        # sampled over the reachable part of the table, still blocking nobody's approach
-        spot = scene.free_spot(table, shape, rng, near=near, ignore=(x,), reject=lambda xy: _vetoed(scene, x, xy) or (
-            in_corridor_of_any(scene, xy, r, (x,)) or not _hand_room(scene, xy, x) or in_an_arms_way(scene, x, xy)))
-        if spot is None:
-            spot = scene.free_spot(table, shape, rng, near=near, ignore=(x,), reject=lambda xy: _vetoed(scene, x, xy))
-        return spot if spot is not None else t.to_world(0.5, 0.0)
-    return best[1]
+    band = sorted((t.to_world(float(lx) + bx, float(ly) + by)
+                   for lx in np.arange(0.48, 0.63, 0.03)  # the arms' comfortable band, ahead of the base
+                   for ly in np.arange(-0.48, 0.49, 0.03)), key=lambda xy: math.dist(xy, near))
+    band = [xy for xy in band if t.contains_xy(*xy, margin=r) and scene.is_free(xy, r, (x,))
+            and not _vetoed(scene, x, xy) and not in_corridor_of_any(scene, xy, r, (x,))]
+    reaches = _reaches(scene, hand, x)
+    first: tuple[float, float] | None = None
+    for level in range(len(_LEVELS)):
+        def rejected(xy: tuple[float, float], level: int = level) -> bool:
+            return _LEVELS[level](scene, x, xy)
+        budget = REACH_TRIES
+        for xy in itertools.chain((xy for xy in band if not rejected(xy)), scene.free_spots(
+                table, shape, rng, near=near, ignore=(x,), reject=lambda xy: _vetoed(scene, x, xy) or (
+                    in_corridor_of_any(scene, xy, r, (x,)) or rejected(xy)))):
+            first = first or xy
+            if reaches is None:
+                return xy
+            if budget == 0:
+                break
+            budget -= 1
+            if reaches(xy):
+                return xy
+    if first is not None:
+        return first
+    spot = scene.free_spot(table, shape, rng, near=near, ignore=(x,), reject=lambda xy: _vetoed(scene, x, xy))
+    return spot if spot is not None else t.to_world(0.5, 0.0)
+
+
+def _strict(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
+    return not _hand_room(scene, xy, x) or in_an_arms_way(scene, x, xy)
+
+
+def _touched(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
+    return in_an_arms_way(scene, x, xy, touching_only=True)
+
+
+def _anywhere(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
+    return False
+
+
+#: The rules a table spot keeps besides being free and out of every approach, strictest first.
+_LEVELS: tuple[Callable[[Scene, str, tuple[float, float]], bool], ...] = (_strict, _touched, _anywhere)
+
+#: How many spots, at each level, the reach test tries.
+REACH_TRIES = 6
+
+
+def _reaches(scene: Scene, hand: Hand | None, x: str) -> Callable[[tuple[float, float]], bool] | None:
+    """Does the hand holding `x` have an arm pose over a spot, as it carries
+    `x` there?  A right hand offered only spots on the table's far left,
+    vetoed one by one, set a drink aside in front of the object it was set
+    aside for (random layout drinks 17).  Only in a planning copy, where
+    setting the arm's joints moves nothing live (None elsewhere)."""
+    held = scene.held.get(hand) if hand is not None else None
+    if hand is None or held is None or held.name != x or not scene.planning:
+        return None
+    orn, offset = carry_orn(scene, hand), held_offset(scene, hand)
+    return lambda xy: solve_ik(scene.robot, hand, hand_over(scene, x, xy, TABLE_TOP + HOVER, offset), orn,
+                               seeds=2) is not None

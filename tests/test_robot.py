@@ -806,3 +806,27 @@ def test_an_arm_whose_grasp_was_interrupted_leaves_its_object_where_it_stands() 
         assert out.ok, out.reason
         after = c.live.position("red square toy")
         assert np.linalg.norm(np.subtract(after, before)) < 0.02, f"the toy went from {before} to {after}"
+
+
+@pytest.mark.slow
+def test_a_set_aside_goes_where_its_hand_reaches_out_of_the_way() -> None:
+    """A soda in front of an apple juice, the table's right half taken by a
+    toaster, a coke and the juice's approach (random layout drinks 17): no
+    spot in the right hand's band keeps every rule, and the spots sampled
+    on the far left are beyond that hand.  The set-aside goes where the
+    hand reaches, still out of the juice's way (the soda had gone down in
+    front of it again, at every repair)."""
+    w = world([{"name": "red cup", "category": "container", "on": "table", "position": [0.471, 0.23, 0.77]},
+               {"name": "brown pot", "category": "pot", "on": "table", "position": [0.562, 0.384, 0.78]},
+               {"name": "cocacola", "category": "drink", "on": "table", "position": [0.503, 0.057, 0.82]},
+               {"name": "soda", "category": "drink", "on": "table", "position": [0.452, -0.067, 0.82]},
+               {"name": "apple juice", "category": "drink", "on": "table", "position": [0.574, -0.147, 0.82]},
+               {"name": "toaster", "category": "toaster", "on": "table", "position": [0.581, -0.324, 0.8]}])
+    for c in controller(w):
+        sim = InternalSimulator(c.feasibility)
+        first = sim.check(c.world(), ("apple juice", "grasp", "apple juice"))
+        assert not first.executable and first.reason is not None and "soda" in first.reason.message
+        run(c, ("soda", "grasp", "soda"), ("soda", "move", "table"), ("soda", "locate", "table"),
+            ("soda", "release", "soda"))
+        after = sim.check(c.world(), ("apple juice", "grasp", "apple juice"))
+        assert after.executable or (after.reason is not None and "soda" not in after.reason.objects), after.reason
