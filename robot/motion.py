@@ -133,12 +133,21 @@ def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
             depth = min((pt[8] for pt in p.getClosestPoints(held_body, t.body, 0.0, physicsClientId=c)), default=0.0)
             tables[t.body] = min(-margin, depth - 0.001)
     started_against: set[int] = set()
+    #: (object, link) -> how near that link of the arm starts to an object the move starts against
+    start_gap: dict[tuple[int, int], float] = {}
     if ignore_labels:  # e.g. "the other arm" when the move starts touching it: moving away is fine
-        started_against = {b for b, label in labels.items() if label in ignore_labels}
-        started_against |= {b for b, n in names.items() if n in ignore_labels}
-        allowed |= started_against
-        # ... for the arm; what it carries may come nearer than its clearance to them, not into them
-        # (a bread lifted out of a toaster would be planned through the toaster's wall)
+        robot_parts = {b for b, label in labels.items() if label in ignore_labels}
+        objects = {b for b, n in names.items() if n in ignore_labels}
+        started_against = robot_parts | objects
+        allowed |= robot_parts
+        # an object the arm starts against or within its clearance of, it may move off, each link no
+        # nearer than it starts: allowed outright, the arm had swept on through a cereal box beside
+        # the carton it lifted (random layout cereal 36).  Measured where the arm stands now
+        for b in objects:
+            for pt in p.getClosestPoints(arm.body, b, max(clearance, 0.0) + 0.005, physicsClientId=c):
+                start_gap[b, pt[3]] = min(start_gap.get((b, pt[3]), clearance), pt[8])
+        # what it carries may come nearer than its clearance to them, not into them (a bread lifted
+        # out of a toaster would be planned through the toaster's wall)
 
     def label(body: int) -> str:
         return names.get(body, labels.get(body, "itself" if body == arm.body else "the table"))
@@ -156,6 +165,9 @@ def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
                 continue
             if other in touchable:
                 if pt[8] > -touch_depth:
+                    continue
+            elif other in started_against:
+                if pt[8] >= min(start_gap.get((other, pt[3]), clearance), clearance) - margin:
                     continue
             # objects keep `clearance` from the arm in free-space motions (execution tracks the
             # plan to millimetres, not exactly); the table, the robot and the other arm may touch

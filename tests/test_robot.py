@@ -539,6 +539,30 @@ def test_the_second_try_checks_its_edges_as_densely_as_a_path_is_accepted() -> N
         scene.close()
 
 
+def test_an_arm_may_move_off_what_it_starts_against_but_not_into_it() -> None:
+    """A move that starts beside an object (within its clearance, or
+    touching it) may leave it, each link no nearer than it starts: it is
+    not allowed outright.  The arm carrying a carton had swept through the
+    cereal box it started beside (random layout cereal 36)."""
+    w = world([{"name": "cereal box", "category": "cereal", "on": "table", "position": [0.5, 0.1, 0.83]}])
+    scene = Scene(w, planning=True)
+    try:
+        robot = scene.robot
+        inside = solve_ik(robot, "left", scene.position("cereal box"), robot.ee_pose("left")[1], seeds=8)
+        assert inside is not None
+        assert get_collision_fn(scene, "left")(inside)
+        # from rest, far from the box: starting "against" it allows no way through it
+        robot.set_q("left", robot.arms["left"].rest)
+        assert get_collision_fn(scene, "left", ignore_labels={"cereal box"})(inside)
+        # from inside it: it may stay and move off
+        robot.set_q("left", inside)
+        from_inside = get_collision_fn(scene, "left", ignore_labels={"cereal box"})
+        assert not from_inside(inside)
+        assert not from_inside(robot.arms["left"].rest)
+    finally:
+        scene.close()
+
+
 def test_the_planning_copy_collides_with_what_the_live_hand_let_go_of() -> None:
     """A hand passes through what it holds; once it has let go and drawn
     clear, the object is solid again, in the live scene and in the planning
