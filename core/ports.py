@@ -114,6 +114,15 @@ class ChecksFollowUp(Protocol):
         """`move_base`: other base poses may be tried for `then`."""
 
 
+@runtime_checkable
+class ChecksEachHand(Protocol):
+    """A geometric check whose verdict on one hand may defer to the other
+    (the other hand can do it from here: no base move is tried), and that
+    can check a hand on its own, with every alternative of its own."""
+
+    def check_alone(self, world: World, action: GroundAction) -> Reason | None: ...
+
+
 class SymbolicOnly:
     """The geometric check before the robot exists: defers to the symbolic result."""
 

@@ -30,7 +30,7 @@ UP_LOCK = threading.RLock()
 #: domain edit that drops one fails loudly and once.
 REQUIRED_FLUENTS = (
     "robot-at", "hand-free", "holding", "in-hand", "set-down", "near", "at", "origin",
-    "in", "contains", "watered", "toasted", "running", "reachable", "blocking", "blocker",
+    "in", "contains", "watered", "toasted", "running", "reachable", "blocking", "blocker", "throwable",
     *AFFORDANCES,  # the categories' static predicates (core.catalogue)
 )
 REQUIRED_ACTIONS = tuple(a for verb in VERB_DECLARATIONS for a in verb.pddl_actions)

@@ -15,7 +15,7 @@ from core.actions import GroundAction
 from core.catalogue import AFFORDANCES
 from core.errors import InputError
 from core.language import Behaviour, as_behaviour
-from core.ports import ChecksFollowUp, ExplainsChoice, GeometricCheck, SymbolicOnly, Verdict
+from core.ports import ChecksEachHand, ChecksFollowUp, ExplainsChoice, GeometricCheck, SymbolicOnly, Verdict
 from core.reasons import Reason, ReasonKind
 from core.world import HANDS, Hand, World, as_world
 from planning.conditions import Literal, action_instance, holds, precondition_literals
@@ -63,6 +63,22 @@ class InternalSimulator:
             if after is None:
                 return verdict
             tried.insert(0, Verdict(b, False, action=verdict.action, reason=after))
+        if able and isinstance(self.geometry, ChecksEachHand):
+            # the dearest: a hand whose check deferred to the able one (which cannot go on from the grasp)
+            # with its own base poses and grasps (a toy set down for the other hand to throw it)
+            for i, verdict in enumerate(tried[len(able):], len(able)):
+                if verdict.action is None or verdict.reason is None or \
+                        verdict.reason.kind not in (ReasonKind.UNREACHABLE, ReasonKind.NO_PATH):
+                    continue
+                alone = self.geometry.check_alone(world, verdict.action)
+                if alone is None:
+                    done = Verdict(b, True, action=verdict.action, detail=self.geometry.chosen(verdict.action)
+                                   if isinstance(self.geometry, ExplainsChoice) else "")
+                    after = self._follow_up(world, done, follow)
+                    if after is None:
+                        return done
+                    alone = after
+                tried[i] = Verdict(b, False, action=verdict.action, reason=alone)
         if able:
             # a hand that could do both but for objects beside the target: repair sets them aside
             blocked = _blocked_approach(world, b.subject, tried[len(able):]) if len(tried) > len(able) else None
@@ -254,7 +270,7 @@ def explain(built: BuiltProblem, ga: GroundAction, failed: Iterable[Literal]) ->
 
 
 #: Static predicates that are not a category's affordance.
-_NOT_A_KIND = {"blocker": "free to go back to its place"}
+_NOT_A_KIND = {"blocker": "free to go back to its place", "throwable": "something to throw (a toy)"}
 
 
 def _kind_words(fluent: str) -> str:

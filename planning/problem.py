@@ -13,8 +13,14 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
+from core.language import VERB
 from core.world import HANDS, World
 from planning.domain import HomeDomain
+
+#: What a throw's subject is (`core.language`'s declaration of the verb): the
+#: domain's `(throwable ?x)`, so that a repair never frees a hand by throwing
+#: a cup into a toy box.
+THROWN = VERB["throw"].subject_takes
 
 
 def pddl_id(name: str) -> str:
@@ -119,6 +125,8 @@ def _facts(world: World, items: tuple[str, ...]) -> Iterable[tuple[str, ...]]:
         assert obj is not None
         for pred in sorted(obj.affordances):
             yield (pred, name)
+        if {obj.category, *obj.affordances} & set(THROWN):
+            yield ("throwable", name)
         for h in obj.reachable_by:
             yield ("reachable", name, h)
         origin = world.origin_of(name)

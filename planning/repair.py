@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from core.actions import GroundAction
 from core.errors import InputError, expect_path, expect_type
 from core.language import VERB_OF_ACTION, Behaviour, as_behaviour
 from core.paths import writable_folder
@@ -83,6 +84,10 @@ class RepairPlanner:
         built = build_problem(self.domain, world, relevant_items(world, ga.items), name="repair")
         literals = precondition_literals(built, ga)
         fixed = [lit for lit in literals if lit.fluent in built.static and not holds(built, lit)]
+        other = _in_other_hand(ga, fixed)
+        if other is not None:  # the hand that holds it cannot reach where it goes: the other hand takes it over
+            ga, literals = other, precondition_literals(built, other)
+            fixed = [lit for lit in literals if lit.fluent in built.static and not holds(built, lit)]
         if fixed:
             return failed(f"cannot be repaired: {explain(built, ga, fixed).message}")
         if all(holds(built, lit) for lit in literals):
@@ -142,6 +147,18 @@ def learn(world: World, b: Behaviour, reason: Reason | None) -> World:
     if reason.kind in (ReasonKind.UNREACHABLE, ReasonKind.NO_PATH) and reason.hand in HANDS and target in world:
         world = world.with_unreachable(target, reason.hand)
     return world
+
+
+def _in_other_hand(ga: GroundAction, fixed: list[Literal]) -> GroundAction | None:
+    """`ga` done by the other hand, when all that rules it out for good is
+    that its own hand cannot reach the target (a toy box moved beyond the
+    hand that holds the toy): the repair then sets the object down and
+    grasps it again with the other hand.  None when that is not the case."""
+    if ga.hand is None or ga.action == "grasp" or not fixed or any(
+            lit.fluent != "reachable" or not lit.positive or lit.args[-1] != ga.hand for lit in fixed):
+        return None
+    other = next(h for h in HANDS if h != ga.hand)
+    return GroundAction(ga.behaviour, ga.action, tuple(other if a == ga.hand else a for a in ga.args), other)
 
 
 def goal_literals(built: BuiltProblem, literals: list[Literal]) -> list[Literal]:

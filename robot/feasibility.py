@@ -70,16 +70,23 @@ class ArmFeasibility:
         self._alternatives: list[tuple[str, Reason]] = []
 
     def check(self, world: World, action: GroundAction) -> Reason | None:
+        return self._check_now(action, alone=False)
+
+    def check_alone(self, world: World, action: GroundAction) -> Reason | None:
+        """`check`, with this hand's base poses and grasps tried even where
+        the other hand could do it from here."""
+        return self._check_now(action, alone=True)
+
+    def _check_now(self, action: GroundAction, *, alone: bool) -> Reason | None:
         self.checks += 1
         snap = self.snapshot()
         if snap is not self._from:
             self._from, self._grasped = snap, {}
-        planned = self.planning.run_now(snap, lambda scene: self._check(scene, action))
-        return planned.reason
+        return self.planning.run_now(snap, lambda scene: self._check(scene, action, alone=alone)).reason
 
-    def _check(self, scene: Scene, action: GroundAction) -> Planned:
+    def _check(self, scene: Scene, action: GroundAction, *, alone: bool = False) -> Planned:
         with _what_if(scene):
-            return Planned([], self._reason(scene, action))
+            return Planned([], self._reason(scene, action, alone=alone))
 
     def check_then(self, world: World, first: GroundAction, then: GroundAction, *,
                    move_base: bool = True) -> Reason | None:
@@ -120,7 +127,8 @@ class ArmFeasibility:
                 out.append(_grasp_words(g, usual))
         return ", ".join(out)
 
-    def _reason(self, scene: Scene, action: GroundAction, *, move_base: bool = True) -> Reason | None:
+    def _reason(self, scene: Scene, action: GroundAction, *, move_base: bool = True,
+                alone: bool = False) -> Reason | None:
         scene.base_chosen.pop(base_key(action), None)  # a fresh choice at every check
         if action.action == "grasp":
             scene.grasp_chosen.pop(action.args[0], None)
@@ -144,7 +152,7 @@ class ArmFeasibility:
         if action.action == "grasp" and self._other_grasp(scene, action) is True:
             return None
         shift = move_base and action.action in SHIFTABLE
-        if (shift or action.action == "grasp") and self._other_hand_can(scene, action):
+        if not alone and (shift or action.action == "grasp") and self._other_hand_can(scene, action):
             return reason
         if shift:
             reason = self._from_the_base(scene, action, reason)

@@ -234,6 +234,39 @@ def test_a_hand_that_could_do_the_whole_part_but_for_an_object_beside_it_is_an_o
     assert not v.executable and v.reason is not None and v.reason.kind is ReasonKind.UNREACHABLE
 
 
+class _DefersToTheLeft(_ThrowsFrom):
+    """The left hand grasps but cannot then throw; the right hand's check
+    defers to the left (it can take the toy from here: no base move tried),
+    and on its own, with its base poses, takes it and can throw."""
+
+    def __init__(self) -> None:
+        super().__init__(("right",))
+        self.alone: list[str] = []
+
+    def check(self, world: World, action: GroundAction) -> Reason | None:
+        if action.action == "grasp" and action.hand == "right":
+            return Reason(ReasonKind.UNREACHABLE, "the right hand cannot get there", hand="right")
+        return None
+
+    def check_alone(self, world: World, action: GroundAction) -> Reason | None:
+        self.alone.append(action.hand or "")
+        return None
+
+
+def test_a_hand_that_deferred_to_the_other_is_checked_on_its_own_when_the_other_cannot_go_on() -> None:
+    """The toy set down for the other hand (the toy box beyond the hand
+    that held it): the left hand could take it again, but not throw it;
+    the right hand's check had deferred to the left.  On its own, a base
+    move away, the right hand takes it and throws."""
+    geometry = _DefersToTheLeft()
+    v = InternalSimulator(geometry=geometry).check(world(TOYS), GRASP, "left", then=THROW)
+    assert v.executable and v.action is not None and v.action.hand == "right", v.reason
+    assert geometry.alone == ["right"]
+    # a check without `check_alone`: the right hand's reason stands
+    v = InternalSimulator(geometry=_BlockedOrStuck("the other arm")).check(world(TOYS), GRASP, "left", then=THROW)
+    assert not v.executable
+
+
 # The contract's plans, replayed action by action in unified-planning's
 # simulator: the domain must let every one of them run.
 PLANS = {

@@ -104,6 +104,30 @@ def test_a_set_down_blocked_by_an_object_on_the_way_sets_it_aside_with_the_free_
     assert learned.blockers_of("tray", "left") == ("blue bottle",) and learned.blockers_of("tray", "right") == ()
 
 
+def test_what_the_holding_hand_cannot_take_where_it_goes_goes_on_in_the_other_hand(planner: RepairPlanner) -> None:
+    """The toy box moved beyond the hand that holds the toy: set the toy
+    down and grasp it again (the grasp's check picks the hand that can
+    throw).  A toy in one hand and a cup in the other: the cup is set down,
+    never thrown into the box to free the hand."""
+    reason = Reason(ReasonKind.UNREACHABLE, "the left hand cannot get there: no arm pose reaches it", hand="left")
+    w = world([{"name": "red arc toy", "category": "toy", "hand": "left"},
+               {"name": "toy box a", "category": "toy box", "on": "table"}])
+    r = planner.repair(w, ("red arc toy", "throw", "toy box a"), reason)
+    assert r.status is RepairStatus.REPAIRED and r.valid and r.plan is not None
+    assert [b.verb for b in r.plan][-2:] == ["release", "grasp"] and {b.subject for b in r.plan} == {"red arc toy"}
+    w = world([{"name": "red arc toy", "category": "toy", "hand": "left"},
+               {"name": "cup", "category": "container", "hand": "right"},
+               {"name": "toy box a", "category": "toy box", "on": "table"}])
+    r = planner.repair(w, ("red arc toy", "throw", "toy box a"), reason)
+    assert r.status is RepairStatus.REPAIRED and r.plan is not None
+    assert ("cup", "release", "cup") in r.plan and not any(b.verb == "throw" for b in r.plan)
+    # neither hand reaches the box: no repair, with the reason
+    w = world([{"name": "red arc toy", "category": "toy", "hand": "left"},
+               {"name": "toy box a", "category": "toy box", "on": "table", "reachable_by": []}])
+    r = planner.repair(w, ("red arc toy", "throw", "toy box a"), reason)
+    assert r.status is RepairStatus.FAILED and "cannot reach 'toy box a'" in r.reason
+
+
 def test_located_object_is_released_before_the_hand_is_needed() -> None:
     w = world([{"name": "red sprinkler", "category": "sprinkler", "hand": "right", "set_down": True},
                {"name": "cup", "category": "container", "hand": "left", "set_down": True},

@@ -7,6 +7,11 @@
 ; the table the robot stands at.  Static predicates (graspable, pourable, ...)
 ; come from an object's category; the problem generator writes them.
 ;
+; Reach: (reachable ?y ?h) says that hand ?h reaches ?y from the robot's table,
+; to grasp it or to act at it (carry to, pour into, throw into, set on, ...).
+; A geometric check that finds it cannot makes it false for that hand; a held
+; object's part then goes on in the other hand (set down, grasped again).
+;
 ; Obstruction: (blocking ?o ?y ?h) says that ?o, standing where it stands now,
 ; is in the way of hand ?h reaching ?y (to grasp it, or to carry, pour, throw,
 ; put or set something down at it); lifting ?o clears it.  (blocker ?o)
@@ -56,7 +61,8 @@
     (box ?x - item)
     (place ?x - item)
     (support ?x - item)
-    (destination ?x - item))        ; something one carries things to
+    (destination ?x - item)         ; something one carries things to
+    (throwable ?x - item))          ; what a throw takes (core.language: a toy)
 
   (:action grasp
     :parameters (?x - item ?h - hand ?t - table)
@@ -71,7 +77,8 @@
 
   (:action move-to-item
     :parameters (?x - item ?y - item ?h - hand ?t - table)
-    :precondition (and (holding ?h ?x) (not (blocker ?x)) (destination ?y) (robot-at ?t) (at ?y ?t)
+    :precondition (and (holding ?h ?x) (not (blocker ?x)) (destination ?y)
+                       (robot-at ?t) (at ?y ?t) (reachable ?y ?h)
                        (forall (?o - item) (not (blocking ?o ?y ?h))))
     :effect (and (near ?x ?y) (not (set-down ?x)) (not (at ?x ?t))))
 
@@ -83,48 +90,50 @@
   (:action pour
     :parameters (?x - item ?y - item ?h - hand ?t - table)
     :precondition (and (holding ?h ?x) (pourable ?x) (receptacle ?y)
-                       (robot-at ?t) (at ?y ?t) (not (in-hand ?y))
+                       (robot-at ?t) (at ?y ?t) (reachable ?y ?h) (not (in-hand ?y))
                        (forall (?o - item) (not (blocking ?o ?y ?h))))
     :effect (and (contains ?y ?x)))
 
   (:action water
     :parameters (?x - item ?y - item ?h - hand ?t - table)
     :precondition (and (holding ?h ?x) (sprinkler ?x) (plant ?y)
-                       (robot-at ?t) (at ?y ?t) (not (in-hand ?y))
+                       (robot-at ?t) (at ?y ?t) (reachable ?y ?h) (not (in-hand ?y))
                        (forall (?o - item) (not (blocking ?o ?y ?h))))
     :effect (and (watered ?y)))
 
   (:action sprinkle
     :parameters (?x - item ?y - item ?h - hand ?t - table)
     :precondition (and (holding ?h ?x) (shaker ?x) (receptacle ?y)
-                       (robot-at ?t) (at ?y ?t) (not (in-hand ?y))
+                       (robot-at ?t) (at ?y ?t) (reachable ?y ?h) (not (in-hand ?y))
                        (forall (?o - item) (not (blocking ?o ?y ?h))))
     :effect (and (contains ?y ?x)))
 
   (:action squeeze
     :parameters (?x - item ?y - item ?h - hand ?t - table)
     :precondition (and (holding ?h ?x) (squeezer ?x) (receptacle ?y)
-                       (robot-at ?t) (at ?y ?t) (not (in-hand ?y))
+                       (robot-at ?t) (at ?y ?t) (reachable ?y ?h) (not (in-hand ?y))
                        (forall (?o - item) (not (blocking ?o ?y ?h))))
     :effect (and (contains ?y ?x)))
 
   (:action put
     :parameters (?x - item ?y - item ?h - hand ?t - table)
-    :precondition (and (holding ?h ?x) (not (blocker ?x)) (appliance ?y) (robot-at ?t) (at ?y ?t)
+    :precondition (and (holding ?h ?x) (not (blocker ?x)) (appliance ?y)
+                       (robot-at ?t) (at ?y ?t) (reachable ?y ?h)
                        (forall (?o - item) (not (blocking ?o ?y ?h))))
     :effect (and (in ?x ?y) (at ?x ?t) (hand-free ?h) (not (holding ?h ?x))
                  (not (in-hand ?x)) (not (set-down ?x))))
 
   (:action locate-on
     :parameters (?x - item ?s - item ?h - hand ?t - table)
-    :precondition (and (holding ?h ?x) (not (blocker ?x)) (support ?s) (robot-at ?t) (at ?s ?t)
+    :precondition (and (holding ?h ?x) (not (blocker ?x)) (support ?s)
+                       (robot-at ?t) (at ?s ?t) (reachable ?s ?h)
                        (forall (?o - item) (not (blocking ?o ?s ?h))))
     :effect (and (at ?x ?t) (set-down ?x)))
 
   (:action locate-at-place
     :parameters (?x - item ?s - item ?h - hand ?t - table)
     :precondition (and (holding ?h ?x) (place ?s) (near ?x ?s)
-                       (robot-at ?t) (at ?s ?t)
+                       (robot-at ?t) (at ?s ?t) (reachable ?s ?h)
                        (forall (?o - item) (not (blocking ?o ?s ?h))))
     :effect (and (at ?x ?t) (set-down ?x)))
 
@@ -157,7 +166,8 @@
 
   (:action throw
     :parameters (?x - item ?y - item ?h - hand ?t - table)
-    :precondition (and (holding ?h ?x) (not (blocker ?x)) (box ?y) (robot-at ?t) (at ?y ?t)
+    :precondition (and (holding ?h ?x) (throwable ?x) (not (blocker ?x)) (box ?y)
+                       (robot-at ?t) (at ?y ?t) (reachable ?y ?h)
                        (forall (?o - item) (not (blocking ?o ?y ?h))))
     :effect (and (in ?x ?y) (at ?x ?t) (hand-free ?h) (not (holding ?h ?x))
                  (not (in-hand ?x)) (not (set-down ?x))))
