@@ -20,6 +20,7 @@ from planning.grounding import ground
 from planning.internal_sim import InternalSimulator, held_after
 from robot.controller import Outcome, RobotController
 from robot.errors import SceneError
+from robot.execution import Execution
 from robot.geometry import grasp_for
 from robot.kinematics import solve_ik
 from robot.motion import DENSE, MotionPlanner, MotionStatus, get_collision_fn, get_extend_fn
@@ -44,6 +45,13 @@ def controller(w: World) -> Iterator[RobotController]:
 def perform(c: RobotController, b: tuple[str, str, str]) -> Outcome:
     """Check with the internal simulator over the robot's geometric check, then execute."""
     return c.perform(b, InternalSimulator(c.feasibility))
+
+
+def start(c: RobotController, b: tuple[str, str, str]) -> Execution:
+    """`b` grounded in the robot's world and started, to step by hand."""
+    action = ground(c.world(), B(*b))
+    assert isinstance(action, GroundAction), action
+    return c.start(action)
 
 
 def run(c: RobotController, *behaviours: tuple[str, str, str]) -> None:
@@ -256,9 +264,7 @@ def test_what_slips_in_the_hand_stops_the_motion_and_is_held_where_it_hangs() ->
     for c in controller(w):
         run(c, ("orange juice", "grasp", "orange juice"))
         hand = next(iter(c.live.held))
-        action = ground(c.world(), B("orange juice", "move", "bowl"))
-        assert isinstance(action, GroundAction)
-        ex = c.start(action)
+        ex = start(c, ("orange juice", "move", "bowl"))
         for _ in range(40):
             ex.update()
             c.step()
@@ -275,10 +281,7 @@ def test_what_slips_in_the_hand_stops_the_motion_and_is_held_where_it_hangs() ->
 def test_pauses_mid_motion_and_resumes() -> None:
     w, _ = example("obstruction")
     for c in controller(w):
-        verdict_world = c.world()
-        from planning.grounding import ground
-        action = ground(verdict_world, B("cereal box", "grasp", "cereal box"))
-        ex = c.start(action)  # type: ignore[arg-type]
+        ex = start(c, ("cereal box", "grasp", "cereal box"))
         moving = False
         for _ in range(600):
             ex.update()
@@ -813,9 +816,7 @@ def test_an_arm_whose_grasp_was_interrupted_leaves_its_object_where_it_stands() 
         {"name": "milk", "category": "milk", "on": "table", "position": [0.46, 0.3, 0.82]}]})
     for c in controller(w):
         from robot.skills import Fingers
-        action = ground(c.world(), B("red square toy", "grasp", "red square toy"))
-        assert isinstance(action, GroundAction)
-        ex = c.start(action)
+        ex = start(c, ("red square toy", "grasp", "red square toy"))
         for _ in range(3000):
             ex.update()
             c.step()
