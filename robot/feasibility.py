@@ -252,8 +252,9 @@ class ArmFeasibility:
             if isinstance(prim, Reach | Line | Home):
                 out = plan_primitive(self.planning, prim)(scene)
                 if out.reason is not None:
-                    if target_of(action) and out.blocked_at is not None and out.reason.objects:
-                        note_blocked(scene, target_of(action), prim.hand, out.blocked_at)
+                    target = target_of(action)
+                    if target and out.blocked_at is not None and out.reason.objects:
+                        note_blocked(scene, target, prim.hand, out.blocked_at)
                     return out.reason
                 if out.trajectory:
                     scene.robot.set_q(prim.hand, out.trajectory[-1])

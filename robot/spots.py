@@ -6,6 +6,7 @@ there; the spots the geometric check ruled out stay ruled out
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from collections.abc import Callable
@@ -138,13 +139,11 @@ def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
             and not _vetoed(scene, x, xy) and not in_corridor_of_any(scene, xy, r, (x,))]
     reaches = _reaches(scene, hand, x)
     first: tuple[float, float] | None = None
-    for level in range(len(_LEVELS)):
-        def rejected(xy: tuple[float, float], level: int = level) -> bool:
-            return _LEVELS[level](scene, x, xy)
+    for rule in _LEVELS:
+        rejected = functools.partial(rule, scene, x)
         budget = REACH_TRIES
         for xy in itertools.chain((xy for xy in band if not rejected(xy)), scene.free_spots(
-                table, shape, rng, near=near, ignore=(x,), reject=lambda xy: _vetoed(scene, x, xy) or (
-                    in_corridor_of_any(scene, xy, r, (x,)) or rejected(xy)))):
+                table, shape, rng, near=near, ignore=(x,), reject=_sampled_reject(scene, x, r, rule))):
             first = first or xy
             if reaches is None:
                 return xy
@@ -157,6 +156,12 @@ def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
         return first
     spot = scene.free_spot(table, shape, rng, near=near, ignore=(x,), reject=lambda xy: _vetoed(scene, x, xy))
     return spot if spot is not None else t.to_world(0.5, 0.0)
+
+
+def _sampled_reject(scene: Scene, x: str, r: float, rule: Callable[[Scene, str, tuple[float, float]], bool],
+                    ) -> Callable[[tuple[float, float]], bool]:
+    """What rules a sampled spot out at one level: vetoed, in an approach, or by the level's rule."""
+    return lambda xy: _vetoed(scene, x, xy) or in_corridor_of_any(scene, xy, r, (x,)) or rule(scene, x, xy)
 
 
 def _strict(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
