@@ -104,11 +104,15 @@ class RelevanceNet(nn.Module):
     """Per distinct object, the logit of its being named by the plan (B, E):
     a per-object layer over its encoding, its words and the command, then
     self-attention among the objects (pre-norm: the post-norm stack learnt
-    next to nothing in four epochs here)."""
+    next to nothing in four epochs here).  `marked`: each object also says
+    whether the user's part names it, for user mode, where no command tells
+    the task and what the user handled does."""
 
-    def __init__(self, h2: int, emb: int, width: int = 128, heads: int = 4, layers: int = 2) -> None:
+    def __init__(self, h2: int, emb: int, width: int = 128, heads: int = 4, layers: int = 2,
+                 marked: bool = False) -> None:
         super().__init__()
         self.inp, self.words, self.com = nn.Linear(h2, width), nn.Linear(emb, width), nn.Linear(h2, width)
+        self.mark = nn.Embedding(2, width) if marked else None
         self.per_object = nn.Sequential(nn.ReLU(), nn.Linear(width, width))
         layer = nn.TransformerEncoderLayer(width, heads, 2 * width, dropout=0.0, batch_first=True, norm_first=True)
         self.mix = nn.TransformerEncoder(layer, layers, enable_nested_tensor=False)
@@ -117,9 +121,14 @@ class RelevanceNet(nn.Module):
         nn.init.zeros_(self.head.weight)
         nn.init.constant_(self.head.bias, 8.0)
 
-    def forward(self, entries: Tensor, words: Tensor, com_h: Tensor, entry_mask: Tensor) -> Tensor:
-        """entries (B, E, 2H), each object's mean word vector (B, E, emb), E_com's last state (B, 2H)."""
-        x = self.per_object(self.inp(entries) + self.words(words) + self.com(com_h).unsqueeze(1))  # (B, E, W)
+    def forward(self, entries: Tensor, words: Tensor, com_h: Tensor, entry_mask: Tensor,
+                marks: Tensor | None = None) -> Tensor:
+        """entries (B, E, 2H), each object's mean word vector (B, E, emb), E_com's (or E_hall's) last
+        state (B, 2H); marks (B, E), 1 where the user's part names the object (a `marked` stage only)."""
+        x = self.inp(entries) + self.words(words) + self.com(com_h).unsqueeze(1)  # (B, E, W)
+        if self.mark is not None and marks is not None:
+            x = x + self.mark(marks.long())  # (B, E, W)
+        x = self.per_object(x)  # (B, E, W)
         x = self.mix(x, src_key_padding_mask=~entry_mask)  # (B, E, W)
         out: Tensor = self.head(torch.relu(x)).squeeze(-1)  # (B, E)
         return out

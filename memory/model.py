@@ -89,6 +89,9 @@ class MemoryConfig:
     table_named: bool = False
     #: a relevance stage over long lists before decoding (`memory/relevance.py`)
     relevance: bool = False
+    #: the same stage for user mode, over E_hall's encodings, with the objects
+    #: the user's part names marked (`memory/relevance.py`)
+    user_relevance: bool = False
 
     def to_dict(self) -> dict[str, float | int]:
         return asdict(self)
@@ -189,6 +192,10 @@ class EpisodicNet(nn.Module):
         if cfg.relevance:
             with torch.random.fork_rng():  # leave every other weight's draw as it was
                 self.relevance = RelevanceNet(h2, cfg.emb)
+        self.user_relevance: RelevanceNet | None = None
+        if cfg.user_relevance:
+            with torch.random.fork_rng():
+                self.user_relevance = RelevanceNet(h2, cfg.emb, marked=True)
         self.drop = nn.Dropout(cfg.dropout)
 
     # -- encoding ------------------------------------------------------------

@@ -19,6 +19,12 @@ objects and every named one.
 It is trained last, with everything else frozen (`train_relevance`), and it
 is part of the checkpoint (`MemoryConfig.relevance`); a checkpoint without
 it decodes every list whole.
+
+User mode has a stage of its own (`MemoryConfig.user_relevance`): no
+command tells the task there, so it reads E_hall's encodings and which
+objects the user's part names (the user threw a toy: the other toys and the
+boxes count).  The objects the user's part names are always kept, since the
+generator is fed that part.
 """
 
 from __future__ import annotations
@@ -32,8 +38,9 @@ from typing import TYPE_CHECKING, Any
 
 import torch
 import torch.nn.functional as F
-from torch import Tensor, nn
+from torch import Tensor
 
+from memory.layers import RelevanceNet
 from memory.model import EpisodicNet
 from memory.vocab import Vocab, collate, distinct
 
@@ -50,22 +57,78 @@ THRESHOLD = 0.02
 POSITIVE_WEIGHT = 10.0
 #: Examples scored at once.
 BATCH = 256
+#: Each mode's stage: its training phase's name in a checkpoint's history.
+PHASES = {"command": "relevance", "hall": "user_relevance"}
 
 
-def _logits(net: EpisodicNet, vocab: Vocab, chunk: Sequence[Example]) -> tuple[Tensor, Tensor]:
-    """(logits, entry mask), each (B, E), with the rest of the network fixed."""
-    stage: nn.Module | None = net.relevance
-    assert stage is not None
+def stage_of(net: EpisodicNet, mode: str) -> RelevanceNet | None:
+    """The stage that cuts lists in `mode`: command mode's, user mode's
+    ("hall"), or none (the zero vector, or a checkpoint without one)."""
+    return {"command": net.relevance, "hall": net.user_relevance}.get(mode)
+
+
+def _marks(chunk: Sequence[Example], width: int) -> Tensor:
+    """(B, E): 1 where the example's prefix (the user's part) names the object."""
+    rows = []
+    for e in chunk:
+        named = {n for b in e.prefix for n in (b.subject, b.object)}
+        names = distinct(e.objects)
+        rows.append([int(n in named) for n in names] + [0] * (width - len(names)))
+    return torch.tensor(rows, dtype=torch.long)
+
+
+def _inputs(net: EpisodicNet, vocab: Vocab, chunk: Sequence[Example], mode: str) -> tuple[Tensor, ...]:
+    """What the stage reads, from the rest of the network, fixed: entries
+    (B, E, 2H), words (B, E, emb), com_h (B, 2H), entry mask (B, E) and, in
+    user mode, marks (B, E)."""
     b = collate(vocab, [(e.command, e.objects, None) for e in chunk], net.cfg)
-    was, stage_was = net.training, stage.training
+    was = net.training
     net.eval()
     with torch.no_grad():
-        enc = net.encode(b, "command")
+        enc = net.encode(b, mode)
         words = torch.bmm(b["pool"], net.words(b["obj"], b.get("obj_ng")))  # (B, E, emb)
     net.train(was)
-    stage.train(stage_was)
-    logits: Tensor = stage(enc["entries"], words, enc["com_h"], b["entry_mask"])
-    return logits, b["entry_mask"]
+    mask = b["entry_mask"]
+    marks = _marks(chunk, mask.size(1)) if mode == "hall" else torch.zeros(mask.shape, dtype=torch.long)
+    return enc["entries"], words, enc["com_h"], mask, marks
+
+
+def _logits(net: EpisodicNet, vocab: Vocab, chunk: Sequence[Example], mode: str) -> tuple[Tensor, Tensor]:
+    """(logits, entry mask), each (B, E)."""
+    entries, words, com_h, mask, marks = _inputs(net, vocab, chunk, mode)
+    return _apply(net, mode, entries, words, com_h, mask, marks), mask
+
+
+def _apply(net: EpisodicNet, mode: str, entries: Tensor, words: Tensor, com_h: Tensor, mask: Tensor,
+           marks: Tensor) -> Tensor:
+    stage = stage_of(net, mode)
+    assert stage is not None
+    logits: Tensor = stage(entries, words, com_h, mask, marks if mode == "hall" else None)
+    return logits
+
+
+def _encoded(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: str) -> list[tuple[Tensor, ...]]:
+    """`_inputs` per example, unpadded (entries, words and marks cut to its
+    distinct names), in input order: the rest of the network is frozen while
+    a stage trains, so each list is encoded once for all its epochs."""
+    out: list[tuple[Tensor, ...]] = [()] * len(examples)
+    order = sorted(range(len(examples)), key=lambda i: len(examples[i].objects))  # little padding
+    for start in range(0, len(order), BATCH):
+        idx = order[start:start + BATCH]
+        entries, words, com_h, mask, marks = _inputs(net, vocab, [examples[i] for i in idx], mode)
+        for row, i in enumerate(idx):
+            n = int(mask[row].sum())
+            out[i] = (entries[row, :n], words[row, :n], com_h[row], marks[row, :n])
+    return out
+
+
+def _padded(rows: Sequence[tuple[Tensor, ...]]) -> tuple[Tensor, ...]:
+    """A batch of `_encoded` rows: entries, words, com_h, entry mask, marks."""
+    pad = torch.nn.utils.rnn.pad_sequence
+    lengths = torch.tensor([len(r[0]) for r in rows])
+    mask = torch.arange(int(lengths.max()))[None, :] < lengths[:, None]  # (B, E)
+    return (pad([r[0] for r in rows], batch_first=True), pad([r[1] for r in rows], batch_first=True),
+            torch.stack([r[2] for r in rows]), mask, pad([r[3] for r in rows], batch_first=True))
 
 
 def _crowded(e: Example, above: int = APPLY_ABOVE) -> bool:
@@ -73,7 +136,7 @@ def _crowded(e: Example, above: int = APPLY_ABOVE) -> bool:
 
 
 def _named(e: Example) -> set[str]:
-    return {n for b in e.plan for n in (b.subject, b.object)}
+    return {n for b in (*e.prefix, *e.plan) for n in (b.subject, b.object)}
 
 
 def _targets(chunk: Sequence[Example], width: int) -> Tensor:
@@ -86,22 +149,25 @@ def _targets(chunk: Sequence[Example], width: int) -> Tensor:
 
 
 def kept(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], threshold: float = THRESHOLD,
-         above: int = APPLY_ABOVE) -> list[Example]:
+         above: int = APPLY_ABOVE, mode: str = "command") -> list[Example]:
     """`examples` with each list of more than `above` distinct names cut to
-    the objects the stage keeps (every occurrence, in list order); unchanged
-    without the stage.  A list the stage would empty is kept whole."""
-    if net.relevance is None:
+    the objects `mode`'s stage keeps and those the prefix names (every
+    occurrence, in list order); unchanged without a stage.  A list the
+    stage would empty is kept whole."""
+    if stage_of(net, mode) is None:
         return list(examples)
     out = list(examples)
     long = [i for i, e in enumerate(examples) if _crowded(e, above)]
     with torch.inference_mode():
         for start in range(0, len(long), BATCH):
             idx = long[start:start + BATCH]
-            logits, mask = _logits(net, vocab, [examples[i] for i in idx])
+            logits, mask = _logits(net, vocab, [examples[i] for i in idx], mode)
             keep = (torch.sigmoid(logits) >= threshold) & mask
             for row, i in zip(keep.tolist(), idx, strict=True):
                 e = examples[i]
                 chosen = {n for n, k in zip(distinct(e.objects), row, strict=False) if k}
+                if chosen:
+                    chosen |= {n for b in e.prefix for n in (b.subject, b.object)}
                 objects = tuple(o for o in e.objects if o in chosen)
                 if objects:
                     out[i] = replace(e, objects=objects)
@@ -109,11 +175,11 @@ def kept(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], threshold:
 
 
 def recall(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], threshold: float = THRESHOLD,
-           above: int = APPLY_ABOVE) -> dict[str, float]:
-    """Over the lists the stage cuts: the share whose every named object is
-    kept (`lists`), and the share of their objects kept (`kept`)."""
+           above: int = APPLY_ABOVE, mode: str = "command") -> dict[str, float]:
+    """Over the lists `mode`'s stage cuts: the share whose every named
+    object is kept (`lists`), and the share of their objects kept (`kept`)."""
     long = [e for e in examples if _crowded(e, above)]
-    cut = kept(net, vocab, long, threshold, above)
+    cut = kept(net, vocab, long, threshold, above, mode)
     whole = sum(set(_named(e)) - {"table", "button"} <= set(c.objects) for e, c in zip(long, cut, strict=True))
     share = sum(len(c.objects) for c in cut) / max(1, sum(len(e.objects) for e in long))
     return {"n": len(long), "lists": whole / max(1, len(long)), "kept": share}
@@ -121,17 +187,20 @@ def recall(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], threshol
 
 def train_relevance(net: EpisodicNet, vocab: Vocab, train_set: Sequence[Example], epochs: int, lr: float,
                     batch: int, rng: random.Random, batches: Callable[[Sequence[Example], int, random.Random],
-                                                                      list[list[Example]]]) -> list[dict[str, Any]]:
-    """Only the stage learns (binary cross-entropy per object), on the
-    training pairs whose lists it will cut; the rest of the network stays
-    exactly as it was.  Named objects weigh `POSITIVE_WEIGHT` times more,
-    since a drop costs a behaviour and a keep little."""
-    stage = net.relevance
+                                                                      list[list[Example]]],
+                    mode: str = "command") -> list[dict[str, Any]]:
+    """Only `mode`'s stage learns (binary cross-entropy per object), on the
+    training pairs whose lists it will cut (in user mode, each with the
+    user's part as its prefix); the rest of the network stays exactly as it
+    was.  Named objects weigh `POSITIVE_WEIGHT` times more, since a drop
+    costs a behaviour and a keep little."""
+    stage = stage_of(net, mode)
     if stage is None or epochs <= 0:
         return []
     train_set = [e for e in train_set if _crowded(e)]
     if not train_set:
         return []
+    encoded = dict(zip(map(id, train_set), _encoded(net, vocab, train_set, mode), strict=True))
     opt = torch.optim.Adam(stage.parameters(), lr=lr)
     steps = epochs * max(1, len(train_set) // batch)
     sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda step: 0.5 * (1 + math.cos(math.pi * min(1.0, step / steps))))
@@ -141,7 +210,8 @@ def train_relevance(net: EpisodicNet, vocab: Vocab, train_set: Sequence[Example]
         stage.train()
         total, n = 0.0, 0
         for chunk in batches(train_set, batch, rng):
-            logits, mask = _logits(net, vocab, chunk)
+            entries, words, com_h, mask, marks = _padded([encoded[id(e)] for e in chunk])
+            logits = _apply(net, mode, entries, words, com_h, mask, marks)
             target = _targets(chunk, logits.size(1))
             weight = mask.float() * (1.0 + (POSITIVE_WEIGHT - 1.0) * target)
             loss = F.binary_cross_entropy_with_logits(logits, target, weight=weight, reduction="sum") / mask.sum()
@@ -151,7 +221,7 @@ def train_relevance(net: EpisodicNet, vocab: Vocab, train_set: Sequence[Example]
             sched.step()
             total, n = total + loss.item() * len(chunk), n + len(chunk)
         stage.eval()
-        history.append({"epoch": epoch, "phase": "relevance", "relevance_loss": total / n,
+        history.append({"epoch": epoch, "phase": PHASES[mode], "relevance_loss": total / n,
                         "elapsed_s": time.perf_counter() - start})
-        print(f"relevance epoch {epoch}: loss {total / n:.4f}", flush=True)
+        print(f"{PHASES[mode].replace('_', ' ')} epoch {epoch}: loss {total / n:.4f}", flush=True)
     return history

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import torch
 import torch.nn.functional as F
 
-from core.language import Behaviour, sequence_text, split_parts
+from core.language import ALWAYS_KNOWN, Behaviour, sequence_text, split_parts
 from memory.grammar import EOS, typed_tables
 from memory.model import EpisodicNet
 from memory.relevance import kept
@@ -70,12 +70,12 @@ def decode(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: st
            constrained: bool = True, batch: int = 256, beam: int = 1,
            typed: bool = True) -> list[tuple[list[Behaviour], bool, bool]]:
     """(plan, well formed, ended) per example, in input order; a plan that
-    did not end within the network's `max_steps` symbols is cut short.  In
-    command mode, a long list is first cut to what the relevance stage keeps
+    did not end within the network's `max_steps` symbols is cut short.  A
+    long list is first cut to what the mode's relevance stage keeps
     (`memory/relevance.py`), where the network has one; a cut list whose plan
     comes out empty is decoded whole, so the stage never empties a plan."""
     net.eval()
-    cut = kept(net, vocab, examples) if mode == "command" else list(examples)
+    cut = kept(net, vocab, examples, mode=mode)
     out = _decode(net, vocab, cut, mode, constrained, batch, beam, typed)
     again = [i for i, (plan, _, _) in enumerate(out) if not plan and cut[i] is not examples[i]]
     if again:
@@ -110,9 +110,19 @@ def _decode(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: s
     return [o for o in out if o is not None]
 
 
+def _as_decoded(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: str) -> list[Example]:
+    """The lists as `decode` reads them (cut by the mode's relevance stage),
+    except where the cut lost an object the plan names: those stay whole."""
+    cut = kept(net, vocab, examples, mode=mode)
+    return [c if {n for s, _, o in (*e.prefix, *e.plan) for n in (s, o)} - ALWAYS_KNOWN <= set(c.objects) else e
+            for c, e in zip(cut, examples, strict=True)]
+
+
 @torch.no_grad()
 def perplexity(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: str = "command") -> float:
+    """Of the continuation, teacher-forced, on the lists as decoding reads them."""
     net.eval()
+    examples = _as_decoded(net, vocab, examples, mode)
     total, n = 0.0, 0
     for i in range(0, len(examples), 256):
         chunk = examples[i:i + 256]

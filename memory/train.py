@@ -37,13 +37,13 @@ from tqdm import tqdm
 
 from core.cli_types import OneLineParser, int_in, positive_float, seed_arg
 from core.errors import BehaviourError, clip
-from core.language import Behaviour, parse_sequence
+from core.language import Behaviour, parse_sequence, split_parts
 from core.paths import writable_file
 from memory import checkpoint
 from memory.checkpoint import CheckpointError
 from memory.dataset import another_drink, user_mode_pairs, write_splits
 from memory.model import EpisodicNet, MemoryConfig
-from memory.relevance import train_relevance
+from memory.relevance import kept, train_relevance
 from memory.resume import read_resume, rng_list, rng_state, state_path
 from memory.rules import Intent, plan_for
 from memory.scoring import Example, evaluate, user_examples
@@ -86,6 +86,8 @@ class TrainConfig:
     relevance: bool = True
     relevance_epochs: int = 8
     relevance_lr: float = 2e-3
+    user_relevance: bool = True
+    user_relevance_epochs: int = 24
     limit: int | None = None  # use only this many training pairs (CI's tiny run)
     val: int = 2000
     threads: int = 2
@@ -144,7 +146,8 @@ def train(cfg: TrainConfig, init: tuple[EpisodicNet, Vocab, dict[str, Any]] | No
         init_net, vocab, init_payload = init
         init_net = grown(init_net, cfg)
         # the curves go on from the phases that made the starting point, less those trained again
-        again = {"hall": cfg.hall_epochs, "user": cfg.user_epochs, "relevance": cfg.relevance_epochs}
+        again = {"hall": cfg.hall_epochs, "user": cfg.user_epochs, "relevance": cfg.relevance_epochs,
+                 "user_relevance": cfg.user_relevance_epochs}
         cfg.history[:] = [h for h in init_payload.get("metrics", {}).get("history", []) if not again.get(h.get("phase"))]
     else:
         vocab = Vocab.build([e.command for e in train_set])
@@ -161,6 +164,9 @@ def train(cfg: TrainConfig, init: tuple[EpisodicNet, Vocab, dict[str, Any]] | No
     _train_hall(net, vocab, train_set, cfg, rng, start)
     _train_user(net, vocab, train_set, cfg, rng, start)
     cfg.history += train_relevance(net, vocab, train_set, cfg.relevance_epochs, cfg.relevance_lr, cfg.batch, rng, batches)
+    user_parts = user_examples([replace(e, plan=unspoken_plan(e)) for e in unspoken_pairs(train_set, cfg.seed)])
+    cfg.history += train_relevance(net, vocab, user_parts, cfg.user_relevance_epochs, cfg.relevance_lr, cfg.batch,
+                                   rng, batches, mode="hall")
     metrics: dict[str, Any] = {"val": evaluate(net, vocab, val), "embeddings": "minilm" if cfg.pretrained else "trained",
                                "val_user": evaluate(net, vocab, user_examples(val), mode="hall"),
                                "history": cfg.history, "train_s": time.perf_counter() - start, "world_size": world}
@@ -186,7 +192,8 @@ def one_cycle(total: int, warmup: float = 0.15) -> Callable[[int], float]:
 
 #: The network's switches that training passes on to `MemoryConfig` as they are
 MODEL_FEATURES = ("coverage_attention", "lexical_match", "modifier_match", "unserved_pool", "unspoken_unnamed",
-                  "occurrence_keys", "order_rank", "waiting_max", "hall_named", "table_named", "relevance")
+                  "occurrence_keys", "order_rank", "waiting_max", "hall_named", "table_named", "relevance",
+                  "user_relevance")
 
 #: Features a trained network can gain (their weights start at zero): the
 #: modules each one adds
@@ -194,7 +201,7 @@ GROWABLE: dict[str, tuple[str, ...]] = {
     "lexical_match": ("match_first", "match_all", "unserved"), "modifier_match": ("match_modifier",),
     "unserved_pool": ("pool_unserved",), "occurrence_keys": ("occurrence",), "order_rank": ("order",),
     "waiting_max": ("waiting_in", "waiting_out"), "hall_named": ("hall_named_head",),
-    "table_named": ("table_match",), "relevance": ("relevance",),
+    "table_named": ("table_match",), "relevance": ("relevance",), "user_relevance": ("user_relevance",),
 }
 
 
@@ -336,6 +343,26 @@ def settled(e: Example) -> bool:
     return e.family != "drink on request" or not any(another_drink(o, e.plan) for o in e.objects)
 
 
+def unspoken_pairs(train_set: Sequence[Example], seed: int) -> list[Example]:
+    """What user mode trains on: the first half of the training pairs and a
+    tenth as many pairs of its own (`dataset.user_mode_pairs`, whose lists
+    serve E_hall only: command mode keeps the splits' tables), less those
+    whose objects do not settle an unspoken intention (`settled`)."""
+    extra = [Example(p.command, p.objects, p.plan, p.family) for p in user_mode_pairs(len(train_set) // 10, seed + 7)]
+    return [e for e in [*train_set[:len(train_set) // 2], *extra] if settled(e)]
+
+
+def as_user_mode_reads(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example]) -> list[Example]:
+    """Each list as user mode decodes it, the plan's first part the user's:
+    cut by the user-mode relevance stage where the network has one (an
+    untrained stage keeps every object), so that E_hall learns on the lists
+    it will be given."""
+    users = [Example(e.command, e.objects, (), e.family, tuple((split_parts(unspoken_plan(e)) or [()])[0]))
+             for e in examples]
+    cut = kept(net, vocab, users, mode="hall")
+    return [replace(e, objects=c.objects) for e, c in zip(examples, cut, strict=True)]
+
+
 def _train_user(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: TrainConfig,
                 rng: random.Random, start: float) -> None:
     """With E_hall in E_com's place, whole plans (the user's part
@@ -347,9 +374,6 @@ def _train_user(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: T
         return
     if cfg.user_tunes not in ("hall", "generator"):
         raise ValueError(f"user_tunes: expected 'hall' or 'generator', got {cfg.user_tunes!r}")
-    # the extra pairs' lists serve E_hall only: command mode keeps the splits' tables
-    extra = [Example(p.command, p.objects, p.plan, p.family)
-             for p in user_mode_pairs(len(train_set) // 10, cfg.seed + 7)]
     if cfg.user_tunes == "hall":
         tuned = [*net.e_hall.parameters(), *(net.hall_named_head.parameters() if net.cfg.hall_named else [])]
     else:
@@ -362,7 +386,7 @@ def _train_user(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: T
         p.requires_grad_(True)
     opt = torch.optim.Adam(tuned, lr=cfg.user_lr)
     half = len(train_set) // 2  # E_hall's share; with "generator", E_com batches take the rest
-    unspoken = [e for e in [*train_set[:half], *extra] if settled(e)]
+    unspoken = as_user_mode_reads(net, vocab, unspoken_pairs(train_set, cfg.seed))
     per_epoch = math.ceil(len(unspoken) / cfg.batch)
     if cfg.user_tunes == "generator":
         per_epoch += math.ceil((len(train_set) - half) / cfg.batch)
@@ -441,6 +465,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--relevance", action=argparse.BooleanOptionalAction, default=TrainConfig.relevance,
                     help="a relevance stage before decoding long lists (default: on)")
     ap.add_argument("--relevance-epochs", type=int_in(0, 1000), default=TrainConfig.relevance_epochs)
+    ap.add_argument("--user-relevance", action=argparse.BooleanOptionalAction, default=TrainConfig.user_relevance,
+                    help="a relevance stage before decoding long lists in user mode (default: on)")
+    ap.add_argument("--user-relevance-epochs", type=int_in(0, 1000), default=TrainConfig.user_relevance_epochs)
     ap.add_argument("--limit", type=int_in(1), default=None)
     ap.add_argument("--threads", type=int_in(1, 256), default=TrainConfig.threads,
                     help="torch threads (per process under torchrun); 1 where another job holds a core")
@@ -464,6 +491,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                       resume=args.resume, lr=args.lr, init=args.init, cell=args.cell,
                       pretrained=args.pretrained, user_lr=args.user_lr, user_tunes=args.user_tunes,
                       threads=args.threads, relevance_epochs=args.relevance_epochs,
+                      user_relevance_epochs=args.user_relevance_epochs,
                       **{k: getattr(args, k) for k in MODEL_FEATURES})
     keep_freed_memory()
     torch.set_num_threads(max(1, cfg.threads // int(os.environ.get("WORLD_SIZE", "1"))))  # the process's, so here

@@ -91,13 +91,14 @@ def test_training_pipeline_on_a_tiny_dataset(tmp_path: Path) -> None:
     write_splits(tmp_path / "data", seed=5, size=900, held_out_size=50)
     out = tmp_path / "tiny.pt"
     metrics = train(TrainConfig(data=tmp_path / "data", out=out, epochs=1, hall_epochs=1, user_epochs=1,
-                                relevance_epochs=2, batch=32, val=100))
+                                relevance_epochs=2, user_relevance_epochs=2, batch=32, val=100))
     assert out.exists()
     phases = [h["phase"] for h in metrics["history"]]
-    assert phases == ["main", "hall", "user", "relevance", "relevance"]
+    assert phases == ["main", "hall", "user", "relevance", "relevance", "user_relevance", "user_relevance"]
     assert metrics["history"][0]["train_loss"] < 3.0
-    first, second = (h["relevance_loss"] for h in metrics["history"][3:])
-    assert second < first
+    for stage in (metrics["history"][3:5], metrics["history"][5:]):
+        first, second = (h["relevance_loss"] for h in stage)
+        assert second < first
     net, vocab, _ = checkpoint.load(out)
     result = evaluate(net, vocab, [Example("water the yellow pot", OBJECTS, PLAN)])
     assert result["well_formed"] == 1.0
@@ -308,7 +309,7 @@ def test_the_relevance_stage_cuts_long_lists_only_to_what_it_keeps(vocab: Vocab)
             self.keep = keep
 
         def forward(self, entries: torch.Tensor, words: torch.Tensor, com_h: torch.Tensor,
-                    entry_mask: torch.Tensor) -> torch.Tensor:
+                    entry_mask: torch.Tensor, marks: torch.Tensor | None = None) -> torch.Tensor:
             logits = torch.full(entry_mask.shape, -8.0)
             if self.keep:
                 last = entry_mask.sum(1) - 1
@@ -324,6 +325,45 @@ def test_the_relevance_stage_cuts_long_lists_only_to_what_it_keeps(vocab: Vocab)
     assert [e.objects for e in kept(net, vocab, examples)] == [("yellow pot", "red sprinkler", "yellow pot"), OBJECTS]
     net.relevance = FirstAndLast(keep=False)
     assert kept(net, vocab, examples) == examples
+
+
+def test_user_mode_cuts_long_lists_with_its_own_stage_and_keeps_what_the_user_handled(vocab: Vocab) -> None:
+    """In user mode the stage hears which objects the user's part names and
+    the cut list keeps them (the generator is fed that part); command mode's
+    stage is not asked, and the zero vector decodes whole lists."""
+    from memory.layers import RelevanceNet
+    from memory.relevance import APPLY_ABOVE, kept
+
+    class NextToMarked(RelevanceNet):  # keeps the object listed after each marked one
+        def __init__(self) -> None:
+            super().__init__(2 * MemoryConfig().hidden, MemoryConfig().emb, marked=True)
+
+        def forward(self, entries: torch.Tensor, words: torch.Tensor, com_h: torch.Tensor,
+                    entry_mask: torch.Tensor, marks: torch.Tensor | None = None) -> torch.Tensor:
+            assert marks is not None
+            logits = torch.full(entry_mask.shape, -8.0)
+            logits[:, 1:][marks[:, :-1] == 1] = 8.0
+            return logits
+
+    class FirstOnly(RelevanceNet):  # command mode's stage: keeps the first distinct name
+        def __init__(self) -> None:
+            super().__init__(2 * MemoryConfig().hidden, MemoryConfig().emb)
+
+        def forward(self, entries: torch.Tensor, words: torch.Tensor, com_h: torch.Tensor,
+                    entry_mask: torch.Tensor, marks: torch.Tensor | None = None) -> torch.Tensor:
+            logits = torch.full(entry_mask.shape, -8.0)
+            logits[:, 0] = 8.0
+            return logits
+
+    net = EpisodicNet(MemoryConfig(vocab_size=len(vocab), max_steps=30, relevance=True, user_relevance=True)).eval()
+    net.relevance, net.user_relevance = FirstOnly(), NextToMarked()
+    crowded = ("red arc toy", "toy box a", *(f"toy {i}" for i in range(APPLY_ABOVE)), "red arc toy")
+    prefix = parse_sequence("red arc toy grasp red arc toy red arc toy throw toy box a", crowded)
+    user = Example("", crowded, (), prefix=tuple(prefix))
+    # the stage keeps "toy box a" (after the marked toy) and "toy 0" (after the marked box)
+    assert kept(net, vocab, [user], mode="hall")[0].objects == ("red arc toy", "toy box a", "toy 0", "red arc toy")
+    assert kept(net, vocab, [user], mode="zero") == [user]
+    assert kept(net, vocab, [Example("sort the toys", crowded, ())])[0].objects == ("red arc toy", "red arc toy")
 
 
 def test_occurrence_keys_tell_the_repeats_of_a_name_apart(vocab: Vocab) -> None:
