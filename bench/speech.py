@@ -83,15 +83,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=100)
     ap.add_argument("--setups", default="grammar,ngram,keywords,generic")
+    ap.add_argument("--agreed", default="ngram,grammar",
+                    help="setups also measured choosing among their n-best by the memory's plans (core.hearing)")
     ap.add_argument("--out", type=Path, default=OUT)
     args = ap.parse_args(argv)
     if shutil.which("espeak-ng") is None:
         raise SystemExit("bench/speech.py needs espeak-ng: apt-get install espeak-ng")
     import torch
 
+    from core.hearing import agreed, memory_reader
     from core.words import tokenize
     from memory import EpisodicMemory
-    from memory.speech import Recognizer
+    from memory.speech import NBEST, Recognizer
 
     torch.set_num_threads(1)
     mem = EpisodicMemory.load()
@@ -115,37 +118,51 @@ def main(argv: Sequence[str] | None = None) -> int:
             rec = Recognizer(mem.vocab.words, setup)  # type: ignore[arg-type]
             rec.decoder()
             build_s = time.perf_counter() - t0
-            times, heard = [], []
-            for _, _, _, path in wavs:
+            agree = setup in args.agreed.split(",")
+            times, heard, agreed_times, agreed_heard = [], [], [], []
+            for i, _, _, path in wavs:
                 t = time.perf_counter()
-                heard.append(rec.transcribe(path))
+                hyps = rec.hypotheses(path, NBEST if agree else 1)  # the decoder's best is the first
                 times.append(time.perf_counter() - t)
-            edits = [wer(tokenize(cmds[i][0]), h.split()) for (i, _, _, _), h in zip(wavs, heard, strict=True)]
-            plans = mem.from_commands([(h or "nothing", cmds[i][1]) for (i, _, _, _), h in zip(wavs, heard, strict=True)])
-            ok = [[tuple(b) for b in plan] == gold[i] for (i, _, _, _), plan in zip(wavs, plans, strict=True)]
-            by_condition = {}
-            for voice in VOICES:
-                for speed in SPEEDS:
-                    sel = [k for k, (_, v, s, _) in enumerate(wavs) if v == voice and s == speed]
-                    by_condition[f"{voice}@{speed}"] = {
-                        "wer": round(sum(edits[k][0] for k in sel) / sum(edits[k][1] for k in sel), 3),
-                        "plan_em": round(sum(ok[k] for k in sel) / len(sel), 3)}
-            em = sum(ok) / len(ok)
-            results["setups"][setup] = {
-                "wer": round(sum(e for e, _ in edits) / sum(n for _, n in edits), 3), "plan_em": round(em, 3),
-                "plan_em_vs_text": round(em / max(results["text_plan_em"], 1e-9), 3),
-                "plan_em_by_split": _by_split([cmds[i] for i, _, _, _ in wavs], ok),
-                "recognition_s": {"p50": _pct(times, 50), "p95": _pct(times, 95), "mean": round(statistics.mean(times), 3)},
-                "build_s": round(build_s, 3), "by_condition": by_condition,
-                "examples": [{"said": cmds[i][0], "heard": h, "voice": f"{v}@{s}"}
-                             for (i, v, s, _), h in list(zip(wavs, heard, strict=True))[:: max(1, len(wavs) // 12)]]}
-            _print_row(setup, results["setups"][setup])
+                heard.append(hyps[0])
+                if agree:
+                    agreed_heard.append(agreed(hyps, memory_reader(mem, cmds[i][1])(hyps)))
+                    agreed_times.append(time.perf_counter() - t)
+            for name, said, took in ((setup, heard, times), (f"{setup} agreed", agreed_heard, agreed_times)):
+                if said:
+                    results["setups"][name] = _scored(mem, cmds, gold, wavs, said, took, build_s, results["text_plan_em"])
+                    _print_row(name, results["setups"][name])
     results["machine"] = f"{platform.machine()}, {platform.python_version()}"
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=1) + "\n", encoding="utf-8")
     print(f"text plan EM {results['text_plan_em']:.3f} on {len(cmds)} commands; {len(cmds) * len(VOICES) * len(SPEEDS)} "
           f"utterances per setup; -> {args.out}")
     return 0
+
+
+def _scored(mem: Any, cmds: Sequence[tuple[Any, ...]], gold: Sequence[Any], wavs: Sequence[tuple[int, str, int, Path]],
+            heard: Sequence[str], times: Sequence[float], build_s: float, text_em: float) -> dict[str, Any]:
+    """One setup's row: WER, plan EM (overall, by split, by voice and speed), recognition times, examples."""
+    from core.words import tokenize
+
+    edits = [wer(tokenize(cmds[i][0]), h.split()) for (i, _, _, _), h in zip(wavs, heard, strict=True)]
+    plans = mem.from_commands([(h or "nothing", cmds[i][1]) for (i, _, _, _), h in zip(wavs, heard, strict=True)])
+    ok = [[tuple(b) for b in plan] == gold[i] for (i, _, _, _), plan in zip(wavs, plans, strict=True)]
+    by_condition = {}
+    for voice in VOICES:
+        for speed in SPEEDS:
+            sel = [k for k, (_, v, s, _) in enumerate(wavs) if v == voice and s == speed]
+            by_condition[f"{voice}@{speed}"] = {
+                "wer": round(sum(edits[k][0] for k in sel) / sum(edits[k][1] for k in sel), 3),
+                "plan_em": round(sum(ok[k] for k in sel) / len(sel), 3)}
+    em = sum(ok) / len(ok)
+    return {"wer": round(sum(e for e, _ in edits) / sum(n for _, n in edits), 3), "plan_em": round(em, 3),
+            "plan_em_vs_text": round(em / max(text_em, 1e-9), 3),
+            "plan_em_by_split": _by_split([cmds[i] for i, _, _, _ in wavs], ok),
+            "recognition_s": {"p50": _pct(times, 50), "p95": _pct(times, 95), "mean": round(statistics.mean(times), 3)},
+            "build_s": round(build_s, 3), "by_condition": by_condition,
+            "examples": [{"said": cmds[i][0], "heard": h, "voice": f"{v}@{s}"}
+                         for (i, v, s, _), h in list(zip(wavs, heard, strict=True))[:: max(1, len(wavs) // 12)]]}
 
 
 def _by_split(rows: Sequence[tuple[Any, ...]], ok: Sequence[bool]) -> dict[str, float]:

@@ -31,6 +31,7 @@ from bt_exec.video import FPS as VIDEO_FPS
 from core.audio import read_wav
 from core.cli_types import OneLineParser, int_in, path_arg, seed_arg
 from core.errors import BehaviourError, BtExecError, InputError
+from core.hearing import memory_reader
 from core.jobs import SWITCH_INTERVAL_S
 from core.language import parse_behaviour
 from core.paths import writable_file, writable_folder
@@ -328,7 +329,7 @@ def _cmd_ask(args: argparse.Namespace) -> int:
     mem = EpisodicMemory.load(args.checkpoint, beam=args.beam)
     transcript = None
     if args.audio is not None:
-        transcript = _transcribe(args.audio, mem)
+        transcript = _transcribe(args.audio, mem, objects)
         if not transcript:
             raise InputError(str(args.audio), "", "no words heard; expected a spoken command")
     if user is not None:
@@ -345,11 +346,12 @@ def _cmd_ask(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _transcribe(path: Path, mem: Any) -> str:
-    """The words of a spoken command, heard with the memory's vocabulary."""
+def _transcribe(path: Path, mem: Any, objects: Sequence[str]) -> str:
+    """The words of a spoken command, heard with the memory's vocabulary:
+    of the likeliest readings, one whose plan over `objects` most agree on."""
     from memory.speech import Recognizer  # pocketsphinx loads for spoken commands only
 
-    text: str = Recognizer(mem.vocab.words).transcribe(path)
+    text: str = Recognizer(mem.vocab.words).transcribe(path, memory_reader(mem, objects))
     return text
 
 

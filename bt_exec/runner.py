@@ -33,6 +33,7 @@ from bt_exec.video import VideoRecorder
 from core.cli_types import MAX_SEED
 from core.errors import BtExecError, expect_callable, expect_int, expect_path, expect_port, expect_type
 from core.faults import FaultKind
+from core.hearing import memory_reader
 from core.jobs import SimTimeExecutor
 from core.language import Behaviour, parse_behaviour
 from core.ports import MemoryPort, SimulationPort, SpeechPort
@@ -270,13 +271,16 @@ class ScenarioRunner:
             raise
 
     def _hear(self, spoken: SpokenCommand) -> None:
-        """A spoken command, transcribed as its event fires; the transcript
-        goes to the memory as a typed command would.  Audio that cannot be
-        heard is logged and dropped, as a command the memory cannot read is."""
+        """A spoken command, transcribed as its event fires, choosing among
+        the likeliest readings by what the memory makes of each over the
+        objects in view (`core.hearing`); the transcript goes to the memory
+        as a typed command would.  Audio that cannot be heard is logged and
+        dropped, as a command the memory cannot read is."""
         name = spoken.audio.name
         assert self._recognizer is not None  # made with the runner for a scenario with spoken commands
         try:
-            text = self._recognizer.transcribe(spoken.audio)
+            reader = memory_reader(self.ctx.memory, list(self.bb.get(keys.WORLD).names))
+            text = self._recognizer.transcribe(spoken.audio, reader)
         except BtExecError as exc:
             self.log.add("heard", f"{name}: {exc}", audio=str(spoken.audio), transcript="", error=str(exc))
             return

@@ -11,7 +11,7 @@ PyBullet, OMPL or torch, and another robot can be plugged in.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from pathlib import Path
@@ -255,10 +255,24 @@ class MemoryPort(Protocol):
 
 
 @runtime_checkable
+class BatchMemoryPort(MemoryPort, Protocol):
+    """A memory that also reads many commands at once (the contract's
+    `from_commands`), faster than one at a time."""
+
+    def from_commands(self, pairs: Sequence[tuple[str, Sequence[str]]]) -> list[list[Behaviour]]: ...
+
+
+#: What the memory makes of each of several transcripts (a plan each, in
+#: order; empty for one it cannot read): a recognizer given one keeps the
+#: hypothesis whose plan the most of its hypotheses agree on.
+Reader = Callable[[Sequence[str]], Sequence[Sequence[Behaviour]]]
+
+
+@runtime_checkable
 class SpeechPort(Protocol):
     """A speech recognizer: the words of a spoken command in a WAV file."""
 
-    def transcribe(self, audio: Path) -> str: ...
+    def transcribe(self, audio: Path, reader: Reader | None = None) -> str: ...
 
 
 @runtime_checkable

@@ -30,6 +30,8 @@ import numpy as np
 
 from core.audio import RATE, AudioError, Wav, read_wav
 from core.catalogue import catalogue
+from core.hearing import agreed
+from core.ports import Reader
 from memory.errors import EpisodicMemoryError
 
 #: grammar: a JSGF grammar of wrappers x phrases x object names; ngram: a
@@ -57,6 +59,9 @@ DISCOUNT = 0.5
 DECODER_OPTIONS: dict[str, Any] = {"lw": 10.0, "bestpath": False}
 #: Spellings the dictionary lacks, rewritten to ones it has that sound alike.
 _RESPELL = (("x", "cks"), ("ph", "f"), ("ae", "ay"))
+#: How many of the decoder's distinct best hypotheses a reader weighs
+#: (`Recognizer.transcribe`); bench/speech.py measured 10 to 30 alike.
+NBEST = 20
 
 
 class SpeechError(EpisodicMemoryError):
@@ -140,6 +145,11 @@ def _alternatives(items: Iterable[str]) -> str:
     return " | ".join(sorted(set(items)))
 
 
+def _spoken(template: str) -> str:
+    """A template's words, lower case, its slots `{}` kept: what can be said of it."""
+    return " {} ".join(" ".join(_words(piece)) for piece in template.split("{}")).strip()
+
+
 def grammar(wrappers: Sequence[str], phrases: Sequence[str], fillers: Sequence[str]) -> str:
     """A JSGF grammar: a wrapper's words around a phrase with its slots
     filled.  (A branch for any string of known words made pocketsphinx's
@@ -147,6 +157,7 @@ def grammar(wrappers: Sequence[str], phrases: Sequence[str], fillers: Sequence[s
     slot, tail, suffix) rather than spelled out in full: pocketsphinx copies
     a rule at each reference, and the full product took 50 s to load and
     minutes to search."""
+    wrappers, phrases = [_spoken(w) for w in wrappers], [_spoken(p) for p in phrases]  # words only: no commas
     prefixes = {w.split("{}")[0].strip() for w in wrappers} - {""}
     suffixes = {w.split("{}")[1].strip() for w in wrappers} - {""}
     plain = [p for p in phrases if "{}" not in p]
@@ -156,13 +167,14 @@ def grammar(wrappers: Sequence[str], phrases: Sequence[str], fillers: Sequence[s
         if _:
             heads.add(head.strip())
             tails.add(" ".join(tail.replace("{}", "<one>").split()))
+    opt_head = "[<head>]" if "" in heads else "<head>"  # a phrase that starts with its slot ("{} needs water")
     opt_tail = "[<tail>]" if "" in tails else "<tail>"
     return "\n".join([
         "#JSGF V1.0;", "grammar command;",
         "public <command> = [<prefix>] <phrase> [<suffix>] [please];",
         f"<prefix> = {_alternatives(prefixes)};", f"<suffix> = {_alternatives(suffixes)};",
-        f"<phrase> = {_alternatives(plain)} | <head> <thing> {opt_tail};",
-        f"<head> = {_alternatives(heads)};", f"<tail> = {_alternatives(tails - {''})};",
+        f"<phrase> = {_alternatives(plain)} | {opt_head} <thing> {opt_tail};",
+        f"<head> = {_alternatives(heads - {''})};", f"<tail> = {_alternatives(tails - {''})};",
         "<thing> = <one> [and the <one>] | what is in the <one>;",
         f"<one> = {_alternatives(fillers)};",
         ""])
@@ -263,13 +275,23 @@ class Recognizer:
         self._decoder: Any = None
         self.search: Search | None = None
 
-    def transcribe(self, audio: str | Path | bytes | Wav) -> str:
+    def transcribe(self, audio: str | Path | bytes | Wav, reader: Reader | None = None) -> str:
         """The words heard, lower case, one space apart ("" for none).
 
         `audio`: a WAV file (see `core.audio`: other rates and stereo are
         converted), its `Wav`, or raw 16 kHz mono 16-bit little-endian PCM.
-        Raises `core.audio.AudioError` for bad audio, `SpeechError` when
+        `reader`: what the memory makes of a transcript on the table at hand
+        (`core.hearing.memory_reader`); with one, the transcript is the best of the
+        decoder's `NBEST` hypotheses whose plan the most of them agree on
+        (`agreed`), rather than its single best.  Raises
+        `core.audio.AudioError` for bad audio, `SpeechError` when
         recognition cannot run."""
+        heard = self.hypotheses(audio, NBEST if reader is not None else 1)
+        return heard[0] if reader is None else agreed(heard, reader(heard))
+
+    def hypotheses(self, audio: str | Path | bytes | Wav, n: int = NBEST) -> list[str]:
+        """Up to `n` distinct transcripts, the decoder's best first, then its
+        n-best list (`transcribe` for the arguments and errors)."""
         pcm = _dithered(self._pcm(audio))
         decoder = self.decoder()
         try:
@@ -283,7 +305,15 @@ class Recognizer:
         else:
             hyp = decoder.hyp()
             words = hyp.hypstr if hyp is not None else ""
-        return " ".join(_words(words))
+        out = [" ".join(_words(words))]
+        if n > 1 and self.setup != "keywords" and out[0]:
+            for h in itertools.islice(decoder.nbest(), 4 * n):  # the list repeats itself: look a little further
+                text = " ".join(_words(h.hypstr))
+                if text and text not in out:
+                    out.append(text)
+                if len(out) == n:
+                    break
+        return out
 
     @staticmethod
     def _pcm(audio: str | Path | bytes | Wav) -> bytes:
@@ -324,8 +354,8 @@ class Recognizer:
         try:
             if self.setup == "grammar":
                 wrappers, phrases = phrase_grammar()
-                sayable = [p for p in phrases if lexicon.known(_words(p)) == set(_words(p))]
-                text = grammar(wrappers, sayable, slot_fillers(names))
+                wrappers, phrases = ([t for t in ts if lexicon.known(_words(t)) == set(_words(t))] for ts in (wrappers, phrases))
+                text = grammar(wrappers, phrases, slot_fillers(names))
                 decoder.add_jsgf_string("command", text)
             elif self.setup == "ngram":
                 text = ngram_arpa(corpus(tmpl, slot_fillers(names)), free)

@@ -23,11 +23,12 @@ import pytest
 from bt_exec.cli import main
 from bt_exec.scenario import ScenarioError, SpokenCommand, load_scenario
 from core.audio import AudioError, Wav, read_wav
+from core.hearing import memory_reader
 
 pytest.importorskip("pocketsphinx")
 
 from memory.episodic import EpisodicMemory
-from memory.speech import Recognizer, pcm16k
+from memory.speech import SETUPS, Recognizer, Setup, pcm16k
 
 ROOT = Path(__file__).resolve().parents[1]
 ESPEAK = shutil.which("espeak-ng")
@@ -36,6 +37,15 @@ CLEAR = [
     ("could you please water the yellow pot", ["green pot", "yellow pot", "big flowerpot", "red sprinkler"]),
     ("bring me a cup of cocacola", ["red cup", "cocacola", "pepper"]),
     ("make me a cereal", ["bowl", "cereal box", "milk carton"]),
+]
+
+#: Commands whose single best hearing (en-us, 150 words a minute) reads as another plan, and
+#: whose likeliest hearings mostly agree on the right one (found by bench/speech.py)
+MISHEARD = [
+    ("Leave the milk on the tray right away", ["tray", "milk"]),
+    ("please fetch me some ketchup", ["pepper", "ketchup", "yellow bowl", "flower", "soy sauce", "green bottle"]),
+    ("i was hoping you could pour me a bowl of cereal",
+     ["sugar", "flower", "red sprinkler", "chocolate chex cereal", "pink cup", "milk", "yellow bowl", "toy box c"]),
 ]
 
 
@@ -89,6 +99,30 @@ def test_the_transcript_is_words_the_memory_knows(tmp_path: Path, memory: Episod
     heard = recognizer.transcribe(speak("could you please water the yellow pot", tmp_path / "w.wav"))
     assert heard == "could you please water the yellow pot"
     assert set(heard.split()) <= set(memory.vocab.words)
+
+
+def test_the_memory_chooses_among_the_likeliest_hearings(tmp_path: Path, memory: EpisodicMemory,
+                                                          recognizer: Recognizer) -> None:
+    """Given what the memory makes of a transcript over the table's objects,
+    the recognizer keeps the hearing whose plan most of its likeliest
+    hearings share: a misheard word in the best one is outvoted."""
+    for i, (command, objects) in enumerate(MISHEARD):
+        wav = speak(command, tmp_path / f"m{i}.wav")
+        best, heard = recognizer.transcribe(wav), recognizer.transcribe(wav, memory_reader(memory, objects))
+        hearings = recognizer.hypotheses(wav)
+        assert hearings[0] == best and heard in hearings and len(set(hearings)) == len(hearings) > 1
+        want = memory.from_command(command, objects)
+        assert memory.from_command(best, objects) != want, (command, best)  # the case: the best one misleads
+        assert memory.from_command(heard, objects) == want, (command, best, heard)
+
+
+@pytest.mark.parametrize("setup", SETUPS)
+def test_every_setup_builds_its_search(setup: Setup, memory: EpisodicMemory) -> None:
+    """Each search of bench/speech.py loads from the grammar and names as they are now (a phrase that
+    starts with its slot once left the JSGF grammar with an empty alternative, and a comma in it)."""
+    rec = Recognizer(memory.vocab.words, setup)
+    rec.decoder()
+    assert rec.search is not None and rec.search.setup == setup
 
 
 def test_raw_pcm_and_a_wav_are_heard_alike(tmp_path: Path, recognizer: Recognizer) -> None:
