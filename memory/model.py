@@ -208,7 +208,10 @@ class EpisodicNet(nn.Module):
         x: Tensor = self.embed(ids)  # (B, T, emb)
         if grams is not None and self.cfg.ngram_buckets > 0 and grams.size(-1) > 0:
             n = (grams != 0).sum(-1, keepdim=True).clamp(min=1)  # (B, T, 1)
-            x = x + self.ngram(grams).sum(2) / n  # (B, T, emb)
+            # a bag sum per word: no (B, T, K, emb) tensor (a third of a crowded batch's decoding time)
+            b, t, k = grams.shape
+            bags = F.embedding_bag(grams.reshape(b * t, k), self.ngram.weight, mode="sum", padding_idx=0)
+            x = x + bags.view(b, t, -1) / n  # (B, T, emb)
         return x
 
     def _com_words(self, batch: dict[str, Tensor]) -> Tensor:

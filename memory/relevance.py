@@ -83,11 +83,13 @@ def _inputs(net: EpisodicNet, vocab: Vocab, chunk: Sequence[Example], mode: str)
     user mode, marks (B, E)."""
     b = collate(vocab, [(e.command, e.objects, None) for e in chunk], net.cfg)
     was = net.training
-    net.eval()
+    if was:  # `eval()` and `train()` walk every module: each call costs a long list's decoding a millisecond
+        net.eval()
     with torch.no_grad():
         enc = net.encode(b, mode)
         words = torch.bmm(b["pool"], net.words(b["obj"], b.get("obj_ng")))  # (B, E, emb)
-    net.train(was)
+    if was:
+        net.train()
     mask = b["entry_mask"]
     marks = _marks(chunk, mask.size(1)) if mode == "hall" else torch.zeros(mask.shape, dtype=torch.long)
     return enc["entries"], words, enc["com_h"], mask, marks

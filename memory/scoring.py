@@ -74,7 +74,8 @@ def decode(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: st
     long list is first cut to what the mode's relevance stage keeps
     (`memory/relevance.py`), where the network has one; a cut list whose plan
     comes out empty is decoded whole, so the stage never empties a plan."""
-    net.eval()
+    if net.training:  # `eval()` walks every module: 5 % of a short command's decoding
+        net.eval()
     cut = kept(net, vocab, examples, mode=mode)
     out = _decode(net, vocab, cut, mode, constrained, batch, beam, typed)
     again = [i for i, (plan, _, _) in enumerate(out) if not plan and cut[i] is not examples[i]]
