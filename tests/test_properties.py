@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from core.actions import GroundAction
 from core.catalogue import catalogue
 from core.language import ONE_OBJECT_VERBS, VERBS, Behaviour
-from core.world import World
+from core.world import HANDS, World
 from planning.conditions import action_instance
 from planning.domain import load_domain
 from planning.grounding import ground
@@ -103,4 +103,9 @@ def _assert_plan_makes_it_executable(w: World, b: Behaviour, pddl_plan: tuple[st
         ai = ActionInstance(built.problem.action(name), params)
         assert sim.is_applicable(state, ai), f"{text} not applicable"
         state = sim.apply(state, ai)
-    assert sim.is_applicable(state, action_instance(built, ga)), f"{b} still not executable after {pddl_plan}"
+    # a repair may have the other hand take the object over (when the hand holding it cannot reach where it
+    # goes: docs/planning.md, "Taking it again with the other hand"); the executive grounds it for that hand
+    hands = [ga, *(GroundAction(ga.behaviour, ga.action, tuple(h if a == ga.hand else a for a in ga.args), h)
+                   for h in HANDS if ga.hand is not None and h != ga.hand)]
+    assert any(sim.is_applicable(state, action_instance(built, g)) for g in hands), \
+        f"{b} still not executable, by either hand, after {pddl_plan}"
