@@ -65,6 +65,23 @@ def _takes(kinds: tuple[str, ...], affords: frozenset[str] | None) -> bool:
     return not kinds or affords is None or bool(affords & set(kinds))
 
 
+_VERBS = [VERB[FIXED[v]] for v in VERB_IDS]
+#: Per verb symbol (in `VERB_IDS` order): its object is its subject; it may go to `table`; only `button` does it.
+_ONE_OBJECT = torch.tensor([v.one_object for v in _VERBS])
+_TO_TABLE = torch.tensor([not v.one_object and (not v.object_takes or "table" in v.object_takes) for v in _VERBS])
+_BUTTON_ONLY = torch.tensor([v.subject_takes == ("button",) for v in _VERBS])
+
+
+@cache
+def _fits(name: str) -> tuple[tuple[bool, ...], tuple[bool, ...]]:
+    """Per verb symbol: whether `name` may be its object, and its subject
+    (a one-object verb's object is its subject: False here)."""
+    a = entry_affordances(name)
+    as_object = tuple(not v.one_object and _takes(tuple(k for k in v.object_takes if k != "self"), a) for v in _VERBS)
+    as_subject = tuple(v.subject_takes != ("button",) and _takes(v.subject_takes, a) for v in _VERBS)
+    return as_object, as_subject
+
+
 def typed_tables(listed: Sequence[Sequence[str]], n_entries: int) -> dict[str, Tensor]:
     """Typed decoding's masks for a batch of distinct-object lists, from each
     verb's declared argument types (`core.language.Verb.subject_takes`,
@@ -72,39 +89,28 @@ def typed_tables(listed: Sequence[Sequence[str]], n_entries: int) -> dict[str, T
     triple; `typed_verb` (B, n, n), given the subject symbol, the symbols
     allowed next; `typed_object` (B, N_FIXED, n), given the verb symbol, the
     symbols allowed as its object.  A verb is allowed only when some object
-    fits it, so no position is ever left without a symbol."""
-    n = N_FIXED + n_entries
-    verbs = [(v_id, VERB[FIXED[v_id]]) for v_id in VERB_IDS]
-    subjects_rows, verbs_rows, objects_rows = [], [], []
-    for names in listed:
-        affords = [entry_affordances(x) for x in names] + [frozenset()] * (n_entries - len(names))
-        objects = [[False] * n for _ in range(N_FIXED)]
-        for v_id, verb in verbs:
-            row = objects[v_id]
-            if verb.one_object:  # its object is its subject (the plain grammar sees to that)
-                objects[v_id] = [True] * n
-                continue
-            kinds = tuple(k for k in verb.object_takes if k != "self")  # "self": `typed_mask` adds the subject
-            row[TABLE] = not verb.object_takes or "table" in verb.object_takes
-            for e, a in enumerate(affords[:len(names)]):
-                row[N_FIXED + e] = _takes(kinds, a)
-        fits = {v_id: verb.one_object or any(objects[v_id]) for v_id, verb in verbs}
-        allowed = [[False] * n for _ in range(n)]
-        subject = [False] * n
-        for sym, a in [(BUTTON, frozenset({"button"})), *((N_FIXED + e, a) for e, a in enumerate(affords[:len(names)]))]:
-            for v_id, verb in verbs:
-                # the button pushes and nothing else does; every other verb takes an object of its types
-                if (sym == BUTTON) == (verb.subject_takes == ("button",)) and _takes(verb.subject_takes, a) \
-                        and fits[v_id]:
-                    allowed[sym][v_id] = True
-            subject[sym] = any(allowed[sym])
-        subject[EOS] = True
-        subjects_rows.append(subject)
-        verbs_rows.append(allowed)
-        objects_rows.append(objects)
-    return {"typed_subject": torch.tensor(subjects_rows, dtype=torch.bool),
-            "typed_verb": torch.tensor(verbs_rows, dtype=torch.bool),
-            "typed_object": torch.tensor(objects_rows, dtype=torch.bool)}
+    fits it, so no position is ever left without a symbol ("self" in a
+    verb's types: `typed_mask` adds the subject).  What each name fits is
+    looked up once (`_fits`); the masks are built batch-wide."""
+    b, n, verbs = len(listed), N_FIXED + n_entries, list(VERB_IDS)
+    as_object = torch.zeros(b, n_entries, len(verbs), dtype=torch.bool)
+    as_subject = torch.zeros_like(as_object)
+    for i, names in enumerate(listed):
+        if names:
+            rows = [_fits(x) for x in names]
+            as_object[i, :len(names)] = torch.tensor([o for o, _ in rows])
+            as_subject[i, :len(names)] = torch.tensor([s for _, s in rows])
+    objects = torch.zeros(b, N_FIXED, n, dtype=torch.bool)
+    objects[:, verbs, TABLE] = _TO_TABLE
+    objects[:, verbs, N_FIXED:] = as_object.transpose(1, 2)
+    objects[:, verbs] |= _ONE_OBJECT[None, :, None]  # the whole row: the plain grammar keeps it to the subject
+    fits = _ONE_OBJECT | objects[:, verbs].any(-1)  # (B, V)
+    allowed = torch.zeros(b, n, n, dtype=torch.bool)
+    allowed[:, BUTTON, verbs] = _BUTTON_ONLY & fits  # the button pushes and nothing else does
+    allowed[:, N_FIXED:, verbs] = as_subject & fits.unsqueeze(1)
+    subject = allowed.any(-1)
+    subject[:, EOS] = True
+    return {"typed_subject": subject, "typed_verb": allowed, "typed_object": objects}
 
 
 #: Per symbol: a verb whose object may be its own subject ("self" in its
