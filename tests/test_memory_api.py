@@ -134,10 +134,10 @@ def test_shipped_checkpoint_in_user_mode(mem: EpisodicMemory, data: Path) -> Non
     rows = {(r["encoder"], r["prefix"], r["pairs"]): r
             for r in ablation(mem.net, mem.vocab, load_examples(data / "test.tsv", 1500))}
     assert rows[("E_hall", True, "all")]["em"] > rows[("zero vector", True, "all")]["em"]
-    # where the prefix settles the rest, E_hall must find it: the shipped checkpoint measures 0.974 on these
+    # where the prefix settles the rest, E_hall must find it: the shipped checkpoint measures 0.992 on these
     # 377 pairs, with user mode's relevance stage (0.944 without it; the issue asks 0.98), the zero vector
     # 0.117 (cereal and drink on request are where it fails; the order rank alone sorts some toys)
-    assert rows[("E_hall", True, "determined")]["em"] >= 0.96
+    assert rows[("E_hall", True, "determined")]["em"] >= 0.98
     assert rows[("E_hall", True, "determined")]["em"] > rows[("zero vector", True, "determined")]["em"] + 0.1
     # perplexity of the continuation only, the prefix fed as it was
     assert rows[("E_com given", True, "all")]["ppl"] < 1.1
