@@ -40,14 +40,16 @@ def grammar_table(n: int, device: torch.device) -> tuple[Tensor, Tensor]:
     return torch.zeros(3, n, device=device).masked_fill(~ok, float("-inf")), one_object
 
 
-def grammar_mask(table: Tensor, one_object: Tensor, pos: Tensor, subject: Tensor, verb: Tensor) -> Tensor:
-    """The additive mask (B, n) at triple positions `pos` (B,): the
-    position's row of `table`, and for a one-object verb only its subject."""
-    mask = table[pos]  # (B, n)
-    only_subject = (pos == 2) & one_object[verb.clamp(min=0, max=N_FIXED - 1)]  # (B,)
-    if bool(only_subject.any()):
-        own = torch.full_like(mask, float("-inf")).scatter_(1, subject.unsqueeze(1), 0.0)  # (B, n)
-        mask = torch.where(only_subject.unsqueeze(-1), own, mask)
+def grammar_mask(table: Tensor, one_object: Tensor, pos: int, subject: Tensor, verb: Tensor) -> Tensor:
+    """The additive mask (B, n) at triple position `pos` (decoding moves
+    every row through the triple in step, so one position serves the batch):
+    the position's row of `table`, and for a one-object verb only its subject."""
+    mask = table[pos].expand(subject.size(0), -1)  # (B, n)
+    if pos == 2:
+        only_subject = one_object[verb.clamp(min=0, max=N_FIXED - 1)]  # (B,)
+        if bool(only_subject.any()):
+            own = torch.full_like(mask, float("-inf")).scatter_(1, subject.unsqueeze(1), 0.0)  # (B, n)
+            mask = torch.where(only_subject.unsqueeze(-1), own, mask)
     return mask
 
 
@@ -124,15 +126,13 @@ def additive(tables: dict[str, Tensor], device: torch.device) -> dict[str, Tenso
     return {k: torch.zeros(v.shape, device=device).masked_fill(~v.to(device), float("-inf")) for k, v in tables.items()}
 
 
-def typed_mask(enc: dict[str, Tensor], pos: Tensor, subject: Tensor, verb: Tensor) -> Tensor:
-    """The additive mask (B, n) of typed decoding at triple positions `pos`
-    (`enc` holds `additive` tables).  Decoding moves every row through the
-    triple in step, so one position serves the batch."""
-    rows = torch.arange(pos.size(0), device=pos.device)
-    p = int(pos[0])
-    if p == 0:
+def typed_mask(enc: dict[str, Tensor], pos: int, subject: Tensor, verb: Tensor) -> Tensor:
+    """The additive mask (B, n) of typed decoding at triple position `pos`,
+    every row's (`enc` holds `additive` tables)."""
+    rows = torch.arange(subject.size(0), device=subject.device)
+    if pos == 0:
         return enc["typed_subject"]
-    if p == 1:
+    if pos == 1:
         return enc["typed_verb"][rows, subject]
     v = verb.clamp(min=0, max=N_FIXED - 1)
     mask = enc["typed_object"][rows, v]

@@ -277,13 +277,20 @@ class EpisodicNet(nn.Module):
         return h if self.state_size == h.size(-1) else torch.cat([h, torch.zeros_like(h)], dim=-1)
 
     @staticmethod
-    def _count(cov: Tensor, sym: Tensor, pos: Tensor) -> Tensor:
-        """Coverage (B, E, 2) after emitting `sym` (B,) at triple positions `pos` (B,):
-        a pointer as subject (pos 0) counts in channel 0, as object (pos 2) in 1."""
-        counted = (sym >= N_FIXED) & (pos != 1)  # (B,)
+    def _count(cov: Tensor, sym: Tensor, pos: Tensor | int) -> Tensor:
+        """Coverage (B, E, 2) after emitting `sym` (B,) at triple positions `pos`
+        (B,), or one position for the whole batch: a pointer as subject (pos
+        0) counts in channel 0, as object (pos 2) in 1; a verb counts nothing."""
+        channel: Tensor | int
+        if isinstance(pos, int):
+            if pos == 1:
+                return cov
+            counted, channel = sym >= N_FIXED, int(pos == 2)
+        else:
+            counted, channel = (sym >= N_FIXED) & (pos != 1), (pos == 2).long()  # (B,) each
         idx = (sym - N_FIXED).clamp(min=0, max=cov.size(1) - 1)
         cov = cov.clone()
-        cov[torch.arange(cov.size(0), device=cov.device), idx, (pos == 2).long()] += counted.to(cov.dtype)
+        cov[torch.arange(cov.size(0), device=cov.device), idx, channel] += counted.to(cov.dtype)
         return cov
 
     @staticmethod
@@ -338,17 +345,21 @@ class EpisodicNet(nn.Module):
             hs.append(state[:, : self.h2])
         return torch.stack(hs, dim=1)
 
-    def _readout(self, enc: dict[str, Tensor], h: Tensor, cov: Tensor) -> Tensor:
+    def _readout(self, enc: dict[str, Tensor], h: Tensor, cov: Tensor, pointers: bool = True) -> Tensor:
         """Logits (B, T, N_FIXED + E) from the generator's outputs (B, T, 2H)
         and the coverage before each step (B, T, E, 2).  An object's key is
         its encoding plus embeddings of its coverage (and rank); scoring
         each embedding table against the query once and gathering is the
-        same sum as building every key, without (B, T, E, 2H) tensors."""
+        same sum as building every key, without (B, T, E, 2H) tensors.
+        `pointers=False` scores the fixed symbols only (the pointers' logits
+        are -inf): at a verb's step the grammar leaves no pointer anyway."""
         c_obj = self.att_obj.forward(h, enc["obj"], enc["obj_proj"], enc["obj_mask"])  # (B, T, 2H)
         c_com = self.att_com.forward(h, enc["com"], enc["com_proj"], enc["com_mask"])  # (B, T, 2H)
         c = cov.clamp(max=self.cfg.max_count).long()  # (B, T, E, 2)
         reads = [h, c_obj, c_com]
-        rank = self._rank(enc["occ_pos"], cov[..., 1]) if self.cfg.order_rank else None  # (B, T, E)
+        rank = None
+        if self.cfg.order_rank and (pointers or self.att_ent is not None):
+            rank = self._rank(enc["occ_pos"], cov[..., 1])  # (B, T, E)
         if self.att_ent is not None:  # this one needs the keys themselves
             keys = enc["entries"].unsqueeze(1) + self.cov_subject(c[..., 0]) + self.cov_object(c[..., 1])
             if rank is not None:
@@ -365,6 +376,9 @@ class EpisodicNet(nn.Module):
             o = o + linear(self.waiting_out, feats.max(2).values)  # (B, T, 2H)
         if "table_named" in enc:
             o = o + enc["table_named"].unsqueeze(1)  # (B, T, 2H)
+        fixed = linear(self.fixed, o)  # (B, T, N_FIXED)
+        if not pointers:
+            return torch.cat([fixed, fixed.new_full((*fixed.shape[:-1], cov.size(-2)), float("-inf"))], dim=-1)
         q = linear(self.ptr_out, o)  # (B, T, 2H)
         ptr_logits = torch.bmm(q, enc["entries"].transpose(1, 2))  # (B, T, E)
         ptr_logits = ptr_logits + (q @ self.cov_subject.weight.t()).gather(2, c[..., 0])  # (B, T, E)
@@ -377,7 +391,7 @@ class EpisodicNet(nn.Module):
             per_occ = torch.einsum("btd,bekd->btek", q, occ)  # (B, T, E, K)
             ptr_logits = ptr_logits + per_occ.gather(3, nxt.unsqueeze(-1)).squeeze(-1)
         ptr_logits = ptr_logits.masked_fill(~enc["entry_mask"].unsqueeze(1), float("-inf"))
-        return torch.cat([linear(self.fixed, o), ptr_logits], dim=-1)
+        return torch.cat([fixed, ptr_logits], dim=-1)
 
     def _advance(self, enc: dict[str, Tensor], prev: Tensor, h: Tensor) -> Tensor:
         """The generator's new state (B, state_size) after previous symbols (B,)."""
@@ -388,10 +402,11 @@ class EpisodicNet(nn.Module):
         out: Tensor = self.cell(x, h)
         return out
 
-    def _step(self, enc: dict[str, Tensor], prev: Tensor, h: Tensor, cov: Tensor) -> tuple[Tensor, Tensor]:
+    def _step(self, enc: dict[str, Tensor], prev: Tensor, h: Tensor, cov: Tensor,
+              pointers: bool = True) -> tuple[Tensor, Tensor]:
         """One generator step: previous symbols (B,) -> logits (B, N_FIXED + E), new state."""
         state = self._advance(enc, prev, h)  # (B, state_size)
-        logits = self._readout(enc, state[:, : self.h2].unsqueeze(1), cov.unsqueeze(1)).squeeze(1)
+        logits = self._readout(enc, state[:, : self.h2].unsqueeze(1), cov.unsqueeze(1), pointers).squeeze(1)
         return logits, state
 
     def forward(self, batch: dict[str, Tensor], mode: str = "command") -> tuple[Tensor, Tensor | None]:
@@ -434,7 +449,7 @@ class EpisodicNet(nn.Module):
         h = enc["h0"]
         dev = h.device
         prev = torch.full((b,), EOS, dtype=torch.long, device=dev)
-        pos = torch.zeros(b, dtype=torch.long, device=dev)
+        pos = 0  # every row's place in its triple: all rows move through the triples in step
         subject = torch.zeros(b, dtype=torch.long, device=dev)
         verb = torch.zeros(b, dtype=torch.long, device=dev)
         cov = torch.zeros(*enc["entry_mask"].shape, 2, device=dev)
@@ -442,8 +457,8 @@ class EpisodicNet(nn.Module):
             for t in range(prefix.size(1)):
                 h = self._advance(enc, prev, h)  # teacher-forced: the scores are not needed
                 prev = prefix[:, t]
-                cov = self._count(cov, prev, torch.full_like(prev, t % 3))
-            pos = torch.full((b,), prefix.size(1) % 3, dtype=torch.long, device=dev)
+                cov = self._count(cov, prev, t % 3)
+            pos = prefix.size(1) % 3
         done = torch.zeros(b, dtype=torch.bool, device=dev)
         # only each example's first row is live at the start, or the beam would hold copies
         scores = torch.zeros(b // beam, beam, device=dev)
@@ -457,12 +472,12 @@ class EpisodicNet(nn.Module):
         for t in range(self.cfg.max_steps):
             # the object of a one-object verb is its subject: the grammar leaves one symbol, so greedy
             # decoding needs only the new state, not the step's scores
-            forced = beam == 1 and constrained and bool(((pos == 2) & one_object[verb.clamp(max=N_FIXED - 1)]).all())
+            forced = beam == 1 and constrained and pos == 2 and bool(one_object[verb.clamp(max=N_FIXED - 1)].all())
             if forced:
                 h = self._advance(enc, prev, h)
                 logits = None
             else:
-                logits, h = self._step(enc, prev, h, cov)
+                logits, h = self._step(enc, prev, h, cov, pointers=not (constrained and pos == 1))
                 if constrained:
                     logits = logits + grammar_mask(table, one_object, pos, subject, verb)
                 if typed:
@@ -482,25 +497,26 @@ class EpisodicNet(nn.Module):
                 top, idx = (scores.unsqueeze(-1) + logp).view(-1, beam * v).topk(beam, dim=-1)  # (B, k)
                 src = (idx // v + torch.arange(idx.size(0), device=dev).unsqueeze(-1) * beam).flatten()
                 nxt, scores = (idx % v).flatten(), top.flatten()
-                h, cov, pos, subject, verb, done = h[src], cov[src], pos[src], subject[src], verb[src], done[src]
+                h, cov, subject, verb, done = h[src], cov[src], subject[src], verb[src], done[src]
                 out = [o[src] for o in out]
                 out.append(nxt)
             steps = t + 1
-            subject = torch.where(pos == 0, nxt, subject)
-            verb = torch.where(pos == 1, nxt, verb)
+            if pos == 0:
+                subject = nxt
+            elif pos == 1:
+                verb = nxt
             done = done | (nxt == EOS)
             if beam > 1:  # a hypothesis of no probability (more rows than plans) is over, not decoded to the limit
                 done = done | scores.isneginf()
             if bool(done.all()):
                 break
-            if beam > 1 or bool((pos != 1).any()):  # a verb counts for no object
-                cov = self._count(cov, nxt, pos)
+            cov = self._count(cov, nxt, pos)
             prev, pos = nxt, (pos + 1) % 3
             if beam == 1 and int(done.sum()) * 4 >= done.numel():  # a quarter has ended: drop those rows
                 live = ~done
                 enc = {k: v[live] for k, v in enc.items()}
-                rows, h, cov, prev, pos, subject, verb, done = (
-                    x[live] for x in (rows, h, cov, prev, pos, subject, verb, done))
+                rows, h, cov, prev, subject, verb, done = (
+                    x[live] for x in (rows, h, cov, prev, subject, verb, done))
         if beam == 1:
             return res[:, :steps]
         return torch.stack(out, dim=1)[::beam]  # topk sorts: each example's first row is its best

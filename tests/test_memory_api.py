@@ -181,7 +181,7 @@ def test_locate_goes_to_a_place_or_back_to_the_subject_itself() -> None:
     enc = additive(typed_tables([names, names], len(names)), torch.device("cpu"))
     locate = torch.tensor([FIXED.index("locate")] * 2)
     subject = torch.tensor([N_FIXED + 0, N_FIXED + 1])  # the croissant, the water
-    mask = typed_mask(enc, torch.tensor([2, 2]), subject, locate)
+    mask = typed_mask(enc, 2, subject, locate)
     allowed = [[n for i, n in enumerate(names) if mask[r, N_FIXED + i] == 0] for r in range(2)]
     # the croissant goes back, onto the plate or into the grill; never to the water, which receives nothing
     assert allowed[0] == ["croissant", "grill", "white plate"] and allowed[1] == ["water", "grill", "white plate"]

@@ -414,6 +414,23 @@ def test_teacher_forcing_computes_what_decoding_steps_do(vocab: Vocab, cell: str
     assert torch.allclose(logits[finite], stepped[finite], atol=1e-4)
 
 
+def test_a_verbs_step_scores_the_fixed_symbols_as_the_whole_step_does(vocab: Vocab) -> None:
+    # decoding skips the pointers' scores where the grammar allows no pointer (a verb's place): the fixed
+    # symbols' scores, the ones the verb is picked from, must be the same as a full step's
+    torch.manual_seed(7)
+    net = EpisodicNet(MemoryConfig(vocab_size=len(vocab), max_steps=30, **ALL_FEATURES)).eval()
+    with torch.no_grad():
+        for p in net.parameters():
+            p.add_(0.1 * torch.randn_like(p))
+        batch = collate(vocab, [("water the yellow pot", OBJECTS, None)], net.cfg)
+        enc = net.encode(batch)
+        prev, cov = torch.tensor([N_FIXED + 3]), torch.zeros(1, 4, 2)
+        full, _ = net._step(enc, prev, enc["h0"], cov)
+        fixed_only, _ = net._step(enc, prev, enc["h0"], cov, pointers=False)
+    assert torch.equal(fixed_only[:, :N_FIXED], full[:, :N_FIXED])
+    assert bool(torch.isneginf(fixed_only[:, N_FIXED:]).all()) and bool(torch.isfinite(full[:, N_FIXED:]).all())
+
+
 def test_order_rank_follows_the_list_past_what_is_served(vocab: Vocab) -> None:
     # "same colour: list order" with a red square toy between two red arc toys: after the first red arc
     # toy the red square toy comes first, then the second red arc toy
