@@ -84,6 +84,15 @@ def _fits(name: str) -> tuple[tuple[bool, ...], tuple[bool, ...]]:
     return as_object, as_subject
 
 
+@cache
+def _fits_row(name: str) -> Tensor:
+    """`_fits` as a (2, V) tensor: as object, as subject."""
+    return torch.tensor(_fits(name), dtype=torch.bool)
+
+
+_NO_FIT = torch.zeros(2, len(VERB_IDS), dtype=torch.bool)  # a padding entry fits nothing
+
+
 def typed_tables(listed: Sequence[Sequence[str]], n_entries: int) -> dict[str, Tensor]:
     """Typed decoding's masks for a batch of distinct-object lists, from each
     verb's declared argument types (`core.language.Verb.subject_takes`,
@@ -95,13 +104,10 @@ def typed_tables(listed: Sequence[Sequence[str]], n_entries: int) -> dict[str, T
     verb's types: `typed_mask` adds the subject).  What each name fits is
     looked up once (`_fits`); the masks are built batch-wide."""
     b, n, verbs = len(listed), N_FIXED + n_entries, list(VERB_IDS)
-    as_object = torch.zeros(b, n_entries, len(verbs), dtype=torch.bool)
-    as_subject = torch.zeros_like(as_object)
-    for i, names in enumerate(listed):
-        if names:
-            rows = [_fits(x) for x in names]
-            as_object[i, :len(names)] = torch.tensor([o for o, _ in rows])
-            as_subject[i, :len(names)] = torch.tensor([s for _, s in rows])
+    # (B, E, 2, V), one stack of each name's memoised row: a tensor per list cost as much as collating
+    fits = torch.stack([r for names in listed for r in [*map(_fits_row, names), *[_NO_FIT] * (n_entries - len(names))]])
+    fits = fits.view(b, n_entries, 2, len(verbs))
+    as_object, as_subject = fits[:, :, 0], fits[:, :, 1]
     objects = torch.zeros(b, N_FIXED, n, dtype=torch.bool)
     objects[:, verbs, TABLE] = _TO_TABLE
     objects[:, verbs, N_FIXED:] = as_object.transpose(1, 2)

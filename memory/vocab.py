@@ -86,6 +86,19 @@ class Vocab:
         found = pairs[(command, name)] = _lexical_match(tokenize(command), tokenize(name), sim)
         return found
 
+    def name_tokens(self, name: str, buckets: int) -> tuple[list[int], list[list[int]]]:
+        """A listed name's word ids then `SEP`, and with `buckets` each word's
+        n-gram ids then none for `SEP` (else no n-grams); memoised per name,
+        since lists repeat the catalogue's names.  Callers copy, never edit."""
+        cache: dict[tuple[str, int], tuple[list[int], list[list[int]]]] = self.__dict__.setdefault("_name_cache", {})
+        found = cache.get((name, buckets))
+        if found is None:
+            if len(cache) >= MAX_MEMOISED:
+                cache.clear()
+            grams = [*(self.grams(name, buckets) or [[]]), []] if buckets else []
+            found = cache[(name, buckets)] = ([*(self.ids(name) or [UNK]), SEP], grams)
+        return found
+
     def grams(self, text: str, buckets: int) -> list[list[int]]:
         """Each word's n-gram ids, memoised per word (commands repeat words)."""
         cache: dict[tuple[str, int], list[int]] = self.__dict__.setdefault("_gram_cache", {})
@@ -210,20 +223,19 @@ def collate(vocab: Vocab, examples: Sequence[tuple[str, Sequence[str], Sequence[
     com_grams = [vocab.grams(c, buckets) if buckets else [] for c, _, _ in examples]
     objs, owners, occurrences, obj_grams = [], [], [], []
     for _, objects, _ in examples:
-        names = distinct(objects)
+        entry = {n: i for i, n in enumerate(dict.fromkeys(objects))}
         ids: list[int] = []
         owner: list[int] = []
         occurrence: list[int] = []  # per word: which occurrence of its name, 0 first
         seen: Counter[str] = Counter()
         grams: list[list[int]] = []
         for o in objects:
-            w = vocab.ids(o) or [UNK]
-            ids += [*w, SEP]
-            owner += [names.index(o)] * len(w) + [-1]
-            occurrence += [min(seen[o], max_count - 1)] * len(w) + [-1]
+            w, g = vocab.name_tokens(o, buckets)
+            ids += w
+            owner += [entry[o]] * (len(w) - 1) + [-1]
+            occurrence += [min(seen[o], max_count - 1)] * (len(w) - 1) + [-1]
             seen[o] += 1
-            if buckets:
-                grams += [*(vocab.grams(o, buckets) or [[]]), []]
+            grams += g
         objs.append(ids)
         owners.append(owner)
         occurrences.append(occurrence)
