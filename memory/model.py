@@ -121,11 +121,15 @@ class _Encoder(nn.Module):
         if self.kind == "sru":
             states, last = self.sru(x, lengths)
             return states, last
-        packed = pack_padded_sequence(x, lengths.cpu(), batch_first=True, enforce_sorted=False)
-        out, h = self.rnn(packed)
+        lengths = lengths.cpu()
+        if bool((lengths == x.size(1)).all()):  # no padding (one command, say): packing would only cost time
+            states, h = self.rnn(x)  # (B, T, 2H)
+        else:
+            packed = pack_padded_sequence(x, lengths, batch_first=True, enforce_sorted=False)
+            out, h = self.rnn(packed)
+            states, _ = pad_packed_sequence(out, batch_first=True, total_length=x.size(1))  # (B, T, 2H)
         if isinstance(h, tuple):  # LSTM: (h, c)
             h = h[0]
-        states, _ = pad_packed_sequence(out, batch_first=True, total_length=x.size(1))  # (B, T, 2H)
         return states, torch.cat([h[0], h[1]], dim=-1)  # (B, 2H)
 
 
@@ -264,7 +268,16 @@ class EpisodicNet(nn.Module):
             extra["table_named"] = self.table_match(level)  # (B, 2H)
         if self.cfg.waiting_max:
             extra["waiting_feats"] = torch.tanh(self.waiting_in(entries))  # (B, E, 2H)
+        if self.cfg.lexical_match or self.cfg.unserved_pool:  # what each object adds to a step while unserved
+            unserved = entries.new_zeros(entries.shape)
+            if self.cfg.lexical_match:
+                unserved = unserved + linear(self.unserved, named)
+            if self.cfg.unserved_pool:
+                unserved = unserved + linear(self.pool_unserved, entries)
+            extra["unserved"] = unserved  # (B, E, 2H)
         return {**extra,
+            # the pointer query's product with each key, folded into the keys: q.e = o.(e W) + b.e
+            "ptr_keys": torch.matmul(entries, self.ptr_out.weight), "ptr_bias": torch.matmul(entries, self.ptr_out.bias),
             "obj": obj_states, "obj_mask": batch["obj"] != 0, "obj_proj": self.att_obj.k(obj_states),
             "com": com_states, "com_mask": com_mask, "com_proj": self.att_com.k(com_states),
             "entries": entries, "entry_mask": batch["entry_mask"], "com_h": com_h, "named": named,
@@ -345,14 +358,26 @@ class EpisodicNet(nn.Module):
             hs.append(state[:, : self.h2])
         return torch.stack(hs, dim=1)
 
-    def _readout(self, enc: dict[str, Tensor], h: Tensor, cov: Tensor, pointers: bool = True) -> Tensor:
+    def _head(self) -> tuple[Tensor, Tensor]:
+        """The fixed symbols' output layer, stacked with the pointer query's
+        product with each coverage (and rank) embedding table T, folded
+        through the query's layer: q T' = o (T W)' + T b.  One product per
+        step then scores them all; made once per decoding (or batch)."""
+        w, b = self.ptr_out.weight, self.ptr_out.bias
+        tables = [self.cov_subject.weight, self.cov_object.weight, *([self.order.weight] if self.cfg.order_rank else [])]
+        return (torch.cat([self.fixed.weight, *(t @ w for t in tables)]),
+                torch.cat([self.fixed.bias, *(t @ b for t in tables)]))
+
+    def _readout(self, enc: dict[str, Tensor], h: Tensor, cov: Tensor, pointers: bool = True,
+                 head: tuple[Tensor, Tensor] | None = None) -> Tensor:
         """Logits (B, T, N_FIXED + E) from the generator's outputs (B, T, 2H)
         and the coverage before each step (B, T, E, 2).  An object's key is
         its encoding plus embeddings of its coverage (and rank); scoring
         each embedding table against the query once and gathering is the
         same sum as building every key, without (B, T, E, 2H) tensors.
         `pointers=False` scores the fixed symbols only (the pointers' logits
-        are -inf): at a verb's step the grammar leaves no pointer anyway."""
+        are -inf): at a verb's step the grammar leaves no pointer anyway.
+        `head`: `_head()`, when the caller made it already."""
         c_obj = self.att_obj.forward(h, enc["obj"], enc["obj_proj"], enc["obj_mask"])  # (B, T, 2H)
         c_com = self.att_com.forward(h, enc["com"], enc["com_proj"], enc["com_mask"])  # (B, T, 2H)
         c = cov.clamp(max=self.cfg.max_count).long()  # (B, T, E, 2)
@@ -367,25 +392,27 @@ class EpisodicNet(nn.Module):
             reads.append(self.att_ent(h, keys, self.att_ent.k(keys), enc["entry_mask"]))  # (B, T, 2H)
         o = torch.tanh(linear(self.out, self._dropped(torch.cat(reads, dim=-1))))  # (B, T, 2H)
         waiting = ((cov[..., 1] == 0) & enc["entry_mask"].unsqueeze(1)).to(o.dtype)  # (B, T, E)
-        if self.cfg.lexical_match:  # what the command named that no behaviour has served yet
-            o = o + linear(self.unserved, torch.bmm(waiting, enc["named"]))  # (B, T, 2H)
-        if self.cfg.unserved_pool:  # what is listed and not served yet
-            o = o + linear(self.pool_unserved, torch.bmm(waiting, enc["entries"]))  # (B, T, 2H)
+        if "unserved" in enc:  # what the command named (and what is listed) that no behaviour has served yet
+            o = o + torch.bmm(waiting, enc["unserved"])  # (B, T, 2H)
         if self.cfg.waiting_max:  # whether anything of a kind still waits: -1 where nothing does
             feats = enc["waiting_feats"].unsqueeze(1).masked_fill(waiting.unsqueeze(-1) == 0, -1.0)  # (B, T, E, 2H)
             o = o + linear(self.waiting_out, feats.max(2).values)  # (B, T, 2H)
         if "table_named" in enc:
             o = o + enc["table_named"].unsqueeze(1)  # (B, T, 2H)
-        fixed = linear(self.fixed, o)  # (B, T, N_FIXED)
+        # the fixed symbols' scores, then the pointer query against each coverage (and rank) embedding
+        tables = F.linear(o, *(head if head is not None else self._head()))  # (B, T, N_FIXED + 2 n [+ MAX_RANK + 2])
+        fixed = tables[..., :N_FIXED]
         if not pointers:
             return torch.cat([fixed, fixed.new_full((*fixed.shape[:-1], cov.size(-2)), float("-inf"))], dim=-1)
-        q = linear(self.ptr_out, o)  # (B, T, 2H)
-        ptr_logits = torch.bmm(q, enc["entries"].transpose(1, 2))  # (B, T, E)
-        ptr_logits = ptr_logits + (q @ self.cov_subject.weight.t()).gather(2, c[..., 0])  # (B, T, E)
-        ptr_logits = ptr_logits + (q @ self.cov_object.weight.t()).gather(2, c[..., 1])
+        n = self.cfg.max_count + 1
+        ptr_logits = torch.bmm(o, enc["ptr_keys"].transpose(1, 2)) + enc["ptr_bias"].unsqueeze(1)  # (B, T, E)
+        ptr_logits = ptr_logits + tables[..., N_FIXED:N_FIXED + n].gather(2, c[..., 0])  # (B, T, E)
+        ptr_logits = ptr_logits + tables[..., N_FIXED + n:N_FIXED + 2 * n].gather(2, c[..., 1])
         if rank is not None:
-            ptr_logits = ptr_logits + (q @ self.order.weight.t()).gather(2, rank)
-        if "occ" in enc:  # the occurrence the next grasp of this name takes (grasps count as objects); none left: 0
+            ptr_logits = ptr_logits + tables[..., N_FIXED + 2 * n:].gather(2, rank)
+        if "occ" in enc:
+            # the occurrence the next grasp of this name takes (grasps count as objects); none left: 0
+            q = linear(self.ptr_out, o)  # (B, T, 2H)
             occ = enc["occ"]  # (B, E, K, 2H)
             nxt = cov[..., 1].long().clamp(max=occ.size(2) - 1)  # (B, T, E)
             per_occ = torch.einsum("btd,bekd->btek", q, occ)  # (B, T, E, K)
@@ -402,11 +429,11 @@ class EpisodicNet(nn.Module):
         out: Tensor = self.cell(x, h)
         return out
 
-    def _step(self, enc: dict[str, Tensor], prev: Tensor, h: Tensor, cov: Tensor,
-              pointers: bool = True) -> tuple[Tensor, Tensor]:
+    def _step(self, enc: dict[str, Tensor], prev: Tensor, h: Tensor, cov: Tensor, pointers: bool = True,
+              head: tuple[Tensor, Tensor] | None = None) -> tuple[Tensor, Tensor]:
         """One generator step: previous symbols (B,) -> logits (B, N_FIXED + E), new state."""
         state = self._advance(enc, prev, h)  # (B, state_size)
-        logits = self._readout(enc, state[:, : self.h2].unsqueeze(1), cov.unsqueeze(1), pointers).squeeze(1)
+        logits = self._readout(enc, state[:, : self.h2].unsqueeze(1), cov.unsqueeze(1), pointers, head).squeeze(1)
         return logits, state
 
     def forward(self, batch: dict[str, Tensor], mode: str = "command") -> tuple[Tensor, Tensor | None]:
@@ -469,6 +496,7 @@ class EpisodicNet(nn.Module):
         res = torch.full((b, self.cfg.max_steps), EOS, dtype=torch.long, device=dev)
         rows, steps = torch.arange(b, device=dev), 0
         table, one_object = grammar_table(N_FIXED + enc["entry_mask"].size(1), dev)
+        head = self._head()
         for t in range(self.cfg.max_steps):
             # the object of a one-object verb is its subject: the grammar leaves one symbol, so greedy
             # decoding needs only the new state, not the step's scores
@@ -477,7 +505,7 @@ class EpisodicNet(nn.Module):
                 h = self._advance(enc, prev, h)
                 logits = None
             else:
-                logits, h = self._step(enc, prev, h, cov, pointers=not (constrained and pos == 1))
+                logits, h = self._step(enc, prev, h, cov, pointers=not (constrained and pos == 1), head=head)
                 if constrained:
                     logits = logits + grammar_mask(table, one_object, pos, subject, verb)
                 if typed:

@@ -414,6 +414,20 @@ def test_teacher_forcing_computes_what_decoding_steps_do(vocab: Vocab, cell: str
     assert torch.allclose(logits[finite], stepped[finite], atol=1e-4)
 
 
+@pytest.mark.parametrize("cell", ["gru", "lstm"])
+def test_an_encoder_reads_a_list_alone_as_it_does_in_a_padded_batch(vocab: Vocab, cell: str) -> None:
+    # a lone list (one command's) skips packing: its states must be the ones the same list gets in a batch
+    torch.manual_seed(8)
+    net = EpisodicNet(MemoryConfig(vocab_size=len(vocab), cell=cell)).eval()
+    batch = collate(vocab, [("water the yellow pot", OBJECTS, None), ("water it", OBJECTS[:1], None)], net.cfg)
+    alone = collate(vocab, [("water the yellow pot", OBJECTS, None)], net.cfg)
+    with torch.no_grad():
+        states, last = net.e_obj(net.words(batch["obj"], batch["obj_ng"]), batch["obj_len"])
+        a_states, a_last = net.e_obj(net.words(alone["obj"], alone["obj_ng"]), alone["obj_len"])
+    assert batch["obj_len"][0] == batch["obj"].size(1) > batch["obj_len"][1]
+    assert torch.allclose(states[:1], a_states, atol=1e-6) and torch.allclose(last[:1], a_last, atol=1e-6)
+
+
 def test_a_verbs_step_scores_the_fixed_symbols_as_the_whole_step_does(vocab: Vocab) -> None:
     # decoding skips the pointers' scores where the grammar allows no pointer (a verb's place): the fixed
     # symbols' scores, the ones the verb is picked from, must be the same as a full step's
