@@ -14,8 +14,9 @@ import numpy as np
 import torch
 
 from core.words import tokenize
+from memory.config import MemoryConfig
 from memory.errors import MemoryArgumentError, MemoryInputError
-from memory.model import CELLS, MemoryConfig
+from memory.model import CELLS
 from memory.vocab import SPECIAL
 
 

@@ -6,14 +6,16 @@ Phase 1 trains encoders and generator on (command, objects) -> plan with
 a one-cycle learning rate (warm up, then anneal to zero over `epochs`),
 keeping the best epoch by exact match on a validation slice of the training
 data (early stopping after `patience` epochs without gain).  Phase 2
-freezes them and trains E_hall on Eq. (4).  Phase 3 (`--user-epochs`)
-goes on training E_hall alone, now through the fixed generator on whole
-plans with user prefixes, so that what it hallucinates is what the
-generator needs to continue the user (Eq. (4) alone leaves it close to
-E_com's state but not close enough for exact continuations); command mode
-stays exactly as phase 1 left it.  `--user-tunes generator` tunes the
-generator instead, E_com batches taking turns; the paper swaps E_hall in
-after phase 2, and `eval` reports both.
+freezes them and trains E_hall on Eq. (4).  Phase 3 (`--user-epochs`,
+`memory/user_phase.py`) goes on training E_hall alone, now through the
+fixed generator on whole plans with user prefixes, so that what it
+hallucinates is what the generator needs to continue the user (Eq. (4)
+alone leaves it close to E_com's state but not close enough for exact
+continuations); command mode stays exactly as phase 1 left it.
+`--user-tunes generator` tunes the generator instead, E_com batches taking
+turns; the paper swaps E_hall in after phase 2, and `eval` reports both.
+Then the relevance stages (`memory/relevance.py`); `--user-rounds` repeats
+the user phase and user mode's stage, each on what the other became.
 """
 
 from __future__ import annotations
@@ -26,7 +28,6 @@ import random
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
-from itertools import zip_longest
 from pathlib import Path
 from typing import Any
 
@@ -37,17 +38,18 @@ from tqdm import tqdm
 
 from core.cli_types import OneLineParser, int_in, positive_float, seed_arg
 from core.errors import BehaviourError, clip
-from core.language import Behaviour, parse_sequence, split_parts
+from core.language import parse_sequence
 from core.paths import writable_file
 from memory import checkpoint
 from memory.checkpoint import CheckpointError
-from memory.dataset import another_drink, user_mode_pairs, write_splits
-from memory.model import EpisodicNet, MemoryConfig
-from memory.relevance import kept, train_relevance
+from memory.config import MemoryConfig
+from memory.dataset import write_splits
+from memory.model import EpisodicNet
+from memory.relevance import train_relevance
 from memory.resume import read_resume, rng_list, rng_state, state_path
-from memory.rules import Intent, plan_for
 from memory.scoring import Example, evaluate, user_examples
 from memory.splitfiles import DatasetError, dataset_folder, read_pairs
+from memory.user_phase import train_user, unspoken_pairs, unspoken_plan
 from memory.vocab import Vocab, collate
 
 #: Where training writes unless told: never over the shipped checkpoint
@@ -88,6 +90,8 @@ class TrainConfig:
     relevance_lr: float = 2e-3
     user_relevance: bool = True
     user_relevance_epochs: int = 24
+    #: rounds of the user phase and user mode's stage (`memory/user_phase.py`): the shipped checkpoint had 3
+    user_rounds: int = 1
     limit: int | None = None  # use only this many training pairs (CI's tiny run)
     val: int = 2000
     threads: int = 2
@@ -162,11 +166,16 @@ def train(cfg: TrainConfig, init: tuple[EpisodicNet, Vocab, dict[str, Any]] | No
             return {}
     net, vocab, _ = checkpoint.load(cfg.out)
     _train_hall(net, vocab, train_set, cfg, rng, start)
-    _train_user(net, vocab, train_set, cfg, rng, start)
-    cfg.history += train_relevance(net, vocab, train_set, cfg.relevance_epochs, cfg.relevance_lr, cfg.batch, rng, batches)
-    user_parts = user_examples([replace(e, plan=unspoken_plan(e)) for e in unspoken_pairs(train_set, cfg.seed)])
-    cfg.history += train_relevance(net, vocab, user_parts, cfg.user_relevance_epochs, cfg.relevance_lr, cfg.batch,
-                                   rng, batches, mode="hall")
+    unspoken = unspoken_pairs(train_set, cfg.seed)
+    user_parts = user_examples([replace(e, plan=unspoken_plan(e)) for e in unspoken])
+    for round_ in range(1, cfg.user_rounds + 1):  # E_hall on the lists user mode's stage cuts, then the stage again
+        rows = train_user(net, vocab, train_set, unspoken, cfg, rng, start, batches)
+        if round_ == 1:
+            rows += train_relevance(net, vocab, train_set, cfg.relevance_epochs, cfg.relevance_lr, cfg.batch, rng,
+                                    batches)
+        rows += train_relevance(net, vocab, user_parts, cfg.user_relevance_epochs, cfg.relevance_lr, cfg.batch,
+                                rng, batches, mode="hall")
+        cfg.history += [r | {"round": round_} if r.get("phase") in ("user", "user_relevance") else r for r in rows]
     metrics: dict[str, Any] = {"val": evaluate(net, vocab, val), "embeddings": "minilm" if cfg.pretrained else "trained",
                                "val_user": evaluate(net, vocab, user_examples(val), mode="hall"),
                                "history": cfg.history, "train_s": time.perf_counter() - start, "world_size": world}
@@ -324,100 +333,6 @@ def _train_hall(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: T
         p.requires_grad_(True)
 
 
-def unspoken_plan(e: Example) -> tuple[Behaviour, ...]:
-    """The plan a user who says nothing means: where the family's words only
-    choose objects (tidy: "the salt and the fanta"), the rules' plan with
-    nothing named at the place the user goes to (Experiment 2: the cereal and
-    the milk to the tray); elsewhere the pair's own plan."""
-    if e.family != "tidy" or not e.plan:
-        return e.plan
-    place = next((b.object for b in e.plan if b.verb == "move"), None)
-    return tuple(plan_for("tidy", e.objects, Intent(place=place)))
-
-
-def settled(e: Example) -> bool:
-    """Whether the objects tell what an unspoken intention means: where a
-    drink on request lists other drinks beside the one its command named,
-    only the command's words chose, and E_hall, which hears none, would
-    learn a guess (one that takes the pepper for the drink in Experiment 3)."""
-    return e.family != "drink on request" or not any(another_drink(o, e.plan) for o in e.objects)
-
-
-def unspoken_pairs(train_set: Sequence[Example], seed: int) -> list[Example]:
-    """What user mode trains on: the first half of the training pairs and a
-    tenth as many pairs of its own (`dataset.user_mode_pairs`, whose lists
-    serve E_hall only: command mode keeps the splits' tables), less those
-    whose objects do not settle an unspoken intention (`settled`)."""
-    extra = [Example(p.command, p.objects, p.plan, p.family) for p in user_mode_pairs(len(train_set) // 10, seed + 7)]
-    return [e for e in [*train_set[:len(train_set) // 2], *extra] if settled(e)]
-
-
-def as_user_mode_reads(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example]) -> list[Example]:
-    """Each list as user mode decodes it, the plan's first part the user's:
-    cut by the user-mode relevance stage where the network has one (an
-    untrained stage keeps every object), so that E_hall learns on the lists
-    it will be given."""
-    users = [Example(e.command, e.objects, (), e.family, tuple((split_parts(unspoken_plan(e)) or [()])[0]))
-             for e in examples]
-    cut = kept(net, vocab, users, mode="hall")
-    return [replace(e, objects=c.objects) for e, c in zip(examples, cut, strict=True)]
-
-
-def _train_user(net: EpisodicNet, vocab: Vocab, train_set: list[Example], cfg: TrainConfig,
-                rng: random.Random, start: float) -> None:
-    """With E_hall in E_com's place, whole plans (the user's part
-    teacher-forced like any prefix) of what an unspoken intention means
-    (`unspoken_plan`).  `user_tunes="hall"` trains E_hall alone through the
-    fixed generator, so command mode stays exactly as phase 1 left it;
-    "generator" tunes the generator instead, E_com batches taking turns."""
-    if cfg.user_epochs <= 0:
-        return
-    if cfg.user_tunes not in ("hall", "generator"):
-        raise ValueError(f"user_tunes: expected 'hall' or 'generator', got {cfg.user_tunes!r}")
-    if cfg.user_tunes == "hall":
-        tuned = [*net.e_hall.parameters(), *(net.hall_named_head.parameters() if net.cfg.hall_named else [])]
-    else:
-        tuned = [*net.cell.parameters(), *net.out.parameters(), *net.fixed.parameters(), *net.ptr_out.parameters(),
-                 *net.att_com.parameters(), *net.init.parameters(),
-                 *(net.att_ent.parameters() if net.att_ent is not None else [])]
-    for p in net.parameters():
-        p.requires_grad_(False)
-    for p in tuned:
-        p.requires_grad_(True)
-    opt = torch.optim.Adam(tuned, lr=cfg.user_lr)
-    half = len(train_set) // 2  # E_hall's share; with "generator", E_com batches take the rest
-    unspoken = as_user_mode_reads(net, vocab, unspoken_pairs(train_set, cfg.seed))
-    per_epoch = math.ceil(len(unspoken) / cfg.batch)
-    if cfg.user_tunes == "generator":
-        per_epoch += math.ceil((len(train_set) - half) / cfg.batch)
-    steps = cfg.user_epochs * per_epoch
-    # annealed to zero, as the main phase: a fine-tune that ends at full rate
-    # leaves the network where its last batches pushed it
-    sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda step: 0.5 * (1 + math.cos(math.pi * min(1.0, step / steps))))
-    for epoch in range(1, cfg.user_epochs + 1):
-        net.train()
-        total, n = 0.0, 0
-        hall = [("hall", c) for c in batches(unspoken, cfg.batch, rng)]
-        com = [("command", c) for c in batches(train_set[half:], cfg.batch, rng)] if cfg.user_tunes == "generator" else []
-        for mode, chunk in (s for pair in zip_longest(hall, com) for s in pair if s is not None):
-            batch = collate(vocab, [(e.command, e.objects, unspoken_plan(e) if mode == "hall" else e.plan)
-                                    for e in chunk], net.cfg)
-            _, loss = net(batch, mode=mode)
-            assert loss is not None
-            opt.zero_grad()
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(tuned, 1.0)
-            opt.step()
-            sched.step()
-            if mode == "hall":
-                total, n = total + loss.item() * len(chunk), n + len(chunk)
-        cfg.history.append({"epoch": epoch, "phase": "user", "train_loss_hall": total / n,
-                            "elapsed_s": time.perf_counter() - start})
-        print(f"user epoch {epoch}: loss with E_hall {total / n:.4f}", flush=True)
-    for p in net.parameters():
-        p.requires_grad_(True)
-
-
 def keep_freed_memory() -> bool:
     """Ask glibc to keep freed memory in the heap: a teacher-forced batch's
     temporaries are tens of MB, and by default each goes back to the kernel
@@ -468,6 +383,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--user-relevance", action=argparse.BooleanOptionalAction, default=TrainConfig.user_relevance,
                     help="a relevance stage before decoding long lists in user mode (default: on)")
     ap.add_argument("--user-relevance-epochs", type=int_in(0, 1000), default=TrainConfig.user_relevance_epochs)
+    ap.add_argument("--user-rounds", type=int_in(1, 100), default=TrainConfig.user_rounds,
+                    help="rounds of the user phase, each on the lists user mode's stage cut, then the stage again")
     ap.add_argument("--limit", type=int_in(1), default=None)
     ap.add_argument("--threads", type=int_in(1, 256), default=TrainConfig.threads,
                     help="torch threads (per process under torchrun); 1 where another job holds a core")
@@ -491,7 +408,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                       resume=args.resume, lr=args.lr, init=args.init, cell=args.cell,
                       pretrained=args.pretrained, user_lr=args.user_lr, user_tunes=args.user_tunes,
                       threads=args.threads, relevance_epochs=args.relevance_epochs,
-                      user_relevance_epochs=args.user_relevance_epochs,
+                      user_relevance_epochs=args.user_relevance_epochs, user_rounds=args.user_rounds,
                       **{k: getattr(args, k) for k in MODEL_FEATURES})
     keep_freed_memory()
     torch.set_num_threads(max(1, cfg.threads // int(os.environ.get("WORLD_SIZE", "1"))))  # the process's, so here

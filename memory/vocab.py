@@ -23,8 +23,9 @@ from core.catalogue import catalogue
 from core.errors import BehaviourError
 from core.language import MEMORY_VERBS, Behaviour
 from core.words import tokenize
+from memory.config import MemoryConfig
 from memory.grammar import BUTTON, EOS, N_FIXED, TABLE
-from memory.model import NO_MODIFIER, NO_POSITION, MemoryConfig
+from memory.model import NO_MODIFIER, NO_POSITION
 
 PAD, UNK, SEP = 0, 1, 2
 #: (command, name) lexical matches kept at most: the training split's 190,594 pairs fit

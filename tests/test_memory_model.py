@@ -12,11 +12,13 @@ import torch
 from core.language import parse_sequence
 from memory import checkpoint
 from memory.checkpoint import CheckpointError
+from memory.config import MemoryConfig
 from memory.dataset import write_splits
 from memory.grammar import EOS, N_FIXED
-from memory.model import MAX_RANK, NO_POSITION, EpisodicNet, MemoryConfig
+from memory.model import MAX_RANK, NO_POSITION, EpisodicNet
 from memory.scoring import Example, evaluate, predict, token_f1
-from memory.train import TrainConfig, _train_user, load_examples, train
+from memory.train import TrainConfig, batches, load_examples, train
+from memory.user_phase import train_user, unspoken_pairs
 from memory.vocab import NO_MODIFIER, Vocab, collate, plan_symbols, symbols_to_plan
 
 OBJECTS = ("green pot", "yellow pot", "big pot", "red sprinkler")
@@ -114,11 +116,26 @@ def test_the_user_phase_leaves_command_mode_as_it_was(tmp_path: Path) -> None:
     batch = collate(vocab, [("water the yellow pot", OBJECTS, PLAN), ("make me a cereal", OBJECTS, PLAN)], net.cfg)
     before, _ = net.eval()(batch)
     hall_before = [t.detach().clone() for t in net.e_hall.parameters()]
-    _train_user(net, vocab, load_examples(cfg.data / "train.tsv"), replace(cfg, user_epochs=1), random.Random(0), 0.0)
+    pairs = load_examples(cfg.data / "train.tsv")
+    rows = train_user(net, vocab, pairs, unspoken_pairs(pairs, 0), replace(cfg, user_epochs=1), random.Random(0), 0.0,
+                      batches)
+    assert [r["phase"] for r in rows] == ["user"]
     after, _ = net.eval()(batch)
     assert torch.equal(before, after)
     assert any(not torch.equal(a, b) for a, b in zip(hall_before, net.e_hall.parameters(), strict=True))
     assert all(t.requires_grad for t in net.parameters())  # the next phase or a fine-tune can train them all
+
+
+@pytest.mark.slow
+def test_user_rounds_train_the_user_phase_and_its_stage_in_turn(tmp_path: Path) -> None:
+    # the shipped recipe in one command: each round trains E_hall on the lists user mode's stage cut last,
+    # then the stage on E_hall as it became
+    write_splits(tmp_path / "data", seed=6, size=400, held_out_size=20)
+    cfg = TrainConfig(data=tmp_path / "data", out=tmp_path / "t.pt", epochs=1, hall_epochs=0, user_epochs=1,
+                      relevance_epochs=1, user_relevance_epochs=1, user_rounds=2, batch=32, val=40)
+    metrics = train(cfg)
+    after_main = [(h["phase"], h.get("round")) for h in metrics["history"] if h["phase"] != "main"]
+    assert after_main == [("user", 1), ("relevance", None), ("user_relevance", 1), ("user", 2), ("user_relevance", 2)]
 
 
 @pytest.mark.slow
@@ -490,7 +507,7 @@ def test_every_step_hears_whether_the_command_named_the_table(vocab: Vocab) -> N
 
 
 def test_user_phase_leaves_out_requests_only_a_command_could_settle() -> None:
-    from memory.train import settled
+    from memory.user_phase import settled
 
     plan = tuple(parse_sequence("cup grasp cup cup move table cup locate table cup release cup coke grasp coke "
                                 "coke pour cup coke locate coke coke release coke", ("cup", "coke")))
