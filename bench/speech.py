@@ -126,7 +126,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 times.append(time.perf_counter() - t)
                 heard.append(hyps[0])
                 if agree:
-                    agreed_heard.append(agreed(hyps, memory_reader(mem, cmds[i][1])(hyps)))
+                    reader = memory_reader(mem, cmds[i][1])
+                    agreed_heard.append(agreed(hyps, reader(hyps), reader.objects))
                     agreed_times.append(time.perf_counter() - t)
             for name, said, took in ((setup, heard, times), (f"{setup} agreed", agreed_heard, agreed_times)):
                 if said:

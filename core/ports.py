@@ -11,7 +11,7 @@ PyBullet, OMPL or torch, and another robot can be plugged in.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from pathlib import Path
@@ -262,10 +262,18 @@ class BatchMemoryPort(MemoryPort, Protocol):
     def from_commands(self, pairs: Sequence[tuple[str, Sequence[str]]]) -> list[list[Behaviour]]: ...
 
 
-#: What the memory makes of each of several transcripts (a plan each, in
-#: order; empty for one it cannot read): a recognizer given one keeps the
-#: hypothesis whose plan the most of its hypotheses agree on.
-Reader = Callable[[Sequence[str]], Sequence[Sequence[Behaviour]]]
+class Reader(Protocol):
+    """What the memory makes of each of several transcripts on the table at
+    hand (a plan each, in order; empty for one it cannot read): a
+    recognizer given one keeps the hypothesis that names the most of
+    `objects` and whose plan the most of its hypotheses agree on
+    (`core.hearing.agreed`)."""
+
+    @property
+    def objects(self) -> Sequence[str]:
+        """The objects in view, the table the transcripts are read on."""
+
+    def __call__(self, transcripts: Sequence[str]) -> Sequence[Sequence[Behaviour]]: ...
 
 
 @runtime_checkable

@@ -281,13 +281,14 @@ class Recognizer:
         `audio`: a WAV file (see `core.audio`: other rates and stereo are
         converted), its `Wav`, or raw 16 kHz mono 16-bit little-endian PCM.
         `reader`: what the memory makes of a transcript on the table at hand
-        (`core.hearing.memory_reader`); with one, the transcript is the best of the
-        decoder's `NBEST` hypotheses whose plan the most of them agree on
-        (`agreed`), rather than its single best.  Raises
+        (`core.hearing.memory_reader`); with one, the transcript is the one of
+        the decoder's `NBEST` hypotheses that names the most of the table
+        and whose plan the most of them agree on (`agreed`), rather than its
+        single best.  Raises
         `core.audio.AudioError` for bad audio, `SpeechError` when
         recognition cannot run."""
         heard = self.hypotheses(audio, NBEST if reader is not None else 1)
-        return heard[0] if reader is None else agreed(heard, reader(heard))
+        return heard[0] if reader is None else agreed(heard, reader(heard), reader.objects)
 
     def hypotheses(self, audio: str | Path | bytes | Wav, n: int = NBEST) -> list[str]:
         """Up to `n` distinct transcripts, the decoder's best first, then its

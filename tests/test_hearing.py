@@ -23,6 +23,19 @@ def test_the_plan_most_hearings_share_wins_with_its_first_hearing() -> None:
     assert agreed(hearings, [[], A, B, B]) == "water the big pot"
 
 
+def test_a_hearing_that_names_what_is_in_view_wins_over_the_majority() -> None:
+    # "fanta" misheard as "and the" leaves a drink request naming nothing in view: the memory guesses a drink
+    soda = [Behaviour("soda", "grasp", "soda"), Behaviour("soda", "pour", "red bottle")]
+    fanta = [Behaviour("fanta", "grasp", "fanta"), Behaviour("fanta", "pour", "red bottle")]
+    hearings = ["hand me some and the", "hand me some and to", "hand me some fanta", "hand me a fanta please"]
+    objects = ["soda", "fanta", "red bottle"]
+    assert agreed(hearings, [soda, soda, fanta, fanta], objects) == "hand me some fanta"
+    assert agreed(hearings, [soda, soda, fanta, []], objects) == "hand me some fanta"  # one such hearing is enough
+    assert agreed(hearings, [soda, soda, fanta, fanta]) == "hand me some and the"  # no table: the majority, first
+    # a name's words count once each, and only in hearings the memory reads
+    assert agreed(["water the red red pot", "water the red pot"], [[], A], ["red pot"]) == "water the red pot"
+
+
 def test_hearings_the_memory_cannot_read_do_not_vote() -> None:
     assert agreed(["the all", "water the pot"], [[], []]) == "the all"  # nothing read: the best hearing
     assert agreed(["the all", "water the pot"], [[], A]) == "water the pot"
@@ -54,6 +67,7 @@ class _Memory:
 def test_the_reader_asks_the_memory_with_the_table_and_reads_a_refusal_as_no_plan() -> None:
     memory = _Memory()
     read = memory_reader(memory, ["red sprinkler", "brown pot"])
+    assert read.objects == ("red sprinkler", "brown pot")
     assert read(["water the brown pot", "a long one", "hello"]) == [A, [], []]
     assert memory.asked == [(c, ("red sprinkler", "brown pot")) for c in ("water the brown pot", "a long one", "hello")]
 
