@@ -105,8 +105,8 @@ def typed_tables(listed: Sequence[Sequence[str]], n_entries: int) -> dict[str, T
     looked up once (`_fits`); the masks are built batch-wide."""
     b, n, verbs = len(listed), N_FIXED + n_entries, list(VERB_IDS)
     # (B, E, 2, V), one stack of each name's memoised row: a tensor per list cost as much as collating
-    fits = torch.stack([r for names in listed for r in [*map(_fits_row, names), *[_NO_FIT] * (n_entries - len(names))]])
-    fits = fits.view(b, n_entries, 2, len(verbs))
+    rows = [r for names in listed for r in [*map(_fits_row, names), *[_NO_FIT] * (n_entries - len(names))]]
+    fits = (torch.stack(rows) if rows else _NO_FIT.new_zeros(0, 2, len(verbs))).view(b, n_entries, 2, len(verbs))
     as_object, as_subject = fits[:, :, 0], fits[:, :, 1]
     objects = torch.zeros(b, N_FIXED, n, dtype=torch.bool)
     objects[:, verbs, TABLE] = _TO_TABLE

@@ -172,6 +172,13 @@ def test_typed_decoding_masks_come_from_the_verbs_declared_argument_types() -> N
     assert objects[verb["move"], TABLE] and not objects[verb["pour"], TABLE]
 
 
+def test_typed_tables_of_empty_lists_start_a_triple_only_with_the_button() -> None:
+    from memory.grammar import BUTTON, EOS, typed_tables
+
+    subject = typed_tables([[], []], 0)["typed_subject"]
+    assert subject.shape[0] == 2 and [[i for i, ok in enumerate(row) if ok] for row in subject] == [[EOS, BUTTON]] * 2
+
+
 def test_locate_goes_to_a_place_or_back_to_the_subject_itself() -> None:
     import torch
 
