@@ -159,8 +159,11 @@ class EpisodicNet(nn.Module):
         x: Tensor = self.drop(self.words(batch["obj"], batch.get("obj_ng")))
         return x
 
-    def encode(self, batch: dict[str, Tensor], mode: str = "command") -> dict[str, Tensor]:
-        """mode: "command" (E_com), "hall" (E_hall instead of E_com), "zero" (no E_com)."""
+    def encode_objects(self, batch: dict[str, Tensor], mode: str = "command") -> dict[str, Tensor]:
+        """The encoders' part of `encode`: each distinct object's encoding
+        (`entries`, with how the command names it, `named`), the encoders'
+        states and last states, and the list's word vectors (`obj_words`),
+        what the relevance stage reads before anything is decoded."""
         obj_words = self._obj_words(batch)
         obj_states, obj_h = self.e_obj(obj_words, batch["obj_len"])
         if mode == "command":
@@ -188,6 +191,14 @@ class EpisodicNet(nn.Module):
         if mode == "hall" and self.cfg.hall_named:  # how E_hall imagines a command would name each object
             named = named + self.hall_named_head(torch.bmm(pool, com_states))  # (B, E, 2H)
         entries = entries + named
+        return {"obj_words": obj_words, "obj": obj_states, "obj_h": obj_h, "com": com_states, "com_h": com_h,
+                "com_mask": com_mask, "entries": entries, "named": named}
+
+    def encode(self, batch: dict[str, Tensor], mode: str = "command") -> dict[str, Tensor]:
+        """mode: "command" (E_com), "hall" (E_hall instead of E_com), "zero" (no E_com)."""
+        enc = self.encode_objects(batch, mode)
+        obj_states, obj_h, com_states, com_h = enc["obj"], enc["obj_h"], enc["com"], enc["com_h"]
+        entries, named = enc["entries"], enc["named"]
         extra = {}
         if self.cfg.occurrence_keys:
             occ = batch["occ_pool"]  # (B, E, K, W) mean-pooling of each occurrence's words, then none
@@ -211,7 +222,7 @@ class EpisodicNet(nn.Module):
             # the pointer query's product with each key, folded into the keys: q.e = o.(e W) + b.e
             "ptr_keys": torch.matmul(entries, self.ptr_out.weight), "ptr_bias": torch.matmul(entries, self.ptr_out.bias),
             "obj": obj_states, "obj_mask": batch["obj"] != 0, "obj_proj": self.att_obj.k(obj_states),
-            "com": com_states, "com_mask": com_mask, "com_proj": self.att_com.k(com_states),
+            "com": com_states, "com_mask": enc["com_mask"], "com_proj": self.att_com.k(com_states),
             "entries": entries, "entry_mask": batch["entry_mask"], "com_h": com_h, "named": named,
             # (B, N_FIXED + E, emb): what each output symbol feeds the generator next, an object its encoding
             "inputs": torch.cat([self.sym.weight.expand(entries.size(0), -1, -1), self.ptr_in(entries)], dim=1),

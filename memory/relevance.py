@@ -86,8 +86,8 @@ def _inputs(net: EpisodicNet, vocab: Vocab, chunk: Sequence[Example], mode: str)
     if was:  # `eval()` and `train()` walk every module: each call costs a long list's decoding a millisecond
         net.eval()
     with torch.no_grad():
-        enc = net.encode(b, mode)
-        words = torch.bmm(b["pool"], net.words(b["obj"], b.get("obj_ng")))  # (B, E, emb)
+        enc = net.encode_objects(b, mode)  # eval: its word vectors are `net.words` with no dropout
+        words = torch.bmm(b["pool"], enc["obj_words"])  # (B, E, emb)
     if was:
         net.train()
     mask = b["entry_mask"]
