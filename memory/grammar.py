@@ -75,19 +75,14 @@ _BUTTON_ONLY = torch.tensor([v.subject_takes == ("button",) for v in _VERBS])
 
 
 @cache
-def _fits(name: str) -> tuple[tuple[bool, ...], tuple[bool, ...]]:
-    """Per verb symbol: whether `name` may be its object, and its subject
-    (a one-object verb's object is its subject: False here)."""
+def _fits(name: str) -> Tensor:
+    """(2, V) over the verb symbols: whether `name` may be each one's object
+    (row 0), and its subject (row 1); a one-object verb's object is its
+    subject: False here.  Memoised: stacked, never written."""
     a = entry_affordances(name)
-    as_object = tuple(not v.one_object and _takes(tuple(k for k in v.object_takes if k != "self"), a) for v in _VERBS)
-    as_subject = tuple(v.subject_takes != ("button",) and _takes(v.subject_takes, a) for v in _VERBS)
-    return as_object, as_subject
-
-
-@cache
-def _fits_row(name: str) -> Tensor:
-    """`_fits` as a (2, V) tensor: as object, as subject."""
-    return torch.tensor(_fits(name), dtype=torch.bool)
+    as_object = [not v.one_object and _takes(tuple(k for k in v.object_takes if k != "self"), a) for v in _VERBS]
+    as_subject = [v.subject_takes != ("button",) and _takes(v.subject_takes, a) for v in _VERBS]
+    return torch.tensor([as_object, as_subject], dtype=torch.bool)
 
 
 _NO_FIT = torch.zeros(2, len(VERB_IDS), dtype=torch.bool)  # a padding entry fits nothing
@@ -104,8 +99,8 @@ def typed_tables(listed: Sequence[Sequence[str]], n_entries: int) -> dict[str, T
     verb's types: `typed_mask` adds the subject).  What each name fits is
     looked up once (`_fits`); the masks are built batch-wide."""
     b, n, verbs = len(listed), N_FIXED + n_entries, list(VERB_IDS)
-    # (B, E, 2, V), one stack of each name's memoised row: a tensor per list cost as much as collating
-    rows = [r for names in listed for r in [*map(_fits_row, names), *[_NO_FIT] * (n_entries - len(names))]]
+    # (B, E, 2, V), one stack of each name's memoised rows: a tensor per list cost as much as collating
+    rows = [r for names in listed for r in [*map(_fits, names), *[_NO_FIT] * (n_entries - len(names))]]
     fits = (torch.stack(rows) if rows else _NO_FIT.new_zeros(0, 2, len(verbs))).view(b, n_entries, 2, len(verbs))
     as_object, as_subject = fits[:, :, 0], fits[:, :, 1]
     objects = torch.zeros(b, N_FIXED, n, dtype=torch.bool)
