@@ -196,7 +196,8 @@ class ScenarioRunner:
         self.robot.settle()
         in_flight = self.ctx.worker.pending > 0 or self._planning()
         t0 = time.perf_counter()
-        self.tree.tick()
+        with self.robot.foreground.hold():
+            self.tree.tick()
         self._tick_s.append((time.perf_counter() - t0, in_flight))
         self.perceive.see(self.robot.step())
         if self.video is not None:

@@ -10,10 +10,12 @@ due by now (the tick itself never waits).
 
 from __future__ import annotations
 
+import threading
 import time
 from collections import defaultdict
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from concurrent.futures import Future, ThreadPoolExecutor
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, Generic, TypeVar
 
@@ -30,6 +32,47 @@ T = TypeVar("T")
 #: executive's defaults; the robot's motion planner has its own).
 LATENCY_S: Mapping[str, float] = {"memory": 0.3, "internal simulation": 0.2, "repair": 0.4}
 DEFAULT_LATENCY_S = 0.2
+
+
+class Foreground:
+    """The control loop's priority over its workers.
+
+    Python runs one thread at a time, and a worker busy with an arm plan or
+    a geometric check takes turns with the loop every switch interval, so
+    a tick with a job in flight took two to four times its own CPU time.
+    While the loop holds the foreground (`hold()`, around a tick), worker
+    code that reaches a yield point (`give_way()`: each collision check and
+    inverse-kinematics solve of the planning copy) waits, then goes on.
+    Only wall time changes: results still appear at their sim-time
+    latencies.  The wait is bounded (`MAX_WAIT_S`), so a loop that waits
+    for a worker inside a tick is slowed, never deadlocked.
+    """
+
+    MAX_WAIT_S = 0.05
+
+    def __init__(self) -> None:
+        self._free = threading.Event()
+        self._free.set()
+        #: Yield points at which a worker waited (for the benchmarks).
+        self.waits = 0
+
+    @contextmanager
+    def hold(self) -> Iterator[None]:
+        self._free.clear()
+        try:
+            yield
+        finally:
+            self._free.set()
+
+    def give_way(self) -> None:
+        """A worker's yield point: returns at once unless the loop holds the foreground."""
+        if not self._free.is_set():
+            self.waits += 1
+            self._free.wait(self.MAX_WAIT_S)
+
+
+def no_wait() -> None:
+    """The yield point of code that no control loop shares a process with."""
 
 
 @dataclass

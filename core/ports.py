@@ -19,6 +19,7 @@ from typing import Any, Protocol, runtime_checkable
 
 from core.actions import GroundAction
 from core.faults import Fault
+from core.jobs import Foreground
 from core.language import Behaviour
 from core.reasons import Reason
 from core.world import Hand, World
@@ -201,6 +202,11 @@ class SimulationPort(RobotPort, Protocol):
 
     def settle(self) -> None:
         """Wait for background work due by now (motion plans), between ticks."""
+
+    @property
+    def foreground(self) -> Foreground:
+        """What the runner holds around each tick: the robot's background
+        work gives way to it."""
 
     @property
     def user_busy(self) -> bool: ...

@@ -9,12 +9,14 @@ of the world that owns the body: there is no global client.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 import pybullet as p
 import pybullet_data
 
+from core.jobs import no_wait
 from core.world import HANDS, Hand
 
 ARM_JOINTS = tuple(range(7))
@@ -67,6 +69,9 @@ class Robot:
     tilt: float = 0.6
     gaze_target: tuple[float, float, float] | None = None
     finger_width: dict[Hand, float] = field(default_factory=lambda: {"left": 0.08, "right": 0.08})
+    #: Called at each collision check and IK solve: a planning copy's worker
+    #: gives way there to the control loop's tick (`core.jobs.Foreground`).
+    give_way: Callable[[], None] = no_wait
 
     @classmethod
     def build(cls, client: int, pose: tuple[float, float, float]) -> Robot:

@@ -13,6 +13,7 @@ import numpy as np
 
 from core.actions import GroundAction
 from core.faults import Fault
+from core.jobs import Foreground
 from core.language import Behaviour
 from core.ports import ExecStatus, SimulatorPort
 from core.reasons import Reason, ReasonKind
@@ -67,6 +68,9 @@ class RobotController:
         self.planning.scene.base_chosen = self.live.base_chosen
         self.planning.scene.grasp_chosen = self.live.grasp_chosen
         self.planning.scene.keep_clear = self.live.keep_clear
+        #: The tick holds it; the planning copy's worker gives way to it.
+        self.foreground = Foreground()
+        self.planning.scene.robot.give_way = self.foreground.give_way
         self.perception = Perception(self.live)
         self.perception.look_around()
         self.user = SimulatedUser(self.live, user_table)

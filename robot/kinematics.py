@@ -62,6 +62,7 @@ def _solve(robot: Robot, hand: Hand, pos: tuple[float, ...] | np.ndarray, orn: t
     """PyBullet's solve from the arm's current joints, clipped to the joint
     limits and left on the arm: the joints, and how far (metres) and how
     turned (radians) the hand is from (pos, orn) there."""
+    robot.give_way()
     arm = robot.arms[hand]
     c = robot.client
     if rest is not None:

@@ -152,7 +152,10 @@ def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
     def label(body: int) -> str:
         return names.get(body, labels.get(body, "itself" if body == arm.body else "the table"))
 
+    give_way = scene.robot.give_way
+
     def collision_fn(q: np.ndarray) -> bool:
+        give_way()
         counter.checks += 1
         p.resetJointStatesMultiDof(arm.body, ARM_JOINTS, [[float(v)] for v in q], physicsClientId=c)
         if held is not None:

@@ -609,6 +609,23 @@ def test_the_perceived_world_is_read_again_only_when_something_moved() -> None:
         assert moved == read_world(c.live, c.perception.known()) != first
 
 
+def test_the_planning_worker_gives_way_at_each_collision_check_while_the_tick_holds_the_foreground() -> None:
+    from robot.primitive_planning import Planned
+
+    for c in controller(example("obstruction")[0]):
+        def job(scene: Scene) -> Planned:
+            check = get_collision_fn(scene, "left")
+            for _ in range(5):
+                check(scene.robot.q("left"))
+            return Planned([])
+
+        c.planning.run_now(c.snapshot(), job)
+        assert c.foreground.waits == 0
+        with c.foreground.hold():
+            c.planning.run_now(c.snapshot(), job)
+        assert c.foreground.waits == 5
+
+
 def test_what_the_hand_let_go_is_known_where_it_was_put_until_it_moves() -> None:
     """The robot knows where it set something down even where the head
     camera cannot see it (a far corner the arm at rest hides: random layout
