@@ -21,6 +21,12 @@ FINE_TOL = 0.001
 #: ... and one turned further than this (radians; 0.05 tilts 10 cm long fingers by 5 mm).
 FINE_ORN_TOL = 0.02
 ORN_TOL = 0.12  # radians
+#: How far the grasp target can get from the shoulder (the panda_link1
+#: frame, where joints 1 and 2's axes meet), whatever the joints: from
+#: there the chain is three pieces of fixed length (panda.urdf: 0.316 and
+#: 0.0825 m to joint 4, 0.0825 and 0.384 m to the wrist, 0.088 and
+#: 0.107 + 0.105 m to the grasp target, each pair at right angles).
+REACH = math.hypot(0.316, 0.0825) + math.hypot(0.0825, 0.384) + math.hypot(0.088, 0.212)
 
 
 def side_grasp_orn(yaw: float = 0.0, roll: float = 0.0) -> tuple[float, ...]:
@@ -45,7 +51,11 @@ def _ik(robot: Robot, hand: Hand, pos: tuple[float, ...] | np.ndarray, orn: tupl
     """One damped-least-squares solve from the arm's current joints, checked
     by forward kinematics.  With `rest`, PyBullet's null-space variant pulls
     towards it (nicer poses, but it stalls in front of the shoulder); without,
-    the plain solver."""
+    the plain solver.  A target beyond `REACH` is answered without a solve:
+    no joints put the hand within `POS_TOL` of it (half of the geometric
+    check's solves, each about 1.5 ms of 200 iterations)."""
+    if beyond_reach(robot, hand, pos):
+        return None
     q, err, turn = _solve(robot, hand, pos, orn, rest, iterations)
     if err > POS_TOL or turn > ORN_TOL:
         return None
@@ -55,6 +65,12 @@ def _ik(robot: Robot, hand: Hand, pos: tuple[float, ...] | np.ndarray, orn: tupl
             return q_fine
         robot.set_q(hand, q)
     return q
+
+
+def beyond_reach(robot: Robot, hand: Hand, pos: tuple[float, ...] | np.ndarray) -> bool:
+    """True when no joints bring `hand` within `POS_TOL` of `pos`."""
+    shoulder = p.getLinkState(robot.arms[hand].body, 0, computeForwardKinematics=True, physicsClientId=robot.client)[4]
+    return math.dist(shoulder, tuple(pos)) > REACH + POS_TOL
 
 
 def _solve(robot: Robot, hand: Hand, pos: tuple[float, ...] | np.ndarray, orn: tuple[float, ...] | np.ndarray,

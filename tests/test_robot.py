@@ -320,6 +320,27 @@ def test_motion_query_from_a_start_in_collision_returns_a_reason() -> None:
         s.close()
 
 
+def test_no_arm_pose_takes_the_hand_beyond_its_reach_and_some_come_close() -> None:
+    import pybullet as pb
+
+    from robot.kinematics import REACH, beyond_reach
+
+    scene = Scene(example("obstruction")[0], planning=True)
+    try:
+        robot, rng, far = scene.robot, np.random.default_rng(0), 0.0
+        for hand, arm in robot.arms.items():
+            shoulder = pb.getLinkState(arm.body, 0, computeForwardKinematics=True, physicsClientId=robot.client)[4]
+            for _ in range(2000):
+                robot.set_q(hand, rng.uniform(arm.lower, arm.upper))
+                far = max(far, float(np.linalg.norm(robot.ee_pose(hand)[0] - np.asarray(shoulder))))
+            ahead = np.asarray(shoulder) + np.array([REACH + 0.02, 0.0, 0.0])
+            assert beyond_reach(robot, hand, ahead) and solve_ik(robot, hand, ahead, robot.ee_pose(hand)[1]) is None
+            assert not beyond_reach(robot, hand, np.asarray(shoulder) + np.array([0.5, 0.0, 0.0]))
+        assert REACH - 0.1 < far <= REACH
+    finally:
+        scene.close()
+
+
 def test_an_arm_pose_puts_the_hand_within_a_millimetre_or_two() -> None:
     """A side grasp leaves 5 mm between each finger and a carton; the pose
     IK accepts may be 1 cm off (PyBullet's null-space solver stalls short
