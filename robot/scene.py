@@ -96,6 +96,8 @@ class Scene:
         except Exception:
             self.close()
             raise
+        if planning:
+            self._robot_contacts_only(self.world_bodies())
 
     # -- building ------------------------------------------------------------
     def _build(self, world: World) -> None:
@@ -132,6 +134,20 @@ class Scene:
         self._check_overlaps(world)
         for _ in range(30):  # let things settle
             p.stepSimulation(physicsClientId=c)
+
+    def world_bodies(self) -> list[int]:
+        """The floor, the tables, the objects and the buttons: all but the robot."""
+        return [self.floor, *(t.body for t in self.tables.values()), *self.bodies.values(), *self.buttons.values()]
+
+    def _robot_contacts_only(self, bodies: list[int]) -> None:
+        """A planning copy never steps, and its checks read only contacts with
+        the robot (`getContactPoints(bodyA=an arm or the base)`; closest points
+        ignore the filter): contacts between two of its other bodies were a
+        fifth of each collision check's time for nothing."""
+        for b in bodies:
+            for other in self.world_bodies():
+                if other != b:
+                    p.setCollisionFilterPair(b, other, -1, -1, 0, physicsClientId=self.client)
 
     def _check_overlaps(self, world: World) -> None:
         """Two objects placed into each other would fly apart at the first step."""
@@ -479,6 +495,8 @@ class Scene:
         shape = self.shapes[obj.name] = shape_of(obj.name, obj.category)
         self.attrs[obj.name] = Attrs(obj.category, origin_table=origin_table, origin_xy=(pos[0], pos[1]))
         self._spawn(obj, shape, pos)
+        if self.planning:
+            self._robot_contacts_only([self.bodies[obj.name], *([self.buttons[obj.name]] if obj.name in self.buttons else [])])
 
     def remove(self, name: str) -> None:
         self._positions.pop(name, None)

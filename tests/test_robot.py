@@ -320,6 +320,24 @@ def test_motion_query_from_a_start_in_collision_returns_a_reason() -> None:
         s.close()
 
 
+def test_the_planning_copy_computes_contacts_only_with_the_robot() -> None:
+    import pybullet as pb
+
+    from core.world import WorldObject
+
+    for c in controller(example("obstruction")[0]):
+        live, plan = c.live, c.planning.scene
+        plan.add(WorldObject(name="blue cup", category="container", on="table"), (0.55, 0.3, 0.77), "table")
+        for scene, resting in ((live, True), (plan, False)):
+            pb.performCollisionDetection(physicsClientId=scene.client)
+            for name, body in scene.bodies.items():  # what may move, standing on the table, touches it only live
+                if "graspable" in scene.affordances(name):
+                    touching = {pt[2] for pt in pb.getContactPoints(bodyA=body, physicsClientId=scene.client)}
+                    assert (scene.tables["table"].body in touching) == (resting and name != "blue cup"), name
+        inside = solve_ik(plan.robot, "left", plan.position("blue cup"), plan.robot.ee_pose("left")[1], seeds=8)
+        assert inside is not None and get_collision_fn(plan, "left")(inside)  # the arm into an object still collides
+
+
 def test_no_arm_pose_takes_the_hand_beyond_its_reach_and_some_come_close() -> None:
     import pybullet as pb
 
