@@ -22,6 +22,7 @@ from core.catalogue import affordances_of
 from core.world import HANDS, Hand, World, WorldObject
 from robot.body import EE_LINK, Robot
 from robot.errors import RobotError, SceneError
+from robot.placing import check_overlaps, place_objects
 from robot.scene_state import Attrs, Held, Snapshot
 from robot.shapes import Shape, has_model, make_shape, shape_of
 from robot.tables import TABLE_HALF, TABLE_SPACING, TABLE_TOP, TABLE_X, Table
@@ -119,10 +120,7 @@ class Scene:
             self.shapes[obj.name] = shape_of(obj.name, obj.category)
             self.attrs[obj.name] = Attrs(obj.category, list(obj.contains), obj.watered, obj.toasted,
                                          None, obj.origin or world.table_of(obj.name) or world.robot.at)
-        rng = np.random.default_rng(0)
-        placed: set[str] = set()
-        for i, obj in enumerate(world.objects):
-            self._place(world, obj, i, placed, rng)
+        place_objects(self, world)
         for obj in world.objects:
             if obj.running:
                 self.attrs[obj.name].running_until = 3.0
@@ -131,7 +129,7 @@ class Scene:
                 pos = self.position(obj.name)
                 a.origin_xy = (pos[0], pos[1])
 
-        self._check_overlaps(world)
+        check_overlaps(self, world)
         for _ in range(30):  # let things settle
             p.stepSimulation(physicsClientId=c)
 
@@ -149,64 +147,8 @@ class Scene:
                 if other != b:
                     p.setCollisionFilterPair(b, other, -1, -1, 0, physicsClientId=self.client)
 
-    def _check_overlaps(self, world: World) -> None:
-        """Two objects placed into each other would fly apart at the first step."""
-        standing = [o for o in world.objects if o.hand is None and o.on in self.tables and o.position is not None]
-        for i, a in enumerate(standing):
-            for b in standing[i + 1:]:
-                (ax, ay, _), (bx, by, _) = self.position(a.name), self.position(b.name)
-                sa, sb = self.shapes[a.name], self.shapes[b.name]
-                if abs(ax - bx) < sa.half[0] + sb.half[0] - 0.002 and abs(ay - by) < sa.half[1] + sb.half[1] - 0.002:
-                    index = world.objects.index(b)
-                    raise SceneError(self.source, f"objects[{index}].position",
-                                     f"'{b.name}' overlaps '{a.name}' (footprints {2 * sb.half[0]:.2f} x "
-                                     f"{2 * sb.half[1]:.2f} m and {2 * sa.half[0]:.2f} x {2 * sa.half[1]:.2f} m); "
-                                     "expected them apart (or one on or in the other)")
-
-    def _place(self, world: World, obj: WorldObject, index: int, placed: set[str], rng: np.random.Generator) -> None:
-        if obj.name in placed:
-            return
-        placed.add(obj.name)
-        shape = self.shapes[obj.name]
-        field_ = f"objects[{index}]"
-        parent = obj.on or obj.in_
-        if obj.hand is not None:
-            self._spawn(obj, shape, (0.0, 0.0, 2.0))
-            self.attach(obj.hand, obj.name, at_hand=True)
-            return
-        assert parent is not None
-        if parent in self.tables:
-            table = self.tables[parent]
-            if obj.position is not None:
-                x, y, z = obj.position
-                if z < TABLE_TOP - 0.01:
-                    raise SceneError(self.source, f"{field_}.position",
-                                     f"z {z:.2f} is inside table '{parent}' (its top is at {TABLE_TOP}); "
-                                     f"expected z >= {TABLE_TOP}")
-                wx, wy = table.to_world(x, y)
-                margin = min(shape.half[0], shape.half[1])
-                if not table.contains_xy(wx, wy, margin=margin):
-                    raise SceneError(self.source, f"{field_}.position",
-                                     f"'{obj.name}' at {table.off_table(x, y, margin)}")
-            else:
-                spot = self.free_spot(parent, shape, rng)
-                if spot is None:
-                    raise SceneError(self.source, field_, f"no free spot for '{obj.name}' on table '{parent}'")
-                wx, wy = spot
-            self._spawn(obj, shape, (wx, wy, TABLE_TOP + shape.half[2] + 0.001))
-            return
-        holder = world.get(parent)
-        assert holder is not None
-        self._place(world, holder, world.objects.index(holder), placed, rng)
-        px, py, pz = self.position(parent)
-        ps = self.shapes[parent]
-        if obj.in_ is not None and ps.kind == "open box":
-            z = pz - ps.half[2] + ps.wall + shape.half[2] + 0.002
-        else:
-            z = pz + ps.half[2] + shape.half[2] + 0.002
-        self._spawn(obj, shape, (px, py, z))
-
-    def _spawn(self, obj: WorldObject, shape: Shape, pos: tuple[float, float, float]) -> None:
+    def spawn(self, obj: WorldObject, shape: Shape, pos: tuple[float, float, float]) -> None:
+        """The body of `obj` (and its button, for an appliance) at `pos`."""
         c = self.client
         dynamic = "graspable" in obj.affordances
         col, vis = make_shape(c, shape)
@@ -494,7 +436,7 @@ class Scene:
             raise SceneError(self.source, "category", f"no model for category '{obj.category}'")
         shape = self.shapes[obj.name] = shape_of(obj.name, obj.category)
         self.attrs[obj.name] = Attrs(obj.category, origin_table=origin_table, origin_xy=(pos[0], pos[1]))
-        self._spawn(obj, shape, pos)
+        self.spawn(obj, shape, pos)
         if self.planning:
             self._robot_contacts_only([self.bodies[obj.name], *([self.buttons[obj.name]] if obj.name in self.buttons else [])])
 
