@@ -222,9 +222,10 @@ def collate(vocab: Vocab, examples: Sequence[tuple[str, Sequence[str], Sequence[
     b = len(examples)
     coms = [vocab.ids(c) or [UNK] for c, _, _ in examples]
     com_grams = [vocab.grams(c, buckets) if buckets else [] for c, _, _ in examples]
+    listed = [distinct(o) for _, o, _ in examples]
     objs, owners, occurrences, obj_grams = [], [], [], []
-    for _, objects, _ in examples:
-        entry = {n: i for i, n in enumerate(dict.fromkeys(objects))}
+    for (_, objects, _), names in zip(examples, listed, strict=True):
+        entry = {n: i for i, n in enumerate(names)}
         ids: list[int] = []
         owner: list[int] = []
         occurrence: list[int] = []  # per word: which occurrence of its name, 0 first
@@ -243,7 +244,6 @@ def collate(vocab: Vocab, examples: Sequence[tuple[str, Sequence[str], Sequence[
         obj_grams.append(grams)
     # tensors come from whole Python lists, not element-wise writes: with the n-grams' one assignment
     # and the memoised lexical match, collating a training batch of 128 went from 59 ms to 25 ms
-    listed = [distinct(o) for _, o, _ in examples]
     n_entries = max(map(len, listed))
     wc, wo = max(map(len, coms)), max(map(len, objs))
     com, obj = _padded(coms), _padded(objs)
