@@ -53,7 +53,7 @@ class Foreground:
     def __init__(self) -> None:
         self._free = threading.Event()
         self._free.set()
-        #: Yield points at which a worker waited (for the benchmarks).
+        #: Yield points at which a worker waited.
         self.waits = 0
 
     @contextmanager

@@ -142,9 +142,11 @@ class Scene:
         the robot (`getContactPoints(bodyA=an arm or the base)`; closest points
         ignore the filter): contacts between two of its other bodies were a
         fifth of each collision check's time for nothing."""
+        world, done = self.world_bodies(), set[int]()
         for b in bodies:
-            for other in self.world_bodies():
-                if other != b:
+            done.add(b)
+            for other in world:
+                if other not in done:  # each pair once
                     p.setCollisionFilterPair(b, other, -1, -1, 0, physicsClientId=self.client)
 
     def spawn(self, obj: WorldObject, shape: Shape, pos: tuple[float, float, float]) -> None:
