@@ -35,7 +35,7 @@ sys.path.insert(0, str(ROOT))
 from core.jobs import SWITCH_INTERVAL_S  # noqa: E402
 from core.world import Hand, World  # noqa: E402
 from robot.geometry import grasp_for  # noqa: E402
-from robot.kinematics import solve_ik  # noqa: E402
+from robot.kinematics import first_goal  # noqa: E402
 from robot.motion import (  # noqa: E402
     CollisionCounter,
     OmplPlanner,
@@ -160,13 +160,9 @@ def main() -> None:
             start = arm.rest.copy()
             free = get_collision_fn(scene, hand)
             g = grasp_for(scene, target)
-            goal = None
-            for turn in TURNS:  # the goal as the executive picks it (robot/primitive_planning.py)
-                orn = g.orn if turn == 0.0 else turned(g.orn, turn)
-                goal = solve_ik(scene.robot, hand, g.pre, orn, seeds=10, collision_fn=free, seed_q=start,
-                                rng=np.random.default_rng(qi))
-                if goal is not None:
-                    break
+            # the goal as the executive picks it (robot/primitive_planning.py)
+            goal = first_goal(scene.robot, hand, ((g.pre, g.orn if turn == 0.0 else turned(g.orn, turn)) for turn in TURNS),
+                              seeds=10, collision_fn=free, seed_q=start, seed=qi)
             if goal is None or free(start):
                 infeasible += 1
                 continue

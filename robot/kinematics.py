@@ -6,7 +6,7 @@ found it."""
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 
 import numpy as np
 import pybullet as p
@@ -21,6 +21,13 @@ FINE_TOL = 0.001
 #: ... and one turned further than this (radians; 0.05 tilts 10 cm long fingers by 5 mm).
 FINE_ORN_TOL = 0.02
 ORN_TOL = 0.12  # radians
+#: A goal with a shoulder joint (joints 1 and 2) nearer its limit than this
+#: (radians) is taken only when no other pose of the approach has one: the
+#: whole arm swings round to get there, a narrow way that RRTConnect missed
+#: in 1 s (bench/motion.py's query 54, 0.09 and 0.04 rad from the limits;
+#: the next turn's goal took 50 ms).  The wrist's joints often end near
+#: theirs (the experiments' grasps), and turn on the spot.
+SHOULDER_MARGIN = 0.1
 #: How far the grasp target can get from the shoulder (the panda_link1
 #: frame, where joints 1 and 2's axes meet), whatever the joints: from
 #: there the chain is three pieces of fixed length (panda.urdf: 0.316 and
@@ -158,3 +165,28 @@ def solve_ik(robot: Robot, hand: Hand, pos: tuple[float, ...] | np.ndarray, orn:
         return min(found, key=lambda f: f[0])[1] if found else None
     finally:
         robot.set_q(hand, before)
+
+
+def shoulder_at_limit(robot: Robot, hand: Hand, q: np.ndarray) -> bool:
+    """Is joint 1 or 2 within `SHOULDER_MARGIN` of a limit at `q`?"""
+    arm = robot.arms[hand]
+    return bool(np.any(np.minimum(q[:2] - arm.lower[:2], arm.upper[:2] - q[:2]) < SHOULDER_MARGIN))
+
+
+def first_goal(robot: Robot, hand: Hand, poses: Iterable[tuple[tuple[float, ...] | np.ndarray, tuple[float, ...]]],
+               *, seeds: int, collision_fn: Callable[[np.ndarray], bool], seed_q: np.ndarray,
+               seed: int = 0) -> np.ndarray | None:
+    """The joints for the first of `poses` (an approach and its turns,
+    cheapest first) that `solve_ik` solves with the shoulder clear of its
+    limits; else the first solved at all; None when none is."""
+    fallback = None
+    for pos, orn in poses:
+        q = solve_ik(robot, hand, pos, orn, seeds=seeds, collision_fn=collision_fn, seed_q=seed_q,
+                     rng=np.random.default_rng(seed))
+        if q is None:
+            continue
+        if not shoulder_at_limit(robot, hand, q):
+            return q
+        if fallback is None:
+            fallback = q
+    return fallback

@@ -21,7 +21,7 @@ from core.jobs import Job, SimTimeExecutor
 from core.reasons import Reason, ReasonKind
 from robot.body import ARM_JOINTS
 from robot.grip import Point
-from robot.kinematics import line_ik, orn_error, solve_ik
+from robot.kinematics import first_goal, line_ik, orn_error, solve_ik
 from robot.motion import (
     TOUCH_CLEARANCE,
     CollisionCounter,
@@ -205,15 +205,10 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
         if isinstance(prim, Home):
             goal = robot.arms[hand].rest
         else:
-            goal_or_none = None
-            for turn in TURNS:  # the approach may turn about the vertical (about the grasp point, for a side grasp)
-                if abs(turn) > prim.max_turn:
-                    continue
-                orn = prim.orn if turn == 0.0 else turned(prim.orn, turn)
-                pos = prim.pos if turn == 0.0 or prim.pivot is None else turned_about(prim.pos, prim.pivot, turn)
-                goal_or_none = solve_ik(robot, hand, pos, orn, seeds=8, collision_fn=collision, seed_q=q0)
-                if goal_or_none is not None:
-                    break
+            # the approach may turn about the vertical (about the grasp point, for a side grasp)
+            poses = ((prim.pos if turn == 0.0 or prim.pivot is None else turned_about(prim.pos, prim.pivot, turn),
+                      prim.orn if turn == 0.0 else turned(prim.orn, turn)) for turn in TURNS if abs(turn) <= prim.max_turn)
+            goal_or_none = first_goal(robot, hand, poses, seeds=8, collision_fn=collision, seed_q=q0)
             if goal_or_none is None:
                 plain = solve_ik(robot, hand, prim.pos, prim.orn, seeds=8, seed_q=q0)
                 if plain is None:

@@ -359,6 +359,33 @@ def test_no_arm_pose_takes_the_hand_beyond_its_reach_and_some_come_close() -> No
         scene.close()
 
 
+def test_an_approach_goal_keeps_the_shoulder_off_its_limits_where_a_turn_allows() -> None:
+    """The motion benchmark's query 54: the straight-ahead pre-grasp's IK goal
+    has joints 1 and 2 within 0.1 rad of their limits, where RRTConnect found
+    no way in 1 s; a turned approach's goal keeps the shoulder clear and is
+    reached.  With no other pose, the goal at the limit is still taken."""
+    from bench.motion import scene_for
+    from robot.kinematics import first_goal, shoulder_at_limit
+    from robot.motion import OmplPlanner
+    from robot.primitive_planning import TURNS, turned
+
+    w, target = scene_for(54, 0)
+    scene = Scene(w, planning=True)
+    try:
+        hand = "right" if scene.position(target)[1] < 0 else "left"
+        robot, arm, g = scene.robot, scene.robot.arms[hand], grasp_for(scene, target)
+        free = get_collision_fn(scene, hand)
+        straight = first_goal(robot, hand, [(g.pre, g.orn)], seeds=10, collision_fn=free, seed_q=arm.rest, seed=54)
+        assert straight is not None and shoulder_at_limit(robot, hand, straight)
+        poses = ((g.pre, g.orn if t == 0.0 else turned(g.orn, t)) for t in TURNS)
+        goal = first_goal(robot, hand, poses, seeds=10, collision_fn=free, seed_q=arm.rest, seed=54)
+        assert goal is not None and not shoulder_at_limit(robot, hand, goal)
+        path, _ = OmplPlanner().plan(arm.rest, goal, arm.lower, arm.upper, free, timeout=5.0, seed=55)
+        assert path and np.allclose(path[-1], goal)
+    finally:
+        scene.close()
+
+
 def test_an_arm_pose_puts_the_hand_within_a_millimetre_or_two() -> None:
     """A side grasp leaves 5 mm between each finger and a carton; the pose
     IK accepts may be 1 cm off (PyBullet's null-space solver stalls short
