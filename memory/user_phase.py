@@ -68,7 +68,13 @@ def as_user_mode_reads(net: EpisodicNet, vocab: Vocab, examples: Sequence[Exampl
     users = [Example(e.command, e.objects, (), e.family, tuple((split_parts(unspoken_plan(e)) or [()])[0]))
              for e in examples]
     cut = kept(net, vocab, users, mode="hall")
-    return [replace(e, objects=c.objects) for e, c in zip(examples, cut, strict=True)]
+    out = []
+    for e, c in zip(examples, cut, strict=True):
+        # what the plan names stays, where the stage dropped it: a plan cannot be taught over a list that
+        # lacks its objects (the stage keeps them in nearly every list, not in all)
+        keep = set(c.objects) | {n for b in (*e.plan, *unspoken_plan(e)) for n in (b.subject, b.object)}
+        out.append(replace(e, objects=tuple(o for o in e.objects if o in keep)))
+    return out
 
 
 def train_user(net: EpisodicNet, vocab: Vocab, train_set: Sequence[Example], unspoken: Sequence[Example],

@@ -381,6 +381,13 @@ def test_user_mode_cuts_long_lists_with_its_own_stage_and_keeps_what_the_user_ha
     assert kept(net, vocab, [user], mode="hall")[0].objects == ("red arc toy", "toy box a", "toy 0", "red arc toy")
     assert kept(net, vocab, [user], mode="zero") == [user]
     assert kept(net, vocab, [Example("sort the toys", crowded, ())])[0].objects == ("red arc toy", "red arc toy")
+    # training's user phase reads the lists so cut, less nothing its plan names: "toy 5" was dropped
+    from memory.user_phase import as_user_mode_reads
+
+    plan = parse_sequence("red arc toy grasp red arc toy red arc toy throw toy box a "
+                          "toy 5 grasp toy 5 toy 5 throw toy box a", crowded)
+    read = as_user_mode_reads(net, vocab, [Example("", crowded, tuple(plan), "toys")])[0]
+    assert read.objects == ("red arc toy", "toy box a", "toy 0", "toy 5", "red arc toy")
 
 
 def test_occurrence_keys_tell_the_repeats_of_a_name_apart(vocab: Vocab) -> None:
