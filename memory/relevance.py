@@ -77,10 +77,16 @@ def _marks(chunk: Sequence[Example], width: int) -> Tensor:
     return torch.tensor(rows, dtype=torch.long)
 
 
-def _inputs(net: EpisodicNet, vocab: Vocab, chunk: Sequence[Example], mode: str) -> tuple[Tensor, ...]:
+#: entries, words, com_h, entry mask, marks (user mode only)
+Inputs = tuple[Tensor, Tensor, Tensor, Tensor, Tensor | None]
+#: one list's `Inputs`, unpadded: entries, words, com_h, marks
+Row = tuple[Tensor, Tensor, Tensor, Tensor | None]
+
+
+def _inputs(net: EpisodicNet, vocab: Vocab, chunk: Sequence[Example], mode: str) -> Inputs:
     """What the stage reads, from the rest of the network, fixed: entries
     (B, E, 2H), words (B, E, emb), com_h (B, 2H), entry mask (B, E) and, in
-    user mode, marks (B, E)."""
+    user mode, marks (B, E) (None in command mode, whose stage has none)."""
     b = collate(vocab, [(e.command, e.objects, None) for e in chunk], net.cfg)
     was = net.training
     if was:  # `eval()` and `train()` walk every module: each call costs a long list's decoding a millisecond
@@ -91,8 +97,7 @@ def _inputs(net: EpisodicNet, vocab: Vocab, chunk: Sequence[Example], mode: str)
     if was:
         net.train()
     mask = b["entry_mask"]
-    marks = _marks(chunk, mask.size(1)) if mode == "hall" else torch.zeros(mask.shape, dtype=torch.long)
-    return enc["entries"], words, enc["com_h"], mask, marks
+    return enc["entries"], words, enc["com_h"], mask, _marks(chunk, mask.size(1)) if mode == "hall" else None
 
 
 def _logits(net: EpisodicNet, vocab: Vocab, chunk: Sequence[Example], mode: str) -> tuple[Tensor, Tensor]:
@@ -102,35 +107,37 @@ def _logits(net: EpisodicNet, vocab: Vocab, chunk: Sequence[Example], mode: str)
 
 
 def _apply(net: EpisodicNet, mode: str, entries: Tensor, words: Tensor, com_h: Tensor, mask: Tensor,
-           marks: Tensor) -> Tensor:
+           marks: Tensor | None) -> Tensor:
     stage = stage_of(net, mode)
     assert stage is not None
-    logits: Tensor = stage(entries, words, com_h, mask, marks if mode == "hall" else None)
+    logits: Tensor = stage(entries, words, com_h, mask, marks)
     return logits
 
 
-def _encoded(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: str) -> list[tuple[Tensor, ...]]:
+def _encoded(net: EpisodicNet, vocab: Vocab, examples: Sequence[Example], mode: str) -> list[Row]:
     """`_inputs` per example, unpadded (entries, words and marks cut to its
     distinct names), in input order: the rest of the network is frozen while
     a stage trains, so each list is encoded once for all its epochs."""
-    out: list[tuple[Tensor, ...]] = [()] * len(examples)
+    out: dict[int, Row] = {}
     order = sorted(range(len(examples)), key=lambda i: len(examples[i].objects))  # little padding
     for start in range(0, len(order), BATCH):
         idx = order[start:start + BATCH]
         entries, words, com_h, mask, marks = _inputs(net, vocab, [examples[i] for i in idx], mode)
         for row, i in enumerate(idx):
             n = int(mask[row].sum())
-            out[i] = (entries[row, :n], words[row, :n], com_h[row], marks[row, :n])
-    return out
+            out[i] = (entries[row, :n], words[row, :n], com_h[row], None if marks is None else marks[row, :n])
+    return [out[i] for i in range(len(examples))]  # every list, in input order
 
 
-def _padded(rows: Sequence[tuple[Tensor, ...]]) -> tuple[Tensor, ...]:
+def _padded(rows: Sequence[Row]) -> Inputs:
     """A batch of `_encoded` rows: entries, words, com_h, entry mask, marks."""
     pad = torch.nn.utils.rnn.pad_sequence
     lengths = torch.tensor([len(r[0]) for r in rows])
     mask = torch.arange(int(lengths.max()))[None, :] < lengths[:, None]  # (B, E)
+    marks = [r[3] for r in rows]
     return (pad([r[0] for r in rows], batch_first=True), pad([r[1] for r in rows], batch_first=True),
-            torch.stack([r[2] for r in rows]), mask, pad([r[3] for r in rows], batch_first=True))
+            torch.stack([r[2] for r in rows]), mask,
+            None if any(m is None for m in marks) else pad([m for m in marks if m is not None], batch_first=True))
 
 
 def _crowded(e: Example, above: int = APPLY_ABOVE) -> bool:
