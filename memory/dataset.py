@@ -53,6 +53,13 @@ WEIGHTS = {"toys": 8, "watering": 8, "toast": 8, "cereal": 8, "drinks": 8, "tidy
 #: toy without its box on a table, and the network threw it into another box.
 BOXLESS_SHARE = 0.2
 
+#: The share of toast, cereal and drink-on-request tables without the
+#: family's receiver (no toaster, no bowl, no cup), whose plan is empty by
+#: the rules: without them every such table in training held its receiver,
+#: and the network, asked for cereal beside no bowl, tidied the cereal to
+#: the table instead.
+NO_RECEIVER_SHARE = 0.08
+
 #: Object pairs training never shows together (the held-out combination split).
 HELD_OUT_PAIRS: dict[str, list[tuple[str, str]]] = {
     "toys": [("red triangle toy", "blue arc toy"), ("green cylinder toy", "red square toy")],
@@ -261,7 +268,7 @@ class Generator:
 
     def _toast(self) -> tuple[str, list[str], Intent]:
         breads = self._sample(CAT["bread"], self.rng.randint(1, 4))
-        objects = [*breads, self.rng.choice(CAT["toaster"])]
+        objects = [*breads] if self.rng.random() < NO_RECEIVER_SHARE else [*breads, self.rng.choice(CAT["toaster"])]
         if self.rng.random() > 0.05:
             objects.append(self.rng.choice(CAT["plate"]))
         objects = self._force_pair("toast", objects)
@@ -273,11 +280,13 @@ class Generator:
         return self._wrap(phrase.format(x=named), "toast"), objects, Intent(named=(named,) if named else ())
 
     def _cereal(self) -> tuple[str, list[str], Intent]:
-        objects = [self.rng.choice(CAT["bowl"])]
+        objects = [] if self.rng.random() < NO_RECEIVER_SHARE else [self.rng.choice(CAT["bowl"])]
         if self.rng.random() < 0.85:
             objects.append(self.rng.choice(CAT["cereal"]))
         if self.rng.random() < 0.85:
             objects.append(self.rng.choice(CAT["milk"]))
+        if not objects:
+            objects = [self.rng.choice(CAT["cereal"])]
         objects = _first_only(self._force_pair("cereal", objects), ("bowl", "cereal", "milk"))
         self.rng.shuffle(objects)
         return self._wrap(self._phrase("cereal"), "cereal"), objects, Intent()
@@ -319,9 +328,14 @@ class Generator:
         drinks = self._sample(pool, self.rng.randint(0, 2)) + self._sample(bottles, self.rng.randint(0, 1))
         if not drinks:
             drinks = [self.rng.choice(pool)]
-        objects = self._force_pair("drink on request", [cup, *drinks])
-        cups = [o for o in objects if kind_of(o) == "cup"]
-        objects = [cups[0]] + [o for o in objects if kind_of(o) != "cup"]
+        if self.rng.random() < NO_RECEIVER_SHARE:  # no cup: another container at most, which the rules do not fill
+            others = [n for n in CAT["container"] if kind_of(n) not in ("cup", "bottle")]
+            objects = self._force_pair("drink on request", [*self._sample(others, self.rng.randint(0, 1)), *drinks])
+            objects = [o for o in objects if kind_of(o) != "cup"]
+        else:
+            objects = self._force_pair("drink on request", [cup, *drinks])
+            cups = [o for o in objects if kind_of(o) == "cup"]
+            objects = [cups[0]] + [o for o in objects if kind_of(o) != "cup"]
         self.rng.shuffle(objects)
         named = self.rng.choice([o for o in objects if kind_of(o) != "cup"])
         what = self.rng.choice(_BOTTLE_DRINK).format(named) if kind_of(named) == "bottle" else named
@@ -396,6 +410,8 @@ def user_mode_pairs(n: int, seed: int) -> list[Pair]:
     for i in range(n):
         family = families[i % len(families)]
         pair = gen.pair(family)
+        while not pair.plan:  # a table without the receiver: nothing for the user to start
+            pair = gen.pair(family)
         objects = list(pair.objects)
         for category in USER_CLUTTER[family]:
             name = gen.rng.choice(CAT[category])

@@ -149,6 +149,22 @@ def test_the_generator_covers_the_whole_contract() -> None:
     assert any(kind_of(t) in ("bowl", "cup") for t in tidied)  # a tidy names anything on the table
 
 
+@pytest.mark.parametrize(("family", "receiver"), [("toast", "toaster"), ("cereal", "bowl"), ("drink on request", "cup")])
+def test_some_tables_lack_the_familys_receiver_and_get_no_plan(family: str, receiver: str) -> None:
+    from core.catalogue import kind_of
+    from memory.rules import is_a
+
+    pairs = [p for p in generate(4000, seed=6) if p.family == family]
+    def has(o: str) -> bool:
+        return kind_of(o) == "cup" if receiver == "cup" else is_a(o, receiver)
+
+    without = [p for p in pairs if not any(has(o) for o in p.objects)]
+    # the share a user meets: "make me cereal" beside no bowl asks for nothing the robot can do
+    assert 0.03 * len(pairs) < len(without) < 0.2 * len(pairs)
+    assert all(p.plan == () for p in without)
+    assert all(p.objects for p in without)
+
+
 def test_a_statement_gets_no_order_wrapper() -> None:
     from memory.phrases import STATEMENT_WRAPPERS, is_order
 

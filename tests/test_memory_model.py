@@ -92,13 +92,14 @@ def test_training_pipeline_on_a_tiny_dataset(tmp_path: Path) -> None:
     """CI's proof of the pipeline: a tiny model, one epoch of each phase."""
     write_splits(tmp_path / "data", seed=5, size=900, held_out_size=50)
     out = tmp_path / "tiny.pt"
-    metrics = train(TrainConfig(data=tmp_path / "data", out=out, epochs=1, hall_epochs=1, user_epochs=1,
+    metrics = train(TrainConfig(data=tmp_path / "data", out=out, epochs=2, hall_epochs=1, user_epochs=1,
                                 relevance_epochs=2, user_relevance_epochs=2, batch=32, val=100))
     assert out.exists()
     phases = [h["phase"] for h in metrics["history"]]
-    assert phases == ["main", "hall", "user", "relevance", "relevance", "user_relevance", "user_relevance"]
-    assert metrics["history"][0]["train_loss"] < 3.0
-    for stage in (metrics["history"][3:5], metrics["history"][5:]):
+    assert phases == ["main", "main", "hall", "user", "relevance", "relevance", "user_relevance", "user_relevance"]
+    # it learns: the first epoch starts near a uniform guess (about 3 nats), the second is well below it
+    assert metrics["history"][1]["train_loss"] < 0.7 * metrics["history"][0]["train_loss"]
+    for stage in (metrics["history"][4:6], metrics["history"][6:]):
         first, second = (h["relevance_loss"] for h in stage)
         assert second < first
     net, vocab, _ = checkpoint.load(out)

@@ -36,14 +36,15 @@ def test_the_handwritten_set_is_labelled_by_the_contracts_rules() -> None:
 def test_shipped_checkpoint_on_the_handwritten_set(mem: EpisodicMemory) -> None:
     result = api_exact_match(mem, read_pairs(HANDWRITTEN))
     assert result["well_typed"] == 1.0
-    # the shipped checkpoint measures 0.9783 (the previous one 0.8374); the issue asks 0.98
+    # the shipped checkpoint measures 0.9946 (the ones before it 0.9783 and 0.8374); the issue asks 0.98
     assert result["em"] >= 0.96, result
 
 
 @pytest.mark.slow
-# the shipped checkpoint, with its relevance stage, measures 0.993 and 0.993 on these pairs (0.990 and
-# 0.978 on the crowded splits; the checkpoints before it 0.977 / 0.887, 0.932 / 0.619 and 0.467 / 0.020);
-# the issue asks 0.98 and 0.95
+# the shipped checkpoint, with its relevance stage, measures 1.000 and 0.977 on these pairs of today's
+# generator (0.993 and 0.970 on the crowded splits; the checkpoint before it 0.957 / -, since a 60-object
+# list's plan did not end, and on the previous generator's pairs 0.993 / 0.993, and before it 0.977 / 0.887,
+# 0.932 / 0.619 and 0.467 / 0.020); the issue asks 0.98 and 0.95
 @pytest.mark.parametrize(("size", "at_least"), [(20, 0.97), (60, 0.95)])
 def test_shipped_checkpoint_on_crowded_tables(mem: EpisodicMemory, size: int, at_least: float) -> None:
     # the crowded splits' generator with another seed: every list padded to `size` objects that leave
@@ -66,3 +67,15 @@ def test_the_relevance_stage_keeps_what_crowded_plans_name(mem: EpisodicMemory) 
     result = recall(mem.net, mem.vocab, examples)
     assert mem.net.relevance is not None and result["n"] == 300
     assert result["lists"] >= 0.99 and result["kept"] <= 0.3, result
+
+
+def test_no_plan_where_the_familys_receiver_is_missing(mem: EpisodicMemory) -> None:
+    """Cereal beside no bowl, toast beside no toaster, a cup of juice beside
+    no cup: nothing the robot can do, so no plan (the shipped checkpoint
+    measures 1.000; the one before the generator's `NO_RECEIVER_SHARE`
+    tidied the cereal to the table instead)."""
+    rows = [(p.command, list(p.objects), sequence_text(p.plan), p.family) for p in generate(3000, 103)
+            if p.family in ("toast", "cereal", "drink on request") and not p.plan]
+    assert len(rows) >= 60
+    result = api_exact_match(mem, rows)
+    assert result["em"] >= 0.95, result

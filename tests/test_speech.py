@@ -43,7 +43,7 @@ CLEAR = [
 #: whose likeliest hearings mostly agree on the right one (found by bench/speech.py)
 MISHEARD = [
     ("Leave the milk on the tray right away", ["tray", "milk"]),
-    ("please fetch me some ketchup", ["pepper", "ketchup", "yellow bowl", "flower", "soy sauce", "green bottle"]),
+    ("excuse me, i want some fanta", ["blue cylinder toy", "flower", "fanta", "pink bottle", "croissant", "grape juice"]),
     ("i was hoping you could pour me a bowl of cereal",
      ["sugar", "flower", "red sprinkler", "chocolate chex cereal", "pink cup", "milk", "yellow bowl", "toy box c"]),
 ]
