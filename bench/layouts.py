@@ -291,6 +291,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--write", type=Path, help="write the layout as a scenario file; run nothing")
     ap.add_argument("--again", type=Path, metavar="RESULTS",
                     help="run only the layouts that failed in RESULTS (a results file of this benchmark)")
+    ap.add_argument("--rest", type=Path, metavar="RESULTS",
+                    help="run the layouts RESULTS lacks (a run cut by --budget) and write them with RESULTS' own")
     args = ap.parse_args(argv)
     names = [f.strip() for f in (args.family or args.families).split(",") if f.strip()]
     if unknown := [f for f in names if f not in FAMILIES]:
@@ -312,12 +314,22 @@ def main(argv: list[str] | None = None) -> int:
     if args.per_family < 1 or args.workers < 1:
         ap.error("expected --per-family and --workers of 1 or more")
     tasks, t0, rows = [(f, i) for i in range(args.per_family) for f in names], time.perf_counter(), []
-    if args.again is not None:
+    if args.again is not None and args.rest is not None:
+        ap.error("--again and --rest do not go together")
+    kept: list[dict[str, Any]] = []
+    for flag, path in (("--again", args.again), ("--rest", args.rest)):
+        if path is None:
+            continue
         try:
-            before = json.loads(args.again.read_text(encoding="utf-8"))["runs"]
-            tasks = [(r["family"], int(r["index"])) for r in before if not r["success"] and r["family"] in names]
+            before = json.loads(path.read_text(encoding="utf-8"))["runs"]
+            done = {(r["family"], int(r["index"])) for r in before}
         except (OSError, ValueError, KeyError, TypeError) as exc:
-            ap.error(f"--again {args.again}: expected a results file of this benchmark ({exc})")
+            ap.error(f"{flag} {path}: expected a results file of this benchmark ({exc})")
+        if flag == "--again":
+            tasks = [(r["family"], int(r["index"])) for r in before if not r["success"] and r["family"] in names]
+        else:  # the rows it has stay as they are, each counted once
+            kept = [r for r in before if r["family"] in names and int(r["index"]) < args.per_family]
+            tasks = [t for t in tasks if t not in done]
     args.out.parent.mkdir(parents=True, exist_ok=True)
     partial = args.out.with_suffix(".partial.jsonl")  # each row as it comes: an interrupted run keeps them
     with partial.open("w", encoding="utf-8") as sink:
@@ -331,6 +343,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"the budget of {args.budget:.0f} s is spent: {len(rows)} of {len(tasks)} runs", file=sys.stderr)
                 break
     partial.unlink()
+    rows += kept
     rows.sort(key=lambda r: (names.index(r["family"]), r["index"]))
     families = summarize(rows)
     print(table(families))
@@ -338,10 +351,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"- {r['family']} {r['index']}: {r['failure_class']}: {r['reason']}\n  {rerun(r['family'], r['index'])}")
     args.out.write_text(json.dumps({
         "machine": platform.platform(), "python": platform.python_version(), "cpus": multiprocessing.cpu_count(),
-        "workers": args.workers, "per_family": args.per_family, "runs_done": len(rows), "runs_asked": len(tasks),
+        "workers": args.workers, "per_family": args.per_family, "runs_done": len(rows), "runs_asked": len(tasks) + len(kept),
         "wall_limit_s": args.wall_limit,
         "wall_s": round(time.perf_counter() - t0, 1), "target": TARGET, "rerun": rerun("FAMILY", "INDEX"),
-        "again": str(args.again) if args.again else None,
+        "again": str(args.again) if args.again else None, "rest_of": str(args.rest) if args.rest else None,
         "families": families, "runs": rows}, indent=1), encoding="utf-8")
     return 0 if all(f["success"] >= TARGET * f["runs"] for f in families.values()) else 1
 

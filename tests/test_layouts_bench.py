@@ -106,3 +106,21 @@ def test_one_layout_runs_to_success() -> None:
 
     row = run_layout("toys", 0, EpisodicMemory.load())
     assert row["success"], row
+
+
+def test_rest_completes_a_cut_run_with_its_rows(tmp_path: Path) -> None:
+    """`--rest RESULTS` runs only what a budget-cut run lacks and writes the
+    whole: here nothing is missing, so nothing runs and its rows stay."""
+    import json
+
+    row = {"family": "toys", "index": 0, "success": True, "failure_class": "", "reason": "", "wall_s": 1.0,
+           "sim_s": 9.0}
+    cut = tmp_path / "cut.json"
+    cut.write_text(json.dumps({"runs": [row, {**row, "index": 1}, {**row, "family": "tidy"}]}), encoding="utf-8")
+    out = tmp_path / "all.json"
+    assert main(["--families", "toys", "--per-family", "1", "--rest", str(cut), "--out", str(out)]) == 0
+    written = json.loads(out.read_text(encoding="utf-8"))
+    assert written["runs"] == [row] and written["runs_asked"] == written["runs_done"] == 1
+    assert written["families"] == {"toys": {"runs": 1, "success": 1, "failures": {}}}
+    with pytest.raises(SystemExit):  # one of the two
+        main(["--again", str(cut), "--rest", str(cut), "--out", str(out)])
