@@ -2,7 +2,8 @@
 memory's commands, and whether the memory's plan from speech is the plan
 from the same command as text.
 
-    python -m bench.speech [--n 100] [--setups grammar,ngram,keywords,generic] [--out bench/results/speech.json]
+    python -m bench.speech [--n 100] [--setups grammar,ngram,keywords,generic] [--checkpoint PATH]
+                           [--out bench/results/speech.json]
 
 Commands: half from the training generator (`memory.dataset.generate`),
 half from the held-out phrasing split's (wrappers and phrases the grammar
@@ -86,6 +87,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--agreed", default="ngram,grammar",
                     help="setups also measured choosing among their n-best by the memory's plans (core.hearing)")
     ap.add_argument("--out", type=Path, default=OUT)
+    ap.add_argument("--checkpoint", type=Path, help="the memory to read the hearings with (default: the shipped one)")
     args = ap.parse_args(argv)
     if shutil.which("espeak-ng") is None:
         raise SystemExit("bench/speech.py needs espeak-ng: apt-get install espeak-ng")
@@ -97,12 +99,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     from memory.speech import NBEST, Recognizer
 
     torch.set_num_threads(1)
-    mem = EpisodicMemory.load()
+    mem = EpisodicMemory.load(args.checkpoint)
     cmds = commands(args.n)
     gold = [[tuple(b) for b in p] for _, _, p, _ in cmds]
     text_plans = mem.from_commands([(c, o) for c, o, _, _ in cmds])
     text_ok = [[tuple(b) for b in plan] == g for plan, g in zip(text_plans, gold, strict=True)]
-    results: dict[str, Any] = {"commands": len(cmds), "voices": list(VOICES), "speeds_wpm": list(SPEEDS),
+    results: dict[str, Any] = {"checkpoint": str(args.checkpoint or "shipped"),
+                               "commands": len(cmds), "voices": list(VOICES), "speeds_wpm": list(SPEEDS),
                                "text_plan_em": round(sum(text_ok) / len(cmds), 3),
                                "text_plan_em_by_split": _by_split(cmds, text_ok), "setups": {}}
     with tempfile.TemporaryDirectory() as tmp:
