@@ -326,8 +326,12 @@ def _problems(w: World) -> Iterator[tuple[str, str]]:
     if w.robot.at not in tables:
         yield "robot.at", f"expected one of the tables ({', '.join(w.tables)}), got '{w.robot.at}'"
     for i, t in enumerate(w.tables):
-        if t != canonical_name(t):
+        if not t.strip():
+            yield f"tables[{i}]", "expected a table's name, got an empty one"
+        elif t != canonical_name(t):
             yield f"tables[{i}]", f"expected a lower-case name of single-spaced words ('{canonical_name(t)}'), got '{t}'"
+        elif (bad_table := name_problem(t)) is not None:  # behaviours name tables as they name objects
+            yield f"tables[{i}]", bad_table
     names: dict[str, int] = {}
     known_categories = categories()
     for i, o in enumerate(w.objects):
@@ -408,6 +412,8 @@ def _problems(w: World) -> Iterator[tuple[str, str]]:
 HOLDERS = frozenset({"receptacle", "box", "appliance"})
 #: The highest an object may be given (metres): tables are 0.72 m high.
 MAX_HEIGHT = 3.0
+#: The longest name an object or a table may have (characters).
+MAX_NAME = 100
 #: Names the plans use for something that is no object of the world.
 RESERVED_NAMES = frozenset({"button", "robot", "user", "floor"})
 
@@ -415,11 +421,13 @@ RESERVED_NAMES = frozenset({"button", "robot", "user", "floor"})
 def name_problem(name: str) -> str | None:
     """What keeps `name` from being written in a behaviour, an expectation
     or a command, or from being told apart from another name; None if nothing."""
+    if len(name) > MAX_NAME:
+        return f"expected a name of at most {MAX_NAME} characters, got one of {len(name):,}"
     hidden = next((c for c in name if unicodedata.category(c)[0] == "C"), None)
     if hidden is not None:
         return f"expected a name of visible characters, got {name!a} (it holds U+{ord(hidden):04X})"
-    if any(c in name for c in ",()"):
-        return f"expected a name without commas or brackets (expectations write in(x, y)), got {name!a}"
+    if any(c in name for c in ",;()"):
+        return f"expected a name without commas, semicolons or brackets (expectations write in(x, y)), got {name!a}"
     verb = next((w for w in name.split() if w in VERBS), None)
     if verb is not None:
         return f"expected a name without a verb of the behaviour language, got {name!a} ('{verb}' is a verb)"

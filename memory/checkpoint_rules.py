@@ -118,6 +118,8 @@ def check_entries(src: str, state: dict[Any, Any]) -> None:
             raise CheckpointError(src, entry, f"expected a tensor, got {_type_name(value)}")
         if value.layout != torch.strided or value.dtype != torch.float32:
             raise CheckpointError(src, entry, f"expected a dense float32 tensor, got {value.dtype} ({value.layout})")
+        if value.device.type != "cpu":  # a meta tensor holds no values; a CUDA one is not for this build
+            raise CheckpointError(src, entry, f"expected a tensor on the CPU, got one on '{value.device.type}'")
         if not bool(np.isfinite(value.detach().numpy()).all()):  # numpy: torch's threads would wait on a busy core
             raise CheckpointError(src, entry, "expected finite weights, got NaN or infinity")
 

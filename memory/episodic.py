@@ -14,7 +14,7 @@ unknown to the encoder, but its name is copied, never generated.
 from __future__ import annotations
 
 import numbers
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from collections.abc import Set as AbstractSet
 from pathlib import Path
 from typing import Any
@@ -24,6 +24,7 @@ import torch
 from core.errors import BehaviourError, clip
 from core.language import ALWAYS_KNOWN, Behaviour, as_behaviour, unheld_use
 from core.words import command_problem
+from core.world import name_problem
 from memory import checkpoint
 from memory.dataset import MAX_OBJECTS
 from memory.errors import MemoryArgumentError, MemoryInputError
@@ -80,6 +81,8 @@ def _objects(objects: Iterable[str], where: str) -> tuple[str, ...]:
     if isinstance(objects, str) or not isinstance(objects, Iterable):
         what = "one string" if isinstance(objects, str) else _type_name(objects)
         raise MemoryArgumentError(where, "objects", f"expected a list of names, got {what}")
+    if isinstance(objects, Mapping):
+        raise MemoryArgumentError(where, "objects", f"expected a list of names, got a {_type_name(objects)}")
     if isinstance(objects, AbstractSet):
         raise MemoryArgumentError(where, "objects", f"expected a list of names in order (plans follow list order), "
                                                     f"got a {_type_name(objects)}, which has none")
@@ -90,6 +93,9 @@ def _objects(objects: Iterable[str], where: str) -> tuple[str, ...]:
         if not o.strip():
             raise MemoryInputError(where, f"objects[{i}]", "expected a name, got an empty one")
     names = tuple(" ".join(o.lower().split()) for o in objects)
+    for i, name in enumerate(names):  # a name a plan could not be written with, or told apart by
+        if (bad := name_problem(name)) is not None:
+            raise MemoryInputError(where, f"objects[{i}]", bad)
     if not names:
         raise EmptyObjectListError(where, "objects", "the object list is empty; expected the names of the perceived objects")
     if len(names) > MAX_OBJECTS:

@@ -77,6 +77,25 @@ def _known_kind_class(base: type) -> type:
     return KnownKind
 
 
+def _signature(x: object) -> list[str]:
+    """The type names of a fluent's or an action's parameters, in order."""
+    params = x.signature if hasattr(x, "signature") else x.parameters  # type: ignore[attr-defined]
+    return [str(p.type) for p in params]
+
+
+def _same_signatures(path: Path, template: object, shipped: object) -> None:
+    """Another domain's required predicates and actions take the parameters
+    the shipped one's do: the code builds problems and grounds actions with
+    those types (a swapped or renamed one would fail deep inside a check)."""
+    for kind, names, get in (("predicate", REQUIRED_FLUENTS, "fluent"), ("action", REQUIRED_ACTIONS, "action")):
+        for name in names:
+            want = _signature(getattr(shipped, get)(name))
+            got = _signature(getattr(template, get)(name))
+            if got != want:
+                raise DomainError(f"{path}: the {kind} '{name}' takes ({', '.join(got)}); expected "
+                                  f"({', '.join(want)}), as the shipped domain declares it")
+
+
 def domain_path() -> Path:
     return Path(os.environ.get("BT_EXEC_DOMAIN", DEFAULT_DOMAIN))
 
@@ -93,13 +112,18 @@ def load_domain(path: Path | None = None) -> HomeDomain:
     except FileNotFoundError:
         raise DomainError(f"{path}: no such PDDL domain file") from None
     except Exception as exc:  # the reader raises pyparsing and UP errors alike
-        raise DomainError(f"{path}: not a readable PDDL domain ({exc})") from None
+        raise DomainError(f"{path}: not a readable PDDL domain ({' '.join(str(exc).split())})") from None
     fluents = {f.name for f in template.fluents}
     actions = {a.name for a in template.actions}
     missing = [f for f in REQUIRED_FLUENTS if f not in fluents] + [a for a in REQUIRED_ACTIONS if a not in actions]
     if missing:
         raise DomainError(f"{path}: expected predicates/actions {', '.join(missing)}")
+    if path.resolve() != DEFAULT_DOMAIN.resolve():
+        _same_signatures(path, template, load_domain(DEFAULT_DOMAIN).template)
     changed = {e.fluent.fluent().name for a in template.actions for e in a.effects}
     with UP_LOCK:
         kind = template.kind
+    if kind.has_conditional_effects():
+        raise DomainError(f"{path}: expected actions without conditional effects (when): the repair planner "
+                          "(pyperplan) takes none")
     return HomeDomain(path=path, template=template, static=frozenset(fluents - changed), kind=kind)

@@ -13,7 +13,7 @@ from dataclasses import replace
 
 from core.actions import GroundAction
 from core.catalogue import AFFORDANCES
-from core.errors import InputError
+from core.errors import ArgumentError, InputError, expect_type, type_name
 from core.language import Behaviour, as_behaviour
 from core.ports import ChecksEachHand, ChecksFollowUp, ExplainsChoice, GeometricCheck, SymbolicOnly, Verdict
 from core.reasons import Reason, ReasonKind
@@ -26,6 +26,11 @@ from planning.problem import BuiltProblem, build_problem, relevant_items
 
 class InternalSimulator:
     def __init__(self, geometry: GeometricCheck | None = None, domain: HomeDomain | None = None) -> None:
+        if domain is not None:
+            expect_type(domain, HomeDomain, "InternalSimulator", "domain", "a planning.domain.HomeDomain or None")
+        if geometry is not None and not callable(getattr(geometry, "check", None)):
+            raise ArgumentError("InternalSimulator", "geometry", "expected a GeometricCheck (an object with "
+                                f"check(world, action)) or None, got {type_name(geometry)}")
         self.geometry: GeometricCheck = geometry or SymbolicOnly()
         self.domain = domain or load_domain()
 

@@ -105,6 +105,10 @@ def test_plans_name_only_listed_objects(mem: EpisodicMemory) -> None:
     (lambda m: m.from_user_behaviors([("mug", "grasp", "mug")], ["cup"]), PrefixError),
     (lambda m: m.from_user_behaviors([], ["cup"]), PrefixError),
     (lambda m: m.from_user_behaviors([("cup", "release", "cup")], ["cup"]), PrefixError),
+    # a name no plan could be written with: read as one object, its plan could not be parsed back
+    (lambda m: m.from_command("make me a cereal", ["bowl; cereal box; milk carton"]), EpisodicMemoryError),
+    (lambda m: m.from_command("sort the toys", ["pour toy", "toy box a"]), EpisodicMemoryError),
+    (lambda m: m.from_command("make me a cereal", {"bowl": 1, "milk": 2}), EpisodicMemoryError),
 ])
 def test_bad_input_is_an_episodic_memory_error(mem: EpisodicMemory, call: object, error: type) -> None:
     with pytest.raises(error) as exc:
@@ -262,7 +266,8 @@ def _save(path: Path, payload: dict[str, Any]) -> Path:
     """`payload` with its checksum recomputed where it has one and its state allows (so only the edit is wrong)."""
     state = payload.get("state")
     if isinstance(payload.get("checksum"), str) and isinstance(state, dict) and all(
-            isinstance(k, str) and isinstance(v, torch.Tensor) and v.layout == torch.strided for k, v in state.items()):
+            isinstance(k, str) and isinstance(v, torch.Tensor) and v.layout == torch.strided and not v.is_meta
+            for k, v in state.items()):
         payload = {**payload, "checksum": checkpoint.checksum(state)}
     torch.save(payload, path)
     return path
@@ -298,6 +303,9 @@ BAD_CHECKPOINTS: dict[str, tuple[Callable[[dict[str, Any]], None], str, str]] = 
     "a size-fixing weight missing": (_state(lambda s: s.pop("embed.weight")), "state[embed.weight]", "lacks it"),
     "an extra weight": (_state(lambda s: s.__setitem__("extra.weight", torch.zeros(2))), "state[extra.weight]",
                         "not among them"),
+    "a weight with no values (meta)": (_state(lambda s: s.__setitem__("fixed.bias", torch.empty(s["fixed.bias"].shape,
+                                                                                         device="meta"))),
+                                       "state[fixed.bias]", "on the CPU"),
     "a weight of another shape": (_state(lambda s: s.__setitem__("fixed.bias", torch.zeros(3))), "state[fixed.bias]",
                                   "expected shape"),
     "weights of another network": (_config("hidden", 5), "state[init.weight]", "expected shape [10, 20]"),

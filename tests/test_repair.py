@@ -1,5 +1,8 @@
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Any
+
 import pytest
 
 from core.actions import GroundAction
@@ -185,3 +188,27 @@ def test_behaviour_type_of_plan() -> None:
     w, b = example("obstruction")
     r = RepairPlanner().repair(w, b)
     assert all(isinstance(x, Behaviour) for x in r.plan or ())
+
+
+@pytest.mark.parametrize(("edit", "words"), [
+    # a domain that parses but whose actions the code cannot ground: it failed deep inside a check
+    (lambda t: t.replace("(?x - item ?h - hand ?t - table)", "(?h - hand ?x - item ?t - table)", 1),
+     ["the action 'grasp' takes (hand", "as the shipped domain declares it"]),
+    (lambda t: t.replace("item table - thing)", "item desk - thing)").replace("- table)", "- desk)")
+     .replace("- table ", "- desk "), ["takes (desk", "expected (table"]),
+    (lambda t: t.replace(":effect (and (contains ?y ?x)))", ":effect (and (when (receptacle ?y) (contains ?y ?x))))", 1),
+     ["conditional effects"]),
+])
+def test_a_domain_the_code_cannot_use_is_refused_when_read(edit: Any, words: list[str], tmp_path: Path) -> None:
+    from core.errors import DomainError
+    from planning.domain import DEFAULT_DOMAIN
+
+    text = DEFAULT_DOMAIN.read_text(encoding="utf-8")
+    edited = edit(text)
+    assert edited != text
+    path = tmp_path / "home.pddl"
+    path.write_text(edited, encoding="utf-8")
+    with pytest.raises(DomainError) as err:
+        load_domain(path)
+    msg = str(err.value)
+    assert "\n" not in msg and str(path) in msg and all(w in msg for w in words), msg
