@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import os
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -33,7 +33,7 @@ from core.catalogue import categories, categories_of
 from core.cli_types import MAX_SEED
 from core.errors import BehaviourError, InputError, expect_path, expect_type
 from core.faults import Fault, FaultKind
-from core.language import Behaviour, parse_behaviour
+from core.language import VERB, Behaviour, parse_behaviour, unheld_use
 from core.words import command_problem
 from core.world import MAX_COORDINATE, World, canonical_name, dangling_reference, kinds_of, name_problem, not_bool, type_problem
 from core.yamlio import Yaml12Loader, load_yaml, read_text
@@ -225,6 +225,44 @@ class TimelineEvent(_Strict):
         return [parse_behaviour(t) for t in self.user or []]
 
 
+
+def _user_hand_problem(timeline: Sequence[TimelineEvent]) -> str | None:
+    """Why the simulated user (one hand) could not perform its behaviours,
+    or None: each uses an object its hand took up before it, and it takes up
+    one object at a time.  The `at:` events are read in time order, a hand
+    holding on from one to the next; an `after:` event starts empty-handed.
+    (A behaviour it cannot perform paused the robot until the time limit.)"""
+    gone: dict[str, int] = {}  # what a timed disturbance has taken away by then: the event that took it
+    for _, i in sorted((e.at, i) for i, e in enumerate(timeline) if e.at is not None):
+        d, e = timeline[i].disturbance, timeline[i]
+        if d is not None and d.remove is not None:
+            gone[d.remove] = i
+        elif d is not None and d.add is not None:
+            gone.pop(d.add, None)
+        for j, b in enumerate(e.behaviours):
+            taken = next((n for n in b.names if n in gone), None)
+            if taken is not None:
+                return (f"timeline[{i}].user[{j}]: '{b}' acts on '{taken}', which timeline[{gone[taken]}] takes away "
+                        f"at {timeline[gone[taken]].at:g} s; expected the user to act on what is there")
+    timed = sorted((e.at, i) for i, e in enumerate(timeline) if e.at is not None and e.user)
+    chains = [[i for _, i in timed]] + [[i] for i, e in enumerate(timeline) if e.at is None and e.user]
+    for chain in chains:
+        seq = [(i, j, b) for i in chain for j, b in enumerate(timeline[i].behaviours)]
+        unheld = unheld_use([b for _, _, b in seq])
+        if unheld is not None:
+            i, j, _ = seq[unheld[0]]
+            return f"timeline[{i}].user[{j}]: {unheld[1]} (the simulated user acts with one hand)"
+        held: str | None = None
+        for i, j, b in seq:
+            if b.verb == "grasp":
+                if held is not None and held != b.subject:
+                    return (f"timeline[{i}].user[{j}]: '{b}' takes up '{b.subject}' while the simulated user's one "
+                            f"hand holds '{held}'; expected '{held}' let go before it")
+                held = b.subject
+            elif VERB[b.verb].achieves in ("hand", "inside") and b.subject == held:
+                held = None
+    return None
+
 class RunExpectations(_Strict):
     order: list[str] = Field(default_factory=list, description="behaviours the robot executes, in this order")
     absent: list[str] = Field(default_factory=list, description="behaviours the robot never executes")
@@ -294,6 +332,8 @@ class Scenario(_Strict):
                                  "expected a new name")
         objects = set(self.world.names) | set(added)
         known = objects | set(self.world.tables) | {"table", "button"}
+        if (bad := _user_hand_problem(self.timeline)) is not None:
+            raise ValueError(bad)
         for i, text in enumerate(self.expect.end):
             for name in expectations.parse(text).names:
                 if name not in known:

@@ -69,6 +69,7 @@ RAW_FILES: dict[str, tuple[bytes, tuple[str, ...]]] = {
     "a NUL byte": (b"name: a\nworld:\x00 x\n", ("NUL", "line 2")),
     "a lone surrogate escape": (b'name: "toys \\ud800"\n', ("surrogate",)),
     "too large": (b"name: a\n" + b"#" * 4_100_000 + b"\n", ("at most",)),
+    "a number of 5,000 digits": (b"time_limit: " + b"9" * 5000 + b"\n", ("line 1", "reasonable size")),
 }
 
 
@@ -221,6 +222,21 @@ SCENARIO_EDITS: dict[str, tuple[Callable[[dict[str, Any]], object], str]] = {
     "name holding a verb": (lambda d: obj(d).update(name="pour toy"), "verb"),
     "name that is a verb": (lambda d: obj(d).update(name="grasp"), "verb"),
     "name reserved for the button": (lambda d: obj(d).update(name="button"), "button"),
+    "name of 200 characters": (lambda d: obj(d).update(name="toy " + "x" * 196), "at most 100"),
+    "name with a semicolon": (lambda d: obj(d).update(name="blue; square toy"), "semicolons"),
+    "a table with no name": (lambda d: d["world"]["tables"].append(""), "empty"),
+    "a table named by a verb": (lambda d: d["world"]["tables"].append("grasp"), "verb"),
+    "a table named robot": (lambda d: d["world"]["tables"].append("robot"), "robot"),
+    # the simulated user acts with one hand, on what is there: else the robot waited for it until the time limit
+    "user throws before a grasp": (lambda d: d["timeline"].append(
+        {"at": 1, "user": [f"{obj(d)['name']} throw toy box a"]}), "needs"),
+    "user takes up a second object": (lambda d: d["timeline"].append(
+        {"at": 1, "user": [grasp(d), f"{obj(d, 1)['name']} grasp {obj(d, 1)['name']}"]}), "one hand"),
+    "user grasps in two events": (lambda d: d["timeline"].extend(
+        [{"at": 1, "user": [grasp(d)]}, {"at": 2, "user": [f"{obj(d, 1)['name']} grasp {obj(d, 1)['name']}"]}]),
+                                  "one hand"),
+    "user acts on what was taken away": (lambda d: [fault(d, {"remove": obj(d)["name"]}, at=1),
+                                                    d["timeline"].append({"at": 2, "user": [grasp(d)]})], "takes away"),
     # behaviours and expectations of kinds their verb or predicate does not take
     "user grasps a table": (lambda d: d["timeline"].append({"at": 1, "user": ["table grasp table"]}), "grasp"),
     "user throws into a toy": (lambda d: d["timeline"].append(
@@ -428,6 +444,8 @@ def _api_cases() -> dict[str, Callable[[], object]]:
         "check prefer a foot": lambda: sim.check(world, ("milk", "grasp", "milk"), "foot"),  # type: ignore[arg-type]
         "check an unknown verb": lambda: sim.check(world, ("milk", "fly", "milk")),
         "repair a dict world": lambda: planner.repair({}, ("milk", "grasp", "milk")),  # type: ignore[arg-type]
+        "internal simulator of a string domain": lambda: InternalSimulator(domain="x"),  # type: ignore[arg-type]
+        "internal simulator of a number geometry": lambda: InternalSimulator(geometry=5),  # type: ignore[arg-type]
         "repair timeout text": lambda: RepairPlanner(timeout="2"),  # type: ignore[arg-type]
         "repair timeout zero": lambda: RepairPlanner(timeout=0),
         "repair engine": lambda: RepairPlanner("magic"),
