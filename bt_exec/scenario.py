@@ -15,7 +15,6 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Annotated, Any
 
-import yaml
 from pydantic import (
     BaseModel,
     BeforeValidator,
@@ -34,9 +33,10 @@ from core.cli_types import MAX_SEED
 from core.errors import BehaviourError, InputError, expect_path, expect_type
 from core.faults import Fault, FaultKind
 from core.language import VERB, Behaviour, parse_behaviour, unheld_use
+from core.names import canonical_name, name_problem
 from core.words import command_problem
-from core.world import MAX_COORDINATE, World, canonical_name, dangling_reference, kinds_of, name_problem, not_bool, type_problem
-from core.yamlio import Yaml12Loader, load_yaml, read_text
+from core.world import MAX_COORDINATE, World, dangling_reference, kinds_of, not_bool, type_problem
+from core.yamlio import line_of, load_yaml
 
 MAX_DELAY = 3600.0  # sim seconds
 #: The longest run a scenario may ask for (sim seconds; the shipped ones take 60-220).
@@ -453,7 +453,7 @@ def load_scenario(path: str | os.PathLike[str]) -> Scenario:
         return Scenario.model_validate(data, context={"folder": path.parent})
     except ValidationError as exc:
         field, message = _first_error(exc)
-        line = _line_of(path, field)
+        line = line_of(path, field)
         raise ScenarioError(str(path) + (f":{line}" if line else ""), field, message) from None
 
 
@@ -493,31 +493,3 @@ def _first_error(exc: ValidationError) -> tuple[str, str]:
     elif err["type"] not in ("extra_forbidden", "missing", "value_error"):
         msg = f"{msg.lower()} (got {err.get('input')!r})"
     return field, msg
-
-
-def _line_of(path: Path, field: str) -> int | None:
-    """The line of `field` (a.b[2].c) in the YAML file, as far as it exists."""
-    try:
-        node = yaml.compose(read_text(path), Loader=Yaml12Loader)
-    except (InputError, yaml.YAMLError):
-        return None
-    line = None
-    for part in re.findall(r"[^.\[\]]+|\[\d+\]", field):
-        if node is None:
-            break
-        if part.startswith("["):
-            i = int(part[1:-1])
-            if not isinstance(node, yaml.SequenceNode) or i >= len(node.value):
-                break
-            node = node.value[i]
-        else:
-            if not isinstance(node, yaml.MappingNode):
-                break
-            match = next(((k, v) for k, v in node.value if k.value == part), None)
-            if match is None:
-                break
-            node = match[1]
-            line = match[0].start_mark.line + 1
-            continue
-        line = node.start_mark.line + 1
-    return line

@@ -15,7 +15,6 @@ and `World.model_validate` are pydantic's own and raise its multi-line
 from __future__ import annotations
 
 import math
-import unicodedata
 from collections.abc import Iterator, Mapping
 from functools import cached_property
 from pathlib import Path
@@ -26,7 +25,8 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationEr
 
 from core.catalogue import affordances_of, categories, categories_of
 from core.errors import ArgumentError, InputError, WorldError, expect_path, expect_type, type_name
-from core.language import VERB, VERBS, Behaviour
+from core.language import VERB, Behaviour
+from core.names import canonical_name, name_problem
 from core.yamlio import load_yaml
 
 Hand = Literal["left", "right"]
@@ -42,14 +42,6 @@ HAND_REST: Mapping[Hand, tuple[float, float, float]] = {
 
 #: The largest coordinate a position may have (metres, in its table's frame).
 MAX_COORDINATE = 100.0
-
-
-def canonical_name(name: str) -> str:
-    """Names as the behaviour language writes them: lower case, single spaces."""
-    try:
-        return " ".join(name.lower().split())
-    except AttributeError:  # caught, not checked first: every world's validation calls it per name
-        raise ArgumentError("canonical_name", "name", f"expected a str, got {type_name(name)}") from None
 
 
 class _Frozen(BaseModel):
@@ -412,34 +404,6 @@ def _problems(w: World) -> Iterator[tuple[str, str]]:
 HOLDERS = frozenset({"receptacle", "box", "appliance"})
 #: The highest an object may be given (metres): tables are 0.72 m high.
 MAX_HEIGHT = 3.0
-#: The longest name an object or a table may have (characters).
-MAX_NAME = 100
-#: Names the plans use for something that is no object of the world.
-RESERVED_NAMES = frozenset({"button", "robot", "user", "floor"})
-
-
-def name_problem(name: str) -> str | None:
-    """What keeps `name` from being written in a behaviour, an expectation
-    or a command, or from being told apart from another name; None if nothing."""
-    if len(name) > MAX_NAME:
-        return f"expected a name of at most {MAX_NAME} characters, got one of {len(name):,}"
-    hidden = next((c for c in name if unicodedata.category(c)[0] == "C"), None)
-    if hidden is not None:
-        return f"expected a name of visible characters, got {name!a} (it holds U+{ord(hidden):04X})"
-    if any(c in name for c in ",;()"):
-        return f"expected a name without commas, semicolons or brackets (expectations write in(x, y)), got {name!a}"
-    verb = next((w for w in name.split() if w in VERBS), None)
-    if verb is not None:
-        return f"expected a name without a verb of the behaviour language, got {name!a} ('{verb}' is a verb)"
-    if name in RESERVED_NAMES:
-        return f"'{name}' is a word the plans use themselves; expected another name"
-    scripts = sorted({unicodedata.name(c, "?").split()[0] for c in name if c.isalpha()})
-    if len(scripts) > 1:
-        return (f"expected the letters of one script, got {name!a} ({' and '.join(s.title() for s in scripts)} "
-                "letters that look alike)")
-    return None
-
-
 def kinds_of(world: World, name: str, added: Mapping[str, str] | None = None) -> frozenset[str] | None:
     """What `name` is, as verbs declare their arguments' types: its category
     and affordances, "table" for a table; None for a name the world does not

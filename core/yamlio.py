@@ -161,3 +161,31 @@ def load_yaml(path: str | Path) -> Any:
     if bad is not None:
         raise WorldError(str(path), "", f"expected text without lone surrogate escapes (\\ud800-\\udfff), got {bad!a}")
     return data
+
+
+def line_of(path: Path, field: str) -> int | None:
+    """The line of `field` (a.b[2].c) in the YAML file, as far as it exists."""
+    try:
+        node = yaml.compose(read_text(path), Loader=Yaml12Loader)
+    except (WorldError, yaml.YAMLError):
+        return None
+    line = None
+    for part in re.findall(r"[^.\[\]]+|\[\d+\]", field):
+        if node is None:
+            break
+        if part.startswith("["):
+            i = int(part[1:-1])
+            if not isinstance(node, yaml.SequenceNode) or i >= len(node.value):
+                break
+            node = node.value[i]
+        else:
+            if not isinstance(node, yaml.MappingNode):
+                break
+            match = next(((k, v) for k, v in node.value if k.value == part), None)
+            if match is None:
+                break
+            node = match[1]
+            line = match[0].start_mark.line + 1
+            continue
+        line = node.start_mark.line + 1
+    return line

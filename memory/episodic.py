@@ -23,8 +23,8 @@ import torch
 
 from core.errors import BehaviourError, clip
 from core.language import ALWAYS_KNOWN, Behaviour, as_behaviour, unheld_use
+from core.names import name_problem
 from core.words import command_problem
-from core.world import name_problem
 from memory import checkpoint
 from memory.dataset import MAX_OBJECTS
 from memory.errors import MemoryArgumentError, MemoryInputError

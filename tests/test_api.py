@@ -164,7 +164,7 @@ def _wrong_calls() -> dict[str, tuple[Callable[[], object], str]]:
         split_parts,
         user_first,
     )
-    from core.world import canonical_name
+    from core.names import canonical_name
     from planning.repair import RepairPlanner
 
     world = bt_exec.World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
