@@ -83,8 +83,8 @@ class RobotController:
         #: the context it was submitted from (`core.jobs`), so a geometric
         #: check reads the scene it was asked about, not the one the loop has
         #: stepped to by the time the worker gets there (which depended on the
-        #: machine's speed: one check started from 0.883 s of sim time in one
-        #: run and from 1.000 s in another).
+        #: machine's speed: a faster check read an older scene, and a repair
+        #: took the other hand).
         self._asked: ContextVar[Snapshot] = ContextVar(f"bt-exec-snapshot-{id(self)}")
         self._asked.set(self._snapshot)
         self.feasibility = ArmFeasibility(self.planning, lambda: self._asked.get(self._snapshot), seed=seed)
