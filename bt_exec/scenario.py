@@ -35,7 +35,7 @@ from core.faults import Fault, FaultKind
 from core.language import VERB, Behaviour, parse_behaviour, unheld_use
 from core.names import canonical_name, name_problem
 from core.words import command_problem
-from core.world import MAX_COORDINATE, World, dangling_reference, kinds_of, not_bool, type_problem
+from core.world import MAX_COORDINATE, Flag, World, dangling_reference, kinds_of, not_bool, type_problem
 from core.yamlio import line_of, load_yaml
 
 MAX_DELAY = 3600.0  # sim seconds
@@ -68,7 +68,7 @@ class Disturbance(_Strict):
     to: tuple[Number, Number] | None = None
     table: str | None = None
     onto: str | None = None
-    floor: bool = False
+    floor: Flag = False
     category: str | None = None
 
     @model_validator(mode="after")
@@ -266,10 +266,10 @@ def _user_hand_problem(timeline: Sequence[TimelineEvent]) -> str | None:
 class RunExpectations(_Strict):
     order: list[str] = Field(default_factory=list, description="behaviours the robot executes, in this order")
     absent: list[str] = Field(default_factory=list, description="behaviours the robot never executes")
-    repaired: bool | None = Field(default=None, description="a repair happened (true) or none did (false)")
-    paused: bool | None = Field(default=None, description="the robot paused while the user acted")
-    stopped: bool | None = Field(default=None, description='"no executable behaviour" happened')
-    base_moved: bool | None = Field(default=None, description="the base moved at a table so that an arm could do "
+    repaired: Flag | None = Field(default=None, description="a repair happened (true) or none did (false)")
+    paused: Flag | None = Field(default=None, description="the robot paused while the user acted")
+    stopped: Flag | None = Field(default=None, description='"no executable behaviour" happened')
+    base_moved: Flag | None = Field(default=None, description="the base moved at a table so that an arm could do "
                                                               "a behaviour (true) or never did (false)")
     user: list[str] | None = Field(default=None, description="the user behaviours the robot recognised")
 

@@ -49,14 +49,27 @@ class _Frozen(BaseModel):
 
 
 def not_bool(value: Any) -> Any:
-    """YAML's true/false are not numbers here (pydantic would read true as 1)."""
+    """A number written as one: YAML's true/false are not numbers here
+    (pydantic would read true as 1), nor is text ('120' or ' 0.5 ', which
+    pydantic would convert)."""
     if isinstance(value, bool):
         raise ValueError(f"expected a number, got {str(value).lower()}")
+    if isinstance(value, str):
+        raise ValueError(f"expected a number, got the text {value!a}")
+    return value
+
+
+def only_bool(value: Any) -> Any:
+    """true or false, written as one (pydantic would read 'yes', 'off' or 0)."""
+    if not isinstance(value, bool):
+        raise ValueError(f"expected true or false, got {value!a}")
     return value
 
 
 #: A number written as one: `true` is no coordinate (nor a time, a seed).
 Real = Annotated[float, BeforeValidator(not_bool)]
+#: true or false, written as one.
+Flag = Annotated[bool, BeforeValidator(only_bool)]
 
 
 class WorldObject(_Frozen):
@@ -74,16 +87,16 @@ class WorldObject(_Frozen):
     origin: str | None = None
     #: Held, but already standing where it was located (`locate` done,
     #: `release` not yet): only with `hand`.
-    set_down: bool = False
+    set_down: Flag = False
     contains: tuple[str, ...] = ()
     #: Held and carried next to these objects or over these tables (what
     #: `move` achieved; perception reads it from the poses); once set down,
     #: what it stands on (an object or a table).
     near: tuple[str, ...] = ()
-    watered: bool = False
-    toasted: bool = False
+    watered: Flag = False
+    toasted: Flag = False
     #: An appliance that is on (its button pushed, not yet done).
-    running: bool = False
+    running: Flag = False
     #: Hands that can reach it from its table; `[]` means out of reach.
     reachable_by: tuple[Hand, ...] = HANDS
 

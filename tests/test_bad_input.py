@@ -222,6 +222,11 @@ SCENARIO_EDITS: dict[str, tuple[Callable[[dict[str, Any]], object], str]] = {
     "name holding a verb": (lambda d: obj(d).update(name="pour toy"), "verb"),
     "name that is a verb": (lambda d: obj(d).update(name="grasp"), "verb"),
     "name reserved for the button": (lambda d: obj(d).update(name="button"), "button"),
+    # numbers are numbers and flags are true or false (pydantic would read "120", "yes", "off" and 0)
+    "a time limit as text": (lambda d: d.update(time_limit=" 120 "), "the text"),
+    "a coordinate as text": (lambda d: obj(d).update(position=["0.45", 0.45, 0.75]), "the text"),
+    "a run flag as text": (lambda d: d["expect"].setdefault("run", {}).update(paused="off"), "true or false"),
+    "a run flag as a number": (lambda d: d["expect"].setdefault("run", {}).update(repaired=0), "true or false"),
     "name of 200 characters": (lambda d: obj(d).update(name="toy " + "x" * 196), "at most 100"),
     "name with a semicolon": (lambda d: obj(d).update(name="blue; square toy"), "semicolons"),
     "a table with no name": (lambda d: d["world"]["tables"].append(""), "empty"),
