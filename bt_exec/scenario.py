@@ -32,7 +32,7 @@ from core.catalogue import categories, categories_of
 from core.cli_types import MAX_SEED
 from core.errors import BehaviourError, InputError, expect_path, expect_type
 from core.faults import Fault, FaultKind
-from core.language import VERB, Behaviour, parse_behaviour, unheld_use
+from core.language import Behaviour, lets_go, parse_behaviour, unheld_use
 from core.names import canonical_name, name_problem
 from core.words import command_problem
 from core.world import MAX_COORDINATE, Flag, World, dangling_reference, kinds_of, not_bool, type_problem
@@ -232,8 +232,9 @@ def _user_hand_problem(timeline: Sequence[TimelineEvent]) -> str | None:
     one object at a time.  The `at:` events are read in time order, a hand
     holding on from one to the next; an `after:` event starts empty-handed.
     (A behaviour it cannot perform paused the robot until the time limit.)"""
+    timed = [i for _, i in sorted((e.at, i) for i, e in enumerate(timeline) if e.at is not None)]
     gone: dict[str, int] = {}  # what a timed disturbance has taken away by then: the event that took it
-    for _, i in sorted((e.at, i) for i, e in enumerate(timeline) if e.at is not None):
+    for i in timed:
         d, e = timeline[i].disturbance, timeline[i]
         if d is not None and d.remove is not None:
             gone[d.remove] = i
@@ -244,8 +245,7 @@ def _user_hand_problem(timeline: Sequence[TimelineEvent]) -> str | None:
             if taken is not None:
                 return (f"timeline[{i}].user[{j}]: '{b}' acts on '{taken}', which timeline[{gone[taken]}] takes away "
                         f"at {timeline[gone[taken]].at:g} s; expected the user to act on what is there")
-    timed = sorted((e.at, i) for i, e in enumerate(timeline) if e.at is not None and e.user)
-    chains = [[i for _, i in timed]] + [[i] for i, e in enumerate(timeline) if e.at is None and e.user]
+    chains = [[i for i in timed if timeline[i].user]] + [[i] for i, e in enumerate(timeline) if e.at is None and e.user]
     for chain in chains:
         seq = [(i, j, b) for i in chain for j, b in enumerate(timeline[i].behaviours)]
         unheld = unheld_use([b for _, _, b in seq])
@@ -259,7 +259,7 @@ def _user_hand_problem(timeline: Sequence[TimelineEvent]) -> str | None:
                     return (f"timeline[{i}].user[{j}]: '{b}' takes up '{b.subject}' while the simulated user's one "
                             f"hand holds '{held}'; expected '{held}' let go before it")
                 held = b.subject
-            elif VERB[b.verb].achieves in ("hand", "inside") and b.subject == held:
+            elif lets_go(b) and b.subject == held:
                 held = None
     return None
 

@@ -278,6 +278,11 @@ def split_parts(seq: Sequence[Behaviour]) -> list[tuple[Behaviour, ...]]:
     return parts
 
 
+def lets_go(b: Behaviour) -> bool:
+    """Does `b` leave its subject out of the hand (released, thrown, put in)?"""
+    return VERB[b.verb].achieves in ("hand", "inside")
+
+
 def unheld_use(seq: Sequence[Behaviour]) -> tuple[int, str] | None:
     """The first behaviour of `seq` that uses an object not in a hand (never
     grasped before it, or let go since: released, thrown, put in), with
@@ -295,7 +300,7 @@ def unheld_use(seq: Sequence[Behaviour]) -> tuple[int, str] | None:
             return i, f"'{b}' needs '{b.subject}' in a hand, but {why}; expected '{b.subject} grasp {b.subject}' {fix}"
         if b.verb == "grasp":
             held.add(b.subject)
-        elif verb.achieves in ("hand", "inside"):
+        elif lets_go(b):
             held.discard(b.subject)
             let_go[b.subject] = b
     return None
