@@ -5,11 +5,14 @@ tick waits for it.
 Runs are reproducible: a job's result becomes visible at a fixed sim-time
 latency after it was submitted, never earlier, whatever the wall clock did;
 the caller's loop calls `settle()` between ticks, which waits for any job
-due by now (the tick itself never waits).
+due by now (the tick itself never waits). A job runs in a copy of the
+context it was submitted from (`contextvars`), so what it reads there is
+what held when it was asked for, however far the loop has gone since.
 """
 
 from __future__ import annotations
 
+import contextvars
 import threading
 import time
 from collections import defaultdict
@@ -118,7 +121,9 @@ class SimTimeExecutor:
                 took = time.perf_counter() - t0
                 self.busy[kind] += took
                 self.durations[kind].append(took)
-        job = Job(kind, self.pool.submit(run), self.clock() + self.latency.get(kind, DEFAULT_LATENCY_S), self.clock)
+        context = contextvars.copy_context()  # the submitter's, as of now
+        job = Job(kind, self.pool.submit(context.run, run), self.clock() + self.latency.get(kind, DEFAULT_LATENCY_S),
+                  self.clock)
         self._jobs.append(job)
         return job
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from contextvars import ContextVar
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -78,7 +79,15 @@ class RobotController:
         self.disturber = Disturber(self.live, self.planning.scene, self.planning.lock, self.perception, self.user,
                                    self.recognizer, np.random.default_rng(seed))
         self._snapshot = self.live.snapshot()
-        self.feasibility = ArmFeasibility(self.planning, lambda: self._snapshot, seed=seed)
+        #: The snapshot as of each request: a worker's job runs in a copy of
+        #: the context it was submitted from (`core.jobs`), so a geometric
+        #: check reads the scene it was asked about, not the one the loop has
+        #: stepped to by the time the worker gets there (which depended on the
+        #: machine's speed: one check started from 0.883 s of sim time in one
+        #: run and from 1.000 s in another).
+        self._asked: ContextVar[Snapshot] = ContextVar(f"bt-exec-snapshot-{id(self)}")
+        self._asked.set(self._snapshot)
+        self.feasibility = ArmFeasibility(self.planning, lambda: self._asked.get(self._snapshot), seed=seed)
         self.timing = Timing()
         self._last_look = 0.0
         self._gaze: str | None = None
@@ -107,6 +116,7 @@ class RobotController:
         if self._look_requested or self.live.time - self._last_look >= LOOK_EVERY:
             self.look()
         self._snapshot = self.live.snapshot()
+        self._asked.set(self._snapshot)
         t3 = time.perf_counter()
         self.timing.user += t1 - t0
         self.timing.physics += t2 - t1

@@ -18,7 +18,7 @@ world:
     - {name: toy box a, category: toy box, on: table, position: [0.639, -0.443, 0.78]}
 timeline:
   - {at: 0.5, command: sort those toys out}
-  - at: 4.5
+  - at: 4.0
     user:
       - frosted flakes cereal grasp frosted flakes cereal
       - frosted flakes cereal move pink bowl
