@@ -3,7 +3,10 @@ scenario files get one-line errors and exit code 2."""
 
 from __future__ import annotations
 
+import json
+import time
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -11,6 +14,7 @@ from bt_exec.cli import main
 from bt_exec.runner import ScenarioRunner
 from bt_exec.scenario import ScenarioError, load_scenario
 from memory.episodic import EpisodicMemory
+from robot.feasibility import ArmFeasibility
 
 SCENARIOS = sorted((Path(__file__).resolve().parents[1] / "scenarios").glob("*.yaml"))
 
@@ -34,6 +38,37 @@ def test_scenario(path: Path, memory: EpisodicMemory, tmp_path: Path) -> None:
     assert (tmp_path / "events.jsonl").exists() and (tmp_path / "report.json").exists()
     assert (tmp_path / "tree.dot").read_text().startswith("digraph")
     assert (tmp_path / "timeline.png").stat().st_size > 10_000 and "<svg" in (tmp_path / "tree.svg").read_text()
+
+
+def _run_events(path: Path, memory: EpisodicMemory, out: Path) -> list[dict[str, Any]]:
+    runner = ScenarioRunner(load_scenario(path), str(path), memory=memory, out=out)
+    try:
+        runner.run()
+    finally:
+        runner.close()
+    rows = [json.loads(line) for line in (out / "events.jsonl").read_text(encoding="utf-8").splitlines()]
+    for r in rows:
+        r.pop("time_s", None)  # a repair's planning time, the one wall-clock field
+    return rows
+
+
+@pytest.mark.slow
+def test_a_run_does_not_depend_on_how_fast_the_worker_is(memory: EpisodicMemory, tmp_path: Path,
+                                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    """A slower machine does the same run: with every geometric check 30 ms
+    slower in wall time, the loop steps further before the worker gets to a
+    check, and the check still reads the scene it was asked about (the
+    paused grasp's outcome once followed the machine's speed)."""
+    path = SCENARIOS[0].parent / "paused_grasp.yaml"
+    plain = _run_events(path, memory, tmp_path / "plain")
+    check_now = ArmFeasibility._check_now
+
+    def slow(self: ArmFeasibility, *args: Any, **kwargs: Any) -> Any:
+        time.sleep(0.03)
+        return check_now(self, *args, **kwargs)
+
+    monkeypatch.setattr(ArmFeasibility, "_check_now", slow)
+    assert _run_events(path, memory, tmp_path / "slow") == plain
 
 
 def test_there_are_the_three_experiments_and_twelve_more() -> None:
