@@ -80,7 +80,7 @@ class ArmFeasibility:
     def _check_now(self, action: GroundAction, *, alone: bool) -> Reason | None:
         self.checks += 1
         snap = self.snapshot()
-        if snap is not self._from:
+        if self._from is None or not snap.shows_the_same(self._from):  # a scene at rest keeps what was found
             self._from, self._grasped = snap, {}
         return self.planning.run_now(snap, lambda scene: self._check(scene, action, alone=alone)).reason
 

@@ -4,6 +4,7 @@ planning one (`Scene.snapshot`, `Scene.apply`)."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -49,3 +50,23 @@ class Snapshot:
     attrs: dict[str, Attrs]
     #: (hand, object) pairs whose collisions are off (`Scene.ghosts`).
     ghosts: frozenset[tuple[Hand, str]] = frozenset()
+
+    def shows_the_same(self, other: Snapshot, tol: float = 1e-4) -> bool:
+        """The same scene as `other` whatever the time, every pose, joint and
+        quaternion component within `tol` (metres, radians): the live scene
+        takes a new snapshot every control step, and one of a scene at rest
+        differs from the last by micrometres (what a geometric check found
+        from one holds from the other)."""
+        def near(a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray) -> bool:
+            return len(a) == len(b) and bool(np.all(np.abs(np.asarray(a, float) - np.asarray(b, float)) <= tol))
+
+        return (near(self.base, other.base) and abs(self.torso_yaw - other.torso_yaw) <= tol
+                and self.q.keys() == other.q.keys() and all(near(self.q[h], other.q[h]) for h in self.q)
+                and self.fingers.keys() == other.fingers.keys()
+                and all(abs(self.fingers[h] - other.fingers[h]) <= tol for h in self.fingers)
+                and self.poses.keys() == other.poses.keys()
+                and all(near(p[0], other.poses[n][0]) and near(p[1], other.poses[n][1]) for n, p in self.poses.items())
+                and self.held.keys() == other.held.keys()
+                and all(v.name == other.held[h].name and near(v.rel_pos, other.held[h].rel_pos)
+                        and near(v.rel_orn, other.held[h].rel_orn) for h, v in self.held.items())
+                and self.attrs == other.attrs and self.ghosts == other.ghosts)

@@ -338,6 +338,23 @@ def test_the_planning_copy_computes_contacts_only_with_the_robot() -> None:
         assert inside is not None and get_collision_fn(plan, "left")(inside)  # the arm into an object still collides
 
 
+def test_a_scene_at_rest_shows_the_same_from_step_to_step_and_a_moved_object_does_not() -> None:
+    """The geometric check keeps what it found (a grasp possible) while the
+    live scene's snapshots show the same: a scene at rest differs from step
+    to step by micrometres, an object moved by a millimetre is another scene."""
+    for c in controller(example("obstruction")[0]):
+        c.step()
+        before = c.snapshot()
+        for _ in range(10):
+            c.step()
+        after = c.snapshot()
+        assert after is not before and after.time > before.time and after.shows_the_same(before)
+        name = next(n for n in c.live.bodies if "graspable" in c.live.affordances(n))
+        pos, orn = c.live.pose(name)
+        c.live.set_pose(name, (pos[0] + 0.001, pos[1], pos[2]), orn)
+        assert not c.live.snapshot().shows_the_same(after)
+
+
 def test_no_arm_pose_takes_the_hand_beyond_its_reach_and_some_come_close() -> None:
     import pybullet as pb
 
