@@ -9,6 +9,7 @@ status, never an exception.
 from __future__ import annotations
 
 import importlib
+import os
 import time
 from dataclasses import dataclass
 from enum import StrEnum
@@ -80,6 +81,7 @@ class _UPEngine:
             try:
                 with OneshotPlanner(name=self.up_name, params=dict(self.params)) as planner:
                     planner.skip_checks = True  # tests check that each engine supports the domain's kind
+                    self._configure(planner)
                     result = planner.solve(problem, timeout=timeout)
             except Exception as exc:  # an engine crash is an outcome, reported with its reason
                 return EngineResult(EngineStatus.ERROR, None, time.perf_counter() - start, detail=str(exc))
@@ -96,6 +98,9 @@ class _UPEngine:
         return EngineResult(EngineStatus.ERROR, None, elapsed, strategy, f"{result.status.name}: {logs}".strip())
 
     def _prepare(self, env: Any) -> None:
+        pass
+
+    def _configure(self, planner: Any) -> None:
         pass
 
 
@@ -124,3 +129,15 @@ class FastDownwardEngine(_UPEngine):
     name = "fast-downward"
     up_name = "fast-downward"
     params: ClassVar[dict[str, Any]] = {"fast_downward_search_config": FD_SEARCH}
+
+    def _configure(self, planner: Any) -> None:
+        """The translator's output goes beside the plan file, in the solve's
+        own temporary folder: Fast Downward writes `output.sas` into the
+        working directory, so two processes repairing at once (a batch's
+        workers) read each other's task and reported 'no plan'."""
+        base_cmd = planner._base_cmd
+
+        def cmd(plan_filename: str) -> list[str]:
+            return [*base_cmd(plan_filename), "--sas-file", os.path.join(os.path.dirname(plan_filename), "output.sas")]
+
+        planner._base_cmd = cmd

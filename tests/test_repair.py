@@ -1,5 +1,7 @@
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -212,3 +214,26 @@ def test_a_domain_the_code_cannot_use_is_refused_when_read(edit: Any, words: lis
         load_domain(path)
     msg = str(err.value)
     assert "\n" not in msg and str(path) in msg and all(w in msg for w in words), msg
+
+
+_REPAIR_20_TIMES = """
+from planning.repair import RepairPlanner
+from tests.conftest import example
+w, b = example("obstruction")
+planner = RepairPlanner("fast-downward")
+print(sum(planner.repair(w, b).status.value == "repaired" for _ in range(20)))
+"""
+
+
+@pytest.mark.slow
+def test_two_processes_repairing_with_fast_downward_at_once_each_get_their_plans(tmp_path: Path) -> None:
+    """Fast Downward's translator writes its task to the working directory
+    unless told otherwise; two processes that shared one (a batch's workers)
+    read each other's task, and about one repair in fifteen said 'no plan'."""
+    root = Path(__file__).resolve().parents[1]
+    env = {"PYTHONPATH": str(root), "PATH": "/usr/bin:/bin"}
+    procs = [subprocess.Popen([sys.executable, "-c", _REPAIR_20_TIMES], cwd=tmp_path, env=env, text=True,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE) for _ in range(2)]
+    outs = [p.communicate(timeout=300) for p in procs]
+    assert [o[0].strip() for o in outs] == ["20", "20"], [o[1][-500:] for o in outs]
+    assert not (tmp_path / "output.sas").exists()
