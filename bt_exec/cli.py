@@ -29,7 +29,7 @@ from bt_exec.scenario import load_scenario, schema
 from bt_exec.tree.build import build_tree, write_dot
 from bt_exec.video import FPS as VIDEO_FPS
 from core.audio import read_wav
-from core.cli_types import OneLineParser, int_in, path_arg, seed_arg
+from core.cli_types import OneLineParser, int_in, name_list, path_arg, seed_arg
 from core.errors import BehaviourError, BtExecError, InputError
 from core.hearing import memory_reader
 from core.jobs import SWITCH_INTERVAL_S
@@ -170,7 +170,7 @@ def _parser() -> argparse.ArgumentParser:
     ask.add_argument("command", nargs="?", default=None, help="the command; omit with --user or --audio")
     ask.add_argument("--audio", type=Path, metavar="FILE.wav",
                      help="the command spoken into a WAV file (16 kHz mono 16-bit best), instead of its text")
-    ask.add_argument("--objects", required=True, help="comma-separated object names")
+    ask.add_argument("--objects", required=True, type=name_list, help="comma-separated object names")
     ask.add_argument("--user", help="the user's behaviours as words, instead of a command")
     ask.add_argument("--checkpoint", type=path_arg, default=None)
     # the bound is memory.episodic.MAX_BEAM (not imported here: it would load torch for every command)
@@ -314,7 +314,7 @@ def _cmd_ask(args: argparse.Namespace) -> int:
     from memory.episodic import EpisodicMemory  # torch loads for the memory's commands only
     from memory.user_text import parse_user
 
-    objects = [o.strip() for o in args.objects.split(",") if o.strip()]
+    objects: list[str] = args.objects
     # which input to answer is said before the memory loads
     if args.audio is not None and (args.command is not None or args.user is not None):
         raise InputError("--audio", "", "expected either a spoken command (--audio) or a text command or --user, not both")

@@ -62,6 +62,13 @@ def batch_page(batch_dir: str | Path) -> Path:
     runs = summary.get("runs")
     if not isinstance(runs, list):
         raise InputError(str(folder / "summary.json"), "runs", "expected a list of runs")
+    for i, r in enumerate(runs):
+        if not isinstance(r, dict):
+            raise InputError(str(folder / "summary.json"), f"runs[{i}]", "expected an object per run")
+        bad = next((k for k in ("wall_s", "sim_time_s") if r.get(k) is not None and not timeline.is_time(r[k])), None)
+        if bad is not None:
+            raise InputError(str(folder / "summary.json"), f"runs[{i}].{bad}",
+                             f"expected a finite number of seconds, 0 or more, got {r[bad]!r}")
     per: dict[str, list[dict[str, Any]]] = defaultdict(list)
     for r in runs:
         per[str(r.get("scenario"))].append(r)
@@ -134,8 +141,11 @@ def _run_report(path: Path) -> dict[str, Any]:
     for i, e in enumerate(report.get("expectations", [])):
         if not isinstance(e, dict) or not isinstance(e.get("expectation"), str) or not isinstance(e.get("ok"), bool):
             raise InputError(str(path), f"expectations[{i}]", "expected an object with expectation (text) and ok (bool)")
-    if any(not isinstance(v, int | float) or isinstance(v, bool) for v in report.get("time_share", {}).values()):
-        raise InputError(str(path), "time_share", "expected fractions of wall time (numbers)")
+    for key in ("sim_time_s", "wall_time_s"):
+        if key in report and not timeline.is_time(report[key]):
+            raise InputError(str(path), key, f"expected a finite number of seconds, 0 or more, got {report[key]!r}")
+    if any(not timeline.is_time(v) or v > 1 for v in report.get("time_share", {}).values()):
+        raise InputError(str(path), "time_share", "expected fractions of wall time (numbers from 0 to 1)")
     return report
 
 

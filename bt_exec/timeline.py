@@ -12,6 +12,7 @@ figure without pyplot, so nothing process-wide changes.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -99,10 +100,17 @@ def read_events(path: Path) -> list[dict[str, Any]]:
             event = json.loads(line)
         except json.JSONDecodeError as exc:
             raise InputError(f"{path}:{n}", "", f"expected one JSON object per line ({exc.msg})") from None
-        if not isinstance(event, dict) or not isinstance(event.get("t"), int | float) or "kind" not in event:
-            raise InputError(f"{path}:{n}", "", "expected an event with a time 't' and a 'kind'")
+        if not isinstance(event, dict) or not is_time(event.get("t")) or "kind" not in event:
+            raise InputError(f"{path}:{n}", "", "expected an event with a time 't' (a finite number of sim seconds, "
+                                                "0 or more) and a 'kind'")
         events.append(event)
     return events
+
+
+def is_time(value: object) -> bool:
+    """A time a run wrote: a finite number of seconds, 0 or more (JSON also
+    reads NaN and Infinity, which would draw an empty or endless chart)."""
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value) and value >= 0
 
 
 def from_events(events: Iterable[Mapping[str, Any]]) -> Timeline:

@@ -56,3 +56,15 @@ def path_arg(text: str) -> Path:
     if not text.strip():
         raise argparse.ArgumentTypeError("expected a path, got an empty name")
     return Path(text)
+
+
+def name_list(text: str) -> list[str]:
+    """An argparse type: names separated by commas (`bowl, cereal box`); an
+    empty one (`bowl,,cereal box`, a trailing comma) is a typing slip that
+    would silently leave an object out."""
+    names = [n.strip() for n in text.split(",")]
+    empty = next((i for i, n in enumerate(names) if not n), None)
+    if empty is not None:
+        raise argparse.ArgumentTypeError(f"expected names separated by commas, got an empty name at "
+                                         f"position {empty + 1} of {text!r}")
+    return names

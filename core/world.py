@@ -204,6 +204,8 @@ class World(_Frozen):
     # -- changes -----------------------------------------------------------
     def with_obstruction(self, blocker: str, target: str, hands: tuple[Hand, ...] = HANDS) -> World:
         """The same world, knowing that `blocker` is in the way of `target`."""
+        self._object("World.with_obstruction", "blocker", blocker)
+        self._object("World.with_obstruction", "target", target)
         known = any(o.blocker == blocker and o.target == target and set(hands) <= set(o.hands)
                     for o in self.obstructions)
         if known:
@@ -219,11 +221,18 @@ class World(_Frozen):
         """The same world, knowing that `hand` cannot reach `name`."""
         if hand not in HANDS:
             raise InputError("World.with_unreachable", "hand", f"expected one of {', '.join(HANDS)}, got {hand!r}")
+        self._object("World.with_unreachable", "name", name)
         data = self.to_dict()
         for o in data["objects"]:
             if o["name"] == name:
                 o["reachable_by"] = [h for h in o.get("reachable_by", HANDS) if h != hand]
         return World.model_validate(data)
+
+    def _object(self, where: str, field: str, name: object) -> None:
+        """What a change is about must be an object of this world: one it
+        does not hold would be learnt about nothing, silently."""
+        if name not in self:
+            raise InputError(where, field, f"expected an object of this world, got {name!r}")
 
     # -- YAML --------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:

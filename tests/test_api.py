@@ -205,6 +205,9 @@ def _wrong_calls() -> dict[str, tuple[Callable[[], object], str]]:
         "world.with_unreachable(foot)": (lambda: world.with_unreachable("milk", "foot"), "hand"),  # type: ignore[arg-type]
         "world.with_obstruction(foot)": (lambda: world.with_obstruction("milk", "bowl", ("foot",)),  # type: ignore[arg-type]
                                          "hands[0]"),
+        "world.with_unreachable(unknown)": (lambda: world.with_unreachable("dragon", "left"), "name"),
+        "world.with_obstruction(unknown blocker)": (lambda: world.with_obstruction("dragon", "milk"), "blocker"),
+        "world.with_obstruction(unknown target)": (lambda: world.with_obstruction("milk", "dragon"), "target"),
         "canonical_name(3)": (lambda: canonical_name(3), "name"),  # type: ignore[arg-type]
         "Behaviour(1, 2, 3)": (lambda: bt_exec.Behaviour(1, 2, 3), "subject"),  # type: ignore[arg-type]
         "Behaviour(verb=None)": (lambda: bt_exec.Behaviour("milk", None, "milk"), "verb"),  # type: ignore[arg-type]

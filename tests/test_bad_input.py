@@ -299,6 +299,10 @@ def test_an_obstruction_blocks_some_hand_each_once(hands: list[str], word: str, 
     ({"scenario": "x", "success": True, "expectations": [{"expectation": "hands empty"}]}, "expectations[0]"),
     ({"scenario": "x", "success": True, "time_share": {"physics": "half"}}, "time_share"),
     ({"success": True}, "scenario and success"),
+    ({"scenario": "x", "success": True, "sim_time_s": float("nan")}, "sim_time_s"),
+    ({"scenario": "x", "success": True, "wall_time_s": -3.0}, "wall_time_s"),
+    ({"scenario": "x", "success": True, "sim_time_s": float("inf")}, "sim_time_s"),
+    ({"scenario": "x", "success": True, "time_share": {"physics": 7.5}}, "time_share"),
 ])
 def test_a_damaged_run_report_is_refused_not_drawn(report: dict[str, Any], word: str, tmp_path: Path,
                                                   capsys: pytest.CaptureFixture[str]) -> None:
@@ -310,6 +314,20 @@ def test_a_damaged_run_report_is_refused_not_drawn(report: dict[str, Any], word:
     (tmp_path / "report.json").write_text(json.dumps(report), encoding="utf-8")
     code, err = cli(["report", str(tmp_path)], capsys)
     one_line(code, err, "report.json", word)
+    assert not (tmp_path / "report.html").exists()
+
+
+@pytest.mark.parametrize("runs, word", [
+    ("none", "runs"), (["a run"], "runs[0]"), ([{"scenario": "x", "success": True, "wall_s": float("nan")}], "runs[0].wall_s"),
+    ([{"scenario": "x", "success": True, "sim_time_s": 3.0}, {"scenario": "x", "sim_time_s": -1}], "runs[1].sim_time_s"),
+])
+def test_a_damaged_batch_summary_is_refused_not_drawn(runs: object, word: str, tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture[str]) -> None:
+    import json
+
+    (tmp_path / "summary.json").write_text(json.dumps({"runs": runs}), encoding="utf-8")
+    code, err = cli(["report", str(tmp_path)], capsys)
+    one_line(code, err, "summary.json", word)
     assert not (tmp_path / "report.html").exists()
 
 

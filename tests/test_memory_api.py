@@ -510,8 +510,11 @@ def test_a_plan_longer_than_the_memory_can_write_is_refused_not_cut_short(mem: E
      ["--user: behaviour 1: 'cereal box release cereal box' needs 'cereal box' in a hand"]),
     (["sort the toys", "--objects", "red arc toy", "--beam", "100000"], ["--beam", "from 1 to 64"]),
     (["sort the toys", "--objects", "red arc toy", "--beam", "0"], ["--beam", "from 1 to 64"]),
+    (["make me a cereal", "--objects", "bowl,,cereal box"], ["--objects", "an empty name at position 2"]),
+    (["make me a cereal", "--objects", "bowl, cereal box,"], ["--objects", "an empty name at position 3"]),
 ], ids=["command and --user", "no subject", "an unknown name", "short form", "two verbs", "an unknown half",
-        "one name between verbs", "100k characters", "empty", "released, never grasped", "beam 100000", "beam 0"])
+        "one name between verbs", "100k characters", "empty", "released, never grasped", "beam 100000", "beam 0",
+        "an empty object name", "a trailing comma"])
 def test_memory_ask_refuses_bad_input_in_one_line(argv: list[str], expected: list[str],
                                                   capsys: pytest.CaptureFixture[str]) -> None:
     code, err = cli(["memory", "ask", *argv], capsys)

@@ -89,7 +89,9 @@ def test_report_without_events_names_what_is_missing(tmp_path: Path, capsys: pyt
 
 
 @pytest.mark.parametrize(("text", "where"), [("{not json\n", ":1"), ('{"t": 1}\n', ":1"), ("[1, 2]\n", ":1"),
-                                             ('{"t": 0, "kind": "x"}\n\n"just a string"\n', ":3")])
+                                             ('{"t": 0, "kind": "x"}\n\n"just a string"\n', ":3"),
+                                             ('{"t": 0, "kind": "x"}\n{"t": NaN, "kind": "x"}\n', ":2"),
+                                             ('{"t": -1, "kind": "x"}\n', ":1"), ('{"t": true, "kind": "x"}\n', ":1")])
 def test_a_broken_event_log_is_one_line_naming_the_line(tmp_path: Path, text: str, where: str) -> None:
     (tmp_path / "events.jsonl").write_text(text, encoding="utf-8")
     with pytest.raises(InputError) as err:
