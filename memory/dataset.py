@@ -46,7 +46,9 @@ from memory.splitfiles import read_pairs as read_pairs  # its home was here
 
 CAT = catalogue()
 #: Family weights: the paper's five scenarios, then the two experiment families.
-WEIGHTS = {"toys": 8, "watering": 8, "toast": 8, "cereal": 8, "drinks": 8, "tidy": 5, "drink on request": 5}
+#: Tidy has 8, as the five: at 5 it was the weakest family on the test
+#: split (0.970) and dropped one of two named objects on random layouts.
+WEIGHTS = {"toys": 8, "watering": 8, "toast": 8, "cereal": 8, "drinks": 8, "tidy": 8, "drink on request": 5}
 
 #: The share of toy tables where one colour's box is missing, so its toys
 #: stay where they are (the rules skip them): without it only crowding put a
@@ -316,8 +318,8 @@ class Generator:
         nameable = [o for o in objects if o != "tray"]
         phrase = self._phrase("tidy", want_slot=self.rng.random() < 0.7)
         if "{x}" in phrase:
-            named = tuple(self.rng.sample(nameable, min(len(nameable), self.rng.randint(1, 2))))
-            words = " and the ".join(named)
+            named = tuple(self.rng.sample(nameable, min(len(nameable), self.rng.choice((1, 1, 2, 2, 3)))))
+            words = named[0] if len(named) == 1 else ", the ".join(named[:-1]) + " and the " + named[-1]
             return self._wrap(phrase.format(x=words, p=place), "tidy"), objects, Intent(named=named, place=place)
         return self._wrap(phrase.format(p=place), "tidy"), objects, Intent(place=place)
 
@@ -342,8 +344,10 @@ class Generator:
         return self._wrap(self._phrase("drink on request").format(x=what), "drink on request"), objects, Intent(named=(named,))
 
 
-#: What a tidy may name besides the cereal and the milk: anything on the table.
-_TIDY_OTHERS = [n for c in ("shaker", "squeezer", "drink", "sauce", "container", "bread", "plate") for n in CAT[c]]
+#: What a tidy may name besides the cereal and the milk: anything on the table
+#: a hand can lift (a toy too: "put the red arc toy on the tray").
+_TIDY_OTHERS = [n for c in ("shaker", "squeezer", "drink", "sauce", "container", "bread", "plate", "toy")
+                for n in CAT[c]]
 #: How a drink on request names a bottle's drink.
 _BOTTLE_DRINK = ("what is in the {}", "whatever is in the {}", "what's in the {}", "the {}'s drink")
 _PLURALS = {"pots", "flowerpots", "plants", "ones"}

@@ -79,3 +79,42 @@ def test_no_plan_where_the_familys_receiver_is_missing(mem: EpisodicMemory) -> N
     assert len(rows) >= 60
     result = api_exact_match(mem, rows)
     assert result["em"] >= 0.95, result
+
+
+def _tidies(n: int, seed: int) -> list[tuple[str, list[str], str, str]]:
+    """Tidies naming one to three objects of any graspable kind, beside other
+    families' things, drawn here (not by the generator) and labelled by the
+    rules; the family field says how many are named."""
+    import random
+
+    from memory.dataset import CAT
+    from memory.rules import Intent
+
+    rng = random.Random(seed)
+    nameable = ("toy", "bread", "cereal", "milk", "drink", "sauce", "shaker", "plate")
+    clutter = ("toy", "toy box", "bread", "toaster", "bowl", "pot", "sprinkler", "plate")
+    says = ("Put the {x} on the tray", "put the {x} on the tray", "Arrange the {x} to the tray",
+            "could you move the {x} to the tray")
+    rows = []
+    for i in range(n):
+        k = (1, 2, 2, 3)[i % 4]
+        named = [rng.choice(CAT[c]) for c in rng.sample(nameable, k)]
+        others = [rng.choice(CAT[c]) for c in rng.sample(clutter, rng.randint(0, 4))]
+        objects = list(dict.fromkeys([*named, "tray", *[o for o in others if o not in named]]))
+        rng.shuffle(objects)
+        words = named[0] if k == 1 else ", the ".join(named[:-1]) + " and the " + named[-1]
+        plan = plan_for("tidy", objects, Intent(named=tuple(named), place="tray"))
+        rows.append((rng.choice(says).format(x=words), objects, sequence_text(plan), f"tidy of {k}"))
+    return rows
+
+
+def test_a_tidy_plans_every_object_it_names(mem: EpisodicMemory) -> None:
+    """ "Put the coke and the milk on the tray" planned the milk alone (a
+    random layout, tidy 37). The shipped checkpoint measures 0.90 on 420
+    such tidies of two other seeds (two named 0.91-0.95, three 0.71-0.77)
+    and 0.871 on these 240 (0.908, 0.667); the one before it 0.74 there
+    (0.81-0.82, 0.31-0.35) and 0.700 here (0.733, 0.333)."""
+    result = api_exact_match(mem, _tidies(240, 103))
+    assert result["well_typed"] == 1.0
+    assert result["em[tidy of 1]"] >= 0.97 and result["em[tidy of 2]"] >= 0.85, result
+    assert result["em"] >= 0.83, result
