@@ -8,12 +8,14 @@ would block `torch.load` forever); then the payload's structure, the
 config's values and the vocabulary; the weights that fix the network's
 sizes, before it is built (a config asking for a huge network allocates
 nothing); then every weight's name, dtype, shape and finiteness against the
-built network, and last the checksum.  The rules are `memory/checkpoint_rules.py`.
+built network, and last the checksums (the weights'; the config's and
+vocabulary's with them).  The rules are `memory/checkpoint_rules.py`.
 """
 
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import stat
 import warnings
@@ -28,11 +30,11 @@ from memory.model import EpisodicNet
 from memory.vocab import Vocab
 
 __all__ = ["DEFAULT_CHECKPOINT", "FORMAT", "MAX_BYTES", "CheckpointError", "CheckpointPathError", "checkpoint_path",
-           "checksum", "load", "read", "save"]
+           "checksum", "content_checksum", "load", "read", "save"]
 
 FORMAT = "bt-exec-episodic-memory/1"
 DEFAULT_CHECKPOINT = Path(__file__).resolve().parent / "checkpoints" / "episodic.pt"
-#: The largest checkpoint file read (bytes); the shipped one is 8 MB.
+#: The largest checkpoint file read (bytes); the shipped one is 11 MB.
 MAX_BYTES = 1 << 30
 
 
@@ -44,11 +46,21 @@ def checksum(state: dict[str, torch.Tensor]) -> str:
     return h.hexdigest()
 
 
+def content_checksum(config: dict[str, Any], vocab: list[str], weights: str) -> str:
+    """SHA-256 of what makes the memory answer as it does beside the weights
+    (their checksum `weights`): the config and the vocabulary, in order.  Two
+    words swapped in the vocabulary load as a valid checkpoint that names
+    the wrong objects; this catches that."""
+    text = json.dumps({"config": config, "vocab": vocab, "weights": weights}, sort_keys=True, allow_nan=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
 def save(path: Path, net: EpisodicNet, vocab: Vocab, metrics: dict[str, Any], extra: dict[str, Any] | None = None) -> None:
     state = {k: v.detach().cpu() for k, v in net.state_dict().items()}
     path.parent.mkdir(parents=True, exist_ok=True)
-    payload = {"format": FORMAT, "config": net.cfg.to_dict(), "vocab": list(vocab.words), "state": state,
-               "metrics": metrics, "checksum": checksum(state), "extra": extra or {}}
+    config, words, weights = net.cfg.to_dict(), list(vocab.words), checksum(state)
+    payload = {"format": FORMAT, "config": config, "vocab": words, "state": state, "metrics": metrics,
+               "checksum": weights, "content_checksum": content_checksum(config, words, weights), "extra": extra or {}}
     tmp = path.with_suffix(path.suffix + ".tmp")
     torch.save(payload, tmp)
     tmp.replace(path)
@@ -122,6 +134,11 @@ def load(path: str | os.PathLike[str]) -> tuple[EpisodicNet, Vocab, dict[str, An
     check_shapes(src, state, {k: tuple(v.shape) for k, v in net.state_dict().items()})
     if checksum(state) != payload["checksum"]:
         raise CheckpointError(src, "state", "checksum mismatch; the weights are corrupt")
+    # a file written before 2026-12-24 has no content checksum; its weights' checksum is all it has
+    if "content_checksum" in payload and payload["content_checksum"] != content_checksum(
+            payload["config"], list(words), payload["checksum"]):
+        raise CheckpointError(src, "content_checksum", "mismatch; the config or the vocabulary was changed after the "
+                                                       "checkpoint was written")
     try:
         net.load_state_dict(state)
     except (TypeError, ValueError, RuntimeError) as exc:  # check_shapes leaves none; kept as a guard

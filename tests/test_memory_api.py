@@ -355,6 +355,25 @@ def test_a_bad_checkpoint_is_refused_naming_the_file_and_the_entry(kind: str, ti
     assert "\n" not in message and len(message) < 500
 
 
+def test_a_vocabulary_or_config_changed_after_training_is_refused(tiny: dict[str, Any], tmp_path: Path) -> None:
+    """Two words swapped, or a setting changed, pass every entry's check and
+    the weights' checksum: the memory would load and name the wrong objects."""
+    assert "content_checksum" in tiny and checkpoint.load(_save(tmp_path / "ok.pt", _copy(tiny)))
+    swapped = _copy(tiny)
+    a, b = swapped["vocab"].index("milk"), swapped["vocab"].index("bowl")
+    swapped["vocab"][a], swapped["vocab"][b] = "bowl", "milk"
+    changed = _copy(tiny)
+    changed["config"]["dropout"] = 0.5 if changed["config"]["dropout"] != 0.5 else 0.25
+    for name, payload in (("swapped", swapped), ("changed", changed)):
+        with pytest.raises(CheckpointError, match=rf"{name}\.pt: content_checksum: mismatch"):
+            checkpoint.load(_save(tmp_path / f"{name}.pt", payload))
+    assert "content_checksum" in checkpoint.read(checkpoint.DEFAULT_CHECKPOINT)  # the shipped one has it
+    # a file written before there was a content checksum loads on its weights' checksum
+    legacy = _copy(tiny)
+    legacy.pop("content_checksum")
+    assert checkpoint.load(_save(tmp_path / "legacy.pt", legacy))
+
+
 def test_an_edited_weight_without_its_checksum_is_refused(tiny: dict[str, Any], tmp_path: Path) -> None:
     payload = _copy(tiny)
     payload["state"]["fixed.bias"] += 1.0  # the stored checksum is the old one
