@@ -74,6 +74,45 @@ def type_problem(e: Expectation, kinds: Callable[[str], frozenset[str] | None]) 
     return None
 
 
+def contradiction(es: list[Expectation]) -> tuple[int, str] | None:
+    """(index, why) of the first expectation that no end state can meet
+    together with an earlier one: the same one asserted and negated, an
+    object in or on two places, held and set down, held with the hands
+    empty, a third object held, the robot at two tables.  A scenario that
+    asks for both would fail whatever the robot did."""
+    placed: dict[str, tuple[int, str]] = {}  # where in() or on() puts an object
+    held = 0
+    for j, e in enumerate(es):
+        for i, f in enumerate(es[:j]):
+            if (f.kind, f.args) == (e.kind, e.args) and f.negated != e.negated:
+                return j, f"'{e.text}' contradicts end[{i}] '{f.text}'"
+            if not (e.negated or f.negated) and _exclusive(f, e):
+                return j, f"'{e.text}' cannot hold with end[{i}] '{f.text}'"
+        if e.negated:
+            continue
+        held += e.kind == "held"
+        if held > 2:
+            return j, f"'{e.text}' asks a third object held; the robot has two hands"
+        if e.kind in ("in", "on"):
+            name, where = e.args
+            if name in placed and placed[name][1] != where:
+                return j, f"'{name}' is also expected at '{placed[name][1]}' (end[{placed[name][0]}])"
+            placed[name] = (j, where)
+    return None
+
+
+def _exclusive(a: Expectation, b: Expectation) -> bool:
+    """Two positive expectations that no world meets at once."""
+    kinds = {a.kind, b.kind}
+    if kinds == {"robot at"}:
+        return a.args != b.args
+    if "held" in kinds and kinds & {"hands empty", "every object on a surface"}:
+        return True
+    if "held" in kinds and kinds & {"in", "on"}:
+        return a.args[0] == b.args[0]  # held, and set down in or on something
+    return False
+
+
 def check(e: Expectation, world: World, on_floor: list[str]) -> tuple[bool, str]:
     """Whether it holds, and what the world shows instead when it does not."""
     ok, detail = _check(e, world, on_floor)

@@ -290,11 +290,15 @@ class Expectations(_Strict):
 
     @model_validator(mode="after")
     def _parse(self) -> Expectations:
+        parsed = []
         for i, text in enumerate(self.end):
             try:
-                expectations.parse(text)
+                parsed.append(expectations.parse(text))
             except ValueError as exc:
                 raise ValueError(f"end[{i}]: {exc}") from None
+        clash = expectations.contradiction(parsed)
+        if clash is not None:
+            raise ValueError(f"end[{clash[0]}]: {clash[1]}; expected expectations one end state can meet")
         return self
 
 
@@ -401,17 +405,10 @@ class Scenario(_Strict):
         if both:
             raise ValueError(f"expect.run.absent: '{sorted(both)[0]}' is also in expect.run.order; expected a "
                              "behaviour in at most one of them")
-        placed: dict[str, tuple[int, str]] = {}
-        for i, x in enumerate(self.expected_end()):
+        for i, x in enumerate(self.expected_end()):  # one end state can meet them all: Expectations
             problem = expectations.type_problem(x, lambda n: kinds_of(self.world, n, cats))
             if problem is not None:
                 raise ValueError(f"expect.end[{i}]: {problem}")
-            if x.kind in ("in", "on") and not x.negated:
-                name, where = x.args
-                if name in placed and placed[name][1] != where:
-                    raise ValueError(f"expect.end[{i}]: '{name}' is also expected at '{placed[name][1]}' "
-                                     f"(expect.end[{placed[name][0]}]); expected one place for it")
-                placed[name] = (i, where)
         there = set(self.world.names)
         for i, e in sorted(enumerate(self.timeline), key=lambda ie: ie[1].at if ie[1].at is not None else math.inf):
             d = e.disturbance

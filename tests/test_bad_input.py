@@ -258,7 +258,18 @@ SCENARIO_EDITS: dict[str, tuple[Callable[[dict[str, Any]], object], str]] = {
     "expect a toasted toy": (lambda d: d["expect"].update(end=[f"toasted({obj(d)['name']})"]), "bread"),
     "expect the robot at a toy": (lambda d: d["expect"].update(end=[f"robot at({obj(d)['name']})"]), "table"),
     "expect one toy in two boxes": (lambda d: d["expect"]["end"].append(f"in({obj(d, 1)['name']}, toy box b)"),
-                                    "one place"),
+                                    "also expected at"),
+    # expectations no end state meets at once: the run would fail whatever the robot did
+    "expect it and not it": (lambda d: d["expect"].update(end=[f"held({obj(d)['name']})",
+                                                               f"not held({obj(d)['name']})"]), "contradicts"),
+    "expect held with the hands empty": (lambda d: d["expect"].update(end=["hands empty", f"held({obj(d)['name']})"]),
+                                         "cannot hold with"),
+    "expect held and in a box": (lambda d: d["expect"].update(end=[f"in({obj(d)['name']}, toy box a)",
+                                                                   f"held({obj(d)['name']})"]), "cannot hold with"),
+    "expect three held": (lambda d: d["expect"].update(end=[f"held({obj(d, i)['name']})" for i in range(3)]),
+                          "two hands"),
+    "expect the robot at two tables": (lambda d: [d["world"]["tables"].append("side table"), d["expect"].update(
+        end=["robot at(table)", "robot at(side table)"])], "cannot hold with"),
     # the timeline's faults act on what is there at that moment
     "add twice": (lambda d: [fault(d, {"add": "yellow arc toy", "category": "toy"}, at=t) for t in (1, 2)],
                   "already there"),
