@@ -27,9 +27,12 @@ def place_objects(scene: Scene, world: World) -> None:
 
 def check_overlaps(scene: Scene, world: World) -> None:
     """Two objects placed into each other would fly apart at the first step."""
-    standing = [o for o in world.objects if o.hand is None and o.on in scene.tables and o.position is not None]
+    standing = [o for o in world.objects if o.hand is None and o.on is not None
+                and (o.position is not None or o.on not in scene.tables)]
     for i, a in enumerate(standing):
         for b in standing[i + 1:]:
+            if a.on != b.on:  # on the same table or the same tray (without a position, at its centre)
+                continue
             (ax, ay, _), (bx, by, _) = scene.position(a.name), scene.position(b.name)
             sa, sb = scene.shapes[a.name], scene.shapes[b.name]
             if abs(ax - bx) < sa.half[0] + sb.half[0] - 0.002 and abs(ay - by) < sa.half[1] + sb.half[1] - 0.002:
@@ -77,8 +80,33 @@ def _place(scene: Scene, world: World, obj: WorldObject, index: int, placed: set
     _place(scene, world, holder, world.objects.index(holder), placed, rng)
     px, py, pz = scene.position(parent)
     ps = scene.shapes[parent]
+    if obj.position is not None:  # x and y in the table's frame, over the holder; z follows from it
+        px, py = _over(scene, world, obj, index, (px, py))
     if obj.in_ is not None and ps.kind == "open box":
         z = pz - ps.half[2] + ps.wall + shape.half[2] + 0.002
     else:
         z = pz + ps.half[2] + shape.half[2] + 0.002
     scene.spawn(obj, shape, (px, py, z))
+
+
+def _over(scene: Scene, world: World, obj: WorldObject, index: int, centre: tuple[float, float]) -> tuple[float, float]:
+    """Where `obj`'s position puts it over what holds it (world x, y): on a
+    support its centre over the support's top, in an open box its footprint
+    inside the walls; elsewhere (in an appliance) only the holder's centre."""
+    parent = obj.on or obj.in_
+    assert parent is not None and obj.position is not None
+    ps, shape = scene.shapes[parent], scene.shapes[obj.name]
+    inside = obj.in_ is not None
+    if inside and ps.kind != "open box":
+        raise SceneError(scene.source, f"objects[{index}].position", f"'{obj.name}' in '{parent}' goes where "
+                         f"'{parent}' takes it; expected no position")
+    table = scene.tables[world.table_of(obj.name) or world.robot.at]
+    wx, wy = table.to_world(obj.position[0], obj.position[1])
+    room = [max(0.0, h - (ps.wall + s if inside else 0.0)) for h, s in zip(ps.half[:2], shape.half[:2], strict=True)]
+    if abs(wx - centre[0]) > room[0] + 1e-6 or abs(wy - centre[1]) > room[1] + 1e-6:
+        cx, cy = table.to_local(*centre)
+        raise SceneError(scene.source, f"objects[{index}].position",
+                         f"'{obj.name}' at ({obj.position[0]:.3f}, {obj.position[1]:.3f}) is not {'in' if inside else 'on'} "
+                         f"'{parent}' (at ({cx:.3f}, {cy:.3f}), {room[0]:.3f} m either way along x and {room[1]:.3f} "
+                         "along y); expected a position over it, or none (its centre)")
+    return wx, wy

@@ -75,6 +75,39 @@ def test_bad_placements_are_one_line_errors(bad: dict[str, object], expected: st
     assert "\n" not in str(err.value)
 
 
+TRAY = {"name": "tray", "category": "place", "on": "table", "position": [0.55, 0.2, 0.75]}
+BOX = {"name": "toy box a", "category": "toy box", "on": "table", "position": [0.55, -0.2, 0.78]}
+
+
+def test_what_stands_on_or_in_an_object_goes_where_its_position_says() -> None:
+    """A position for an object on a tray or in a box was ignored (it stood
+    at the holder's centre); x and y are now taken, in the table's frame."""
+    scene = Scene(world([TRAY, BOX, {"name": "pepper", "category": "shaker", "on": "tray", "position": [0.6, 0.3, 0.8]},
+                         {"name": "red arc toy", "category": "toy", "in": "toy box a", "position": [0.57, -0.18, 0.8]}]),
+                  "w.yaml")
+    try:
+        for name, (lx, ly) in (("pepper", (0.6, 0.3)), ("red arc toy", (0.57, -0.18))):
+            x, y, z = scene.position(name)
+            wx, wy = scene.tables["table"].to_world(lx, ly)
+            assert abs(x - wx) < 0.005 and abs(y - wy) < 0.005 and z > 0.75, name
+    finally:
+        scene.close()
+
+
+@pytest.mark.parametrize("objects, expected", [
+    ([{"name": "salt", "category": "shaker", "on": "tray", "position": [0.55, 0.5, 0.8]}],
+     "objects[2].position: 'salt' at (0.550, 0.500) is not on 'tray'"),
+    ([{"name": "red arc toy", "category": "toy", "in": "toy box a", "position": [0.62, -0.2, 0.8]}],
+     "objects[2].position: 'red arc toy' at (0.620, -0.200) is not in 'toy box a'"),
+    ([{"name": "salt", "category": "shaker", "on": "tray"}, {"name": "pepper", "category": "shaker", "on": "tray"}],
+     "objects[3].position: 'pepper' overlaps 'salt'"),
+], ids=["off the tray", "through the box's wall", "two at the tray's centre"])
+def test_what_cannot_stand_on_or_in_its_holder_there_is_refused(objects: list[dict[str, object]], expected: str) -> None:
+    with pytest.raises(SceneError) as err:
+        Scene(world([TRAY, BOX, *objects]), "w.yaml")
+    assert str(err.value).startswith(f"w.yaml: {expected}") and "\n" not in str(err.value), str(err.value)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("category", sorted(GRASPABLE))
 def test_picks_up_each_category_and_sets_it_back(category: str) -> None:
