@@ -33,8 +33,7 @@ class ScenarioCheck:
 def check_scenario(path_or_model: str | Path | Scenario) -> ScenarioCheck:
     """What `bt-exec validate` checks: the file against the format, then the
     layout in the robot's own scene (objects overlapping, off their table,
-    inside a table), the timeline's faults against it (spots off the table
-    or taken), and which objects the arms cannot reach.  Raises an
+    inside a table), the timeline's faults against it (spots off the table), and which objects the arms cannot reach.  Raises an
     `InputError`; `backends.BackendError` when no robot backend can be
     imported (the layout is then unchecked)."""
     scenario, source = _scenario(path_or_model, "check_scenario")

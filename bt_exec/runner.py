@@ -425,7 +425,9 @@ def check_run_arguments(where: str, *, memory: object, robot: object, seed: obje
 
 def check_faults(scenario: Scenario, robot: SimulationPort, source: str) -> None:
     """The timeline's faults against the world as `robot` built it: a spot
-    off its table or taken, a target that cannot hold what is put on it.
+    off its table, a target that cannot hold what is put on it (a spot
+    taken now may be free when the fault fires: that is the fault's to
+    resolve then).
     Bad input, found before a run starts (`ScenarioError`)."""
     added = set(scenario.added())
     for i, e in enumerate(scenario.timeline):

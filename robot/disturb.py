@@ -59,24 +59,25 @@ class Disturber:
                 return f"no model for category '{fault.category}'"
             shape = shape_of(fault.name, fault.category)
             table = s.tables[fault.table] if fault.table else s.current_table()
-            return self._spot_problem(table, fault.to, shape, ()) if fault.to is not None else None
+            return self._spot_problem(table, fault.to, shape) if fault.to is not None else None
         if fault.name not in s.bodies:
             return f"'{fault.name}' is not an object of the world"
         if fault.kind is FaultKind.MOVE:
             if fault.onto is not None:
                 return self._onto_problem(fault.name, fault.onto)
             if fault.to is not None:
-                return self._spot_problem(self._table(fault), fault.to, s.shapes[fault.name], (fault.name,))
+                return self._spot_problem(self._table(fault), fault.to, s.shapes[fault.name])
         return None
 
-    def _spot_problem(self, table: Table, xy: tuple[float, float], shape: Shape, ignore: tuple[str, ...]) -> str | None:
+    def _spot_problem(self, table: Table, xy: tuple[float, float], shape: Shape) -> str | None:
+        """A spot off its table.  One taken is not checked here: what stands
+        there now may be gone by the time the fault fires (in the robot's
+        hand, after a behaviour), and a fault that finds it taken then takes
+        the nearest free spot and says so (`_free_near`)."""
         wx, wy = table.to_world(*xy)
         margin = min(shape.half[0], shape.half[1])
         if not table.contains_xy(wx, wy, margin=margin):
             return table.off_table(xy[0], xy[1], margin)
-        taken = self._taken_by(table, (wx, wy), shape, ignore)
-        if taken is not None:
-            return f"({xy[0]:.3f}, {xy[1]:.3f}) on table '{table.name}' is taken by '{taken}'; expected a free spot"
         return None
 
     def _onto_problem(self, name: str, onto: str) -> str | None:
@@ -146,7 +147,8 @@ class Disturber:
             self.recognizer.track(fault.name)
             s.disturbances += 1
             local = table.to_local(*xy)
-            return f"{fault.name} ({fault.category}) appears at [{local[0]:.3f}, {local[1]:.3f}] on {table.name}"
+            return f"{fault.name} ({fault.category}) appears at [{local[0]:.3f}, {local[1]:.3f}] on {table.name}" + \
+                _elsewhere(local, fault.to)
         return self._move(fault)
 
     def _move(self, fault: Fault) -> str:
@@ -169,10 +171,7 @@ class Disturber:
         self._take_from_hands(name)
         self._stand(name, (xy[0], xy[1], TABLE_TOP + s.shapes[name].half[2] + 0.002))
         local = table.to_local(*xy)
-        moved = f"{name} moved to [{local[0]:.3f}, {local[1]:.3f}] on {table.name}"
-        if fault.to is not None and math.dist(local, fault.to) > 0.005:
-            moved += f" (the nearest free spot to {list(fault.to)})"
-        return moved
+        return f"{name} moved to [{local[0]:.3f}, {local[1]:.3f}] on {table.name}" + _elsewhere(local, fault.to)
 
     def _free_near(self, table: Table, to: tuple[float, float] | None, shape: Shape,
                    ignore: tuple[str, ...]) -> tuple[float, float] | None:
@@ -345,3 +344,8 @@ class Disturber:
         if s.table_at(x, y) is not None and abs(bottom(s, name) - TABLE_TOP) < 0.02:
             return True
         return bool(supports_of(s, name)) or s.inside_of(name) is not None
+
+
+def _elsewhere(local: tuple[float, float], to: tuple[float, float] | None) -> str:
+    """What a fault's event adds when the spot it named was taken as it fired."""
+    return f" (the nearest free spot to {list(to)})" if to is not None and math.dist(local, to) > 0.005 else ""

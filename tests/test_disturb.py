@@ -72,12 +72,33 @@ def test_an_object_appears_in_the_approach_corridor_and_progress_events_fire_onc
 
 
 def test_faults_are_checked_against_the_scene_before_the_run(memory: MemoryPort) -> None:
-    taken = _with([{"at": 1, "disturbance": {"move": "green arc toy", "to": [0.45, 0.45]}}])  # the blue toy's spot
-    with pytest.raises(ScenarioError, match=r"timeline\[1\]\.disturbance: .*taken by 'blue square toy'"):
-        ScenarioRunner(taken, "taken.yaml", memory=memory)
     off = _with([{"at": 1, "disturbance": {"add": "red bowl", "category": "bowl", "to": [0.2, 0.0]}}])
     with pytest.raises(ScenarioError, match=r"off table 'table'; expected x in"):
         ScenarioRunner(off, "off.yaml", memory=memory)
+
+
+def test_a_spot_taken_when_a_fault_fires_is_the_nearest_free_one_not_bad_input(memory: MemoryPort) -> None:
+    """A fault may name a spot something stands on at the start, since that
+    may be in the robot's hand by the time it fires (`after` a grasp); one
+    that finds it taken as it fires goes beside it, and says so."""
+    from core.faults import Fault, FaultKind
+    from robot.controller import RobotController
+
+    taken = _with([{"at": 1, "disturbance": {"move": "green arc toy", "to": [0.45, 0.45]}},  # the blue toy's spot
+                   {"at": 2, "disturbance": {"add": "red bowl", "category": "bowl", "to": [0.45, 0.45]}}])
+    ScenarioRunner(taken, "taken.yaml", memory=memory).close()  # accepted
+    c = RobotController(taken.world)
+    try:
+        for fault in (Fault(FaultKind.MOVE, "green arc toy", to=(0.45, 0.45)),
+                      Fault(FaultKind.ADD, "red bowl", category="bowl", to=(0.45, 0.45))):
+            said = c.disturber.apply(fault)
+            assert said.endswith("(the nearest free spot to [0.45, 0.45])"), said
+            name = fault.name
+            (x, y, _), (bx, by, _) = c.live.position(name), c.live.position("blue square toy")
+            (sx, sy, _), (tx, ty, _) = c.live.shapes[name].half, c.live.shapes["blue square toy"].half
+            assert abs(x - bx) >= sx + tx - 0.002 or abs(y - by) >= sy + ty - 0.002, (name, x, y, bx, by)
+    finally:
+        c.close()
 
 
 @pytest.mark.slow
