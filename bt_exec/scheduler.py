@@ -27,7 +27,9 @@ intention rules say).  When a new sequence arrives:
   push the button, but their parts name different breads.
 
 Repairs are never deduplicated: they are local fixes for the behaviour
-right after them.
+right after them.  A repair's steps that act on an object gone from the
+world are dropped (`drop_gone`): they were there to get it out of the
+way, and the behaviour they were for is checked again as it is now.
 
 Every change is an `Event` (time, kind, before, after), so runs can be
 inspected and plotted.
@@ -77,6 +79,8 @@ class TaskScheduler:
         self._seq: tuple[Behaviour, ...] = ()
         self._events: list[Event] = []
         self._part: tuple[Behaviour, ...] | None = None
+        #: The pending behaviours a repair inserted (a behaviour as often as pending).
+        self._repair_steps: Counter[Behaviour] = Counter()
         self.stopped = False
 
     @property
@@ -151,6 +155,8 @@ class TaskScheduler:
                 self._part = split_parts(self._seq)[0]
             if b.verb in PART_ENDS or b == self._part[-1]:
                 self._part = None
+        if self._repair_steps[b] > 0:
+            self._repair_steps[b] -= 1
         self._record(EventKind.PERFORMED, self._seq[:i] + self._seq[i + 1:], str(b))
         return True
 
@@ -165,17 +171,38 @@ class TaskScheduler:
         failed = as_behaviour(failed)
         fix = as_sequence(repair)
         i = self._seq.index(failed) if failed in self._seq else 0
+        self._repair_steps.update(fix)
         self._record(EventKind.REPAIR_INSERTED, self._seq[:i] + fix + self._seq[i:], f"before {failed}")
+
+    def drop_gone(self, name: str) -> tuple[Behaviour, ...]:
+        """Drop the pending repair steps that act on `name`, an object gone
+        from the world (taken away while the robot was setting it aside):
+        what they were for is checked again as the world is now.  The steps
+        dropped (none when no repair step names it)."""
+        expect_type(name, str, "TaskScheduler.drop_gone", "name", "an object's name (str)")
+        gone = tuple(b for b in self._seq if name in b.names and self._repair_steps[b] > 0)
+        if not gone:
+            return ()
+        rest = list(self._seq)
+        for b in gone:
+            rest.remove(b)
+            self._repair_steps[b] -= 1
+        if self._part is not None and any(b in self._part for b in gone):
+            self._part = None
+        self._record(EventKind.DROPPED, tuple(rest), f"{_text(gone)} (repair steps for '{name}', which is gone)")
+        return gone
 
     def repair_failed(self, failed: Behaviour | tuple[str, str, str], why: str = "") -> None:
         """Clear everything: the executive now sends the robot to its initial state."""
         failed = as_behaviour(failed)
         self.stopped = True
         self._part = None
+        self._repair_steps.clear()
         self._record(EventKind.REPAIR_FAILED, (), f"{failed}: {why}" if why else str(failed))
 
     def clear(self, why: str = "") -> None:
         self._part = None
+        self._repair_steps.clear()
         self._record(EventKind.CLEARED, (), why)
 
     def _record(self, kind: EventKind, after: tuple[Behaviour, ...], detail: str) -> None:

@@ -36,6 +36,19 @@ def test_repair_goes_before_the_failed_behaviour() -> None:
     assert s.sequence == tuple(aside + MILK)
 
 
+def test_repair_steps_for_an_object_taken_away_are_dropped_and_the_task_kept() -> None:
+    """The pepper the repair was setting aside is gone: its steps are moot,
+    the milk's grasp comes first again.  The task's own steps that name a
+    gone object stay (they are what was asked for)."""
+    s = TaskScheduler()
+    s.receive(MILK)
+    aside = parse_sequence("pepper grasp pepper pepper move table pepper locate table pepper release pepper", NAMES)
+    s.insert_repair(MILK[0], aside)
+    assert s.performed(aside[0]) and s.drop_gone("pepper") == tuple(aside[1:])
+    assert s.sequence == tuple(MILK) and s.events[-1].kind is EventKind.DROPPED and "gone" in s.events[-1].detail
+    assert s.drop_gone("milk carton") == () and s.sequence == tuple(MILK)
+
+
 def test_failed_repair_clears_and_stops() -> None:
     s = TaskScheduler()
     s.receive(MILK + TOY)

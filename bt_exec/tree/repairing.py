@@ -5,7 +5,8 @@
     │   └── Repair                        FF-style planner (worker)
     └── Give up                           "no executable behaviour"
 
-Repair inserts a local plan before the behaviour that cannot run; the
+Repair inserts a local plan before the behaviour that cannot run (and
+drops one whose object was taken away meanwhile); the
 retry limit counts the repairs of each behaviour; when the planner finds
 none or the limit is reached, Give up clears the scheduler and the robot
 goes home.
@@ -50,6 +51,13 @@ class Repair(JobBehaviour[RepairResult]):
             self._looked.add(str(self.target))
             self.ctx.robot.request_look(around=True)
             self.ctx.log.add("look", f"{self.target}: {reason.message}: looking over the tables")
+            self.bb.set(keys.REPAIR_PENDING, None)
+            return Status.SUCCESS
+        # still not there after looking: a repair's steps to set it aside are moot (someone took it away);
+        # the scheduler's event names the steps it dropped
+        if reason is not None and reason.kind is ReasonKind.NOT_FOUND and reason.objects \
+                and self.ctx.scheduler.drop_gone(reason.objects[0]):
+            self._looked.discard(str(self.target))
             self.bb.set(keys.REPAIR_PENDING, None)
             return Status.SUCCESS
         return self.ctx.repairer.repair, (self.bb.get(keys.WORLD), verdict.behaviour, verdict.reason)
