@@ -85,9 +85,9 @@ class RobotController:
         #: stepped to by the time the worker gets there (which depended on the
         #: machine's speed: one check started from 0.883 s of sim time in one
         #: run and from 1.000 s in another).
-        self._asked: ContextVar[Snapshot] = ContextVar(f"bt-exec-snapshot-{id(self)}")
+        self._asked: ContextVar[Snapshot | None] = ContextVar(f"bt-exec-snapshot-{id(self)}")
         self._asked.set(self._snapshot)
-        self.feasibility = ArmFeasibility(self.planning, lambda: self._asked.get(self._snapshot), seed=seed)
+        self.feasibility = ArmFeasibility(self.planning, lambda: self._asked.get(None) or self._snapshot, seed=seed)
         self.timing = Timing()
         self._last_look = 0.0
         self._gaze: str | None = None
@@ -275,5 +275,6 @@ class RobotController:
         return max(float(np.max(np.abs(robot.q(h) - robot.arms[h].rest))) for h in HANDS)
 
     def close(self) -> None:
+        self._asked.set(None)  # the context outlives the controller (a batch worker runs many): keep no scene in it
         self.planning.close()
         self.live.close()
