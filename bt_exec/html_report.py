@@ -65,10 +65,9 @@ def batch_page(batch_dir: str | Path) -> Path:
     for i, r in enumerate(runs):
         if not isinstance(r, dict):
             raise InputError(str(folder / "summary.json"), f"runs[{i}]", "expected an object per run")
-        bad = next((k for k in ("wall_s", "sim_time_s") if r.get(k) is not None and not timeline.is_time(r[k])), None)
-        if bad is not None:
-            raise InputError(str(folder / "summary.json"), f"runs[{i}].{bad}",
-                             f"expected a finite number of seconds, 0 or more, got {r[bad]!r}")
+        for key in ("wall_s", "sim_time_s"):
+            if r.get(key) is not None:
+                _seconds(folder / "summary.json", f"runs[{i}].{key}", r[key])
     per: dict[str, list[dict[str, Any]]] = defaultdict(list)
     for r in runs:
         per[str(r.get("scenario"))].append(r)
@@ -142,11 +141,17 @@ def _run_report(path: Path) -> dict[str, Any]:
         if not isinstance(e, dict) or not isinstance(e.get("expectation"), str) or not isinstance(e.get("ok"), bool):
             raise InputError(str(path), f"expectations[{i}]", "expected an object with expectation (text) and ok (bool)")
     for key in ("sim_time_s", "wall_time_s"):
-        if key in report and not timeline.is_time(report[key]):
-            raise InputError(str(path), key, f"expected a finite number of seconds, 0 or more, got {report[key]!r}")
+        if key in report:
+            _seconds(path, key, report[key])
     if any(not timeline.is_time(v) or v > 1 for v in report.get("time_share", {}).values()):
         raise InputError(str(path), "time_share", "expected fractions of wall time (numbers from 0 to 1)")
     return report
+
+
+def _seconds(path: Path, field: str, value: object) -> None:
+    """A time a run or a batch wrote must be one (`timeline.is_time`): NaN would draw an empty chart."""
+    if not timeline.is_time(value):
+        raise InputError(str(path), field, f"expected a finite number of seconds, 0 or more, got {value!r}")
 
 
 def _header(folder: Path, report: dict[str, Any], tl: timeline.Timeline) -> str:

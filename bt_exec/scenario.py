@@ -225,7 +225,6 @@ class TimelineEvent(_Strict):
         return [parse_behaviour(t) for t in self.user or []]
 
 
-
 def _user_hand_problem(timeline: Sequence[TimelineEvent]) -> str | None:
     """Why the simulated user (one hand) could not perform its behaviours,
     or None: each uses an object its hand took up before it, and it takes up
@@ -262,6 +261,7 @@ def _user_hand_problem(timeline: Sequence[TimelineEvent]) -> str | None:
             elif lets_go(b) and b.subject == held:
                 held = None
     return None
+
 
 class RunExpectations(_Strict):
     order: list[str] = Field(default_factory=list, description="behaviours the robot executes, in this order")
