@@ -24,20 +24,39 @@ from robot.tables import TABLE_TOP
 
 
 def surface_spot(scene: Scene, support: str, x: str) -> tuple[float, float]:
-    """The free point of a tray or plate nearest its centre (things already
-    standing on it keep their place)."""
+    """The free point of a tray or plate where `x` goes down (things already
+    standing on it keep their place).  On one with room for another of `x`
+    in front of it, the far side first, as far as the arms reach with ease
+    (`SURFACE_FAR` ahead of the base), nearest the middle along it: what is
+    set down next goes in front, and the hand never reaches over what is
+    there.  Filled from the middle, the second of three left the third no
+    arm pose (an outside tester's ketchup, pepper and salt).  On a smaller
+    one (a plate for the bread), the free point nearest its centre."""
     sx, sy, _ = scene.position(support)
     h = scene.shapes[support].half
     r = math.hypot(*scene.shapes[x].half[:2])
-    best: tuple[float, tuple[float, float]] | None = None
-    for dx in np.linspace(-max(0.0, h[0] - 0.03), max(0.0, h[0] - 0.03), 5):
-        for dy in np.linspace(-max(0.0, h[1] - 0.03), max(0.0, h[1] - 0.03), 7):
+    far_first = h[0] >= 2 * r
+    t = scene.current_table()
+    bx = scene.base_shift()[0]
+    inset = max(0.03, max(scene.shapes[x].half[:2]) + 0.01)  # it stands wholly on it, or it tips off the edge
+    best: tuple[tuple[float, ...], tuple[float, float]] | None = None
+    for dx in np.linspace(-max(0.0, h[0] - inset), max(0.0, h[0] - inset), 5):
+        for dy in np.linspace(-max(0.0, h[1] - inset), max(0.0, h[1] - inset), 7):
             xy = (sx + float(dx), sy + float(dy))
             if scene.is_free(xy, r, (x, support)) and _hand_room(scene, xy, x, (support,)):
-                d = math.hypot(dx, dy)
-                if best is None or d < best[0]:
-                    best = (d, xy)
+                if far_first:
+                    ahead = t.to_local(*xy)[0] - bx - SURFACE_FAR
+                    key: tuple[float, ...] = (round(max(-ahead, 2 * ahead), 3), round(abs(float(dy)), 3))
+                else:
+                    key = (round(math.hypot(dx, dy), 3),)
+                if best is None or key < best[0]:
+                    best = (key, xy)
     return best[1] if best is not None else (sx, sy)
+
+
+#: How far ahead of the base a tray is filled first (metres): its far side,
+#: within the arms' comfortable band (0.48-0.63 m).
+SURFACE_FAR = 0.60
 
 
 def _hand_room(scene: Scene, xy: tuple[float, float], x: str, ignore: tuple[str, ...] = ()) -> bool:
@@ -165,7 +184,21 @@ def _sampled_reject(scene: Scene, x: str, r: float, rule: Callable[[Scene, str, 
 
 
 def _strict(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
-    return not _hand_room(scene, xy, x) or in_an_arms_way(scene, x, xy)
+    return not _hand_room(scene, xy, x) or in_an_arms_way(scene, x, xy) or _behind_a_tray(scene, x, xy)
+
+
+def _behind_a_tray(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
+    """Would `x` at `xy` stand behind a tray or plate, as the robot sees it
+    (farther, and within its width)?  The hand passes over the empty tray,
+    but a set-aside pepper there was reached for again over the ketchup and
+    salt set on it since."""
+    r = math.hypot(*scene.shapes[x].half[:2])
+    for other, (ox, oy, _), shape in scene.standing((x,)):
+        h = shape.half
+        if category(scene.attrs[other].category).flat and top(scene, other) < TABLE_TOP + 0.03 \
+                and xy[0] - r > ox - h[0] and abs(xy[1] - oy) < h[1] + r:
+            return True
+    return False
 
 
 def _touched(scene: Scene, x: str, xy: tuple[float, float]) -> bool:

@@ -1,9 +1,10 @@
 name: Bottle before the tray
 description: >
   A cereal box stands in the middle of a tray, so the chocolate milk goes
-  down at the tray's near corner; the left arm's straight move down there
-  runs into a blue bottle well in front of the tray (random layout
-  experiment2 11, cut down).  No base pose helps.  The check names the
+  down at the tray's right-hand edge; the left arm's straight move down
+  there runs into a blue bottle in front of the tray (random layout
+  experiment2 11, cut down; the bottle 3-4 cm nearer the tray since the
+  tray fills from its far side).  No base pose helps.  The check names the
   bottle, repair sets it aside on the table with the free right hand (not
   on the tray it blocked), and the milk, still in the left hand, is set on
   the tray.
@@ -14,7 +15,7 @@ world:
     - {name: tray, category: place, on: table, position: [0.565, 0.358, 0.73]}
     - {name: cereal box, category: cereal, on: tray, position: [0.565, 0.358, 0.85]}
     - {name: chocolate milk, category: milk, on: table, position: [0.599, -0.285, 0.82]}
-    - {name: blue bottle, category: container, on: table, position: [0.46, 0.034, 0.82]}
+    - {name: blue bottle, category: container, on: table, position: [0.49, 0.07, 0.82]}
 timeline:
   - {at: 0.5, command: Put the chocolate milk on the tray}
 expect:

@@ -1,0 +1,70 @@
+"""Where a held object goes down: on a tray, a plate, or a free spot of the
+table, chosen so that what comes next still has room."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from core.actions import GroundAction
+from core.language import Behaviour as B
+from robot.geometry import HAND_HALF, top
+from robot.scene import Scene
+from robot.spots import set_down_spot, surface_spot
+from tests.conftest import world
+
+TRAY = {"name": "tray", "category": "place", "on": "table", "position": [0.55, 0.3, 0.75]}
+
+
+def _stand_on(scene: Scene, x: str, support: str, xy: tuple[float, float]) -> None:
+    scene.set_pose(x, (xy[0], xy[1], top(scene, support) + scene.shapes[x].half[2]), (0.0, 0.0, 0.0, 1.0))
+
+
+def test_a_tray_fills_from_its_far_side_and_a_plate_from_its_middle() -> None:
+    """The first thing set on a tray stands on its far side and each next
+    one in front of or beside what is there, never behind it, so the hand
+    never reaches over it (an outside tester's ketchup, pepper and salt:
+    filled from the middle, the third had no arm pose).  Bread goes to the
+    middle of its plate, which has room for one."""
+    w = world([TRAY,
+               {"name": "ketchup", "category": "squeezer", "on": "table", "position": [0.5, -0.1, 0.8]},
+               {"name": "pepper", "category": "shaker", "on": "table", "position": [0.45, -0.24, 0.78]},
+               {"name": "salt", "category": "shaker", "on": "table", "position": [0.6, -0.3, 0.78]},
+               {"name": "white plate", "category": "plate", "on": "table", "position": [0.5, -0.45, 0.758]},
+               {"name": "bagel", "category": "bread", "on": "table", "position": [0.64, 0.0, 0.79]}])
+    scene = Scene(w, planning=True)
+    try:
+        tray_x = scene.position("tray")[0]
+        spots: list[tuple[float, float]] = []
+        for x in ("ketchup", "pepper", "salt"):
+            xy = surface_spot(scene, "tray", x)
+            assert scene.is_free(xy, math.hypot(*scene.shapes[x].half[:2]), (x, "tray")), (x, xy, spots)
+            _stand_on(scene, x, "tray", xy)
+            spots.append(xy)
+        assert spots[0][0] > tray_x + 0.03, spots
+        for i, earlier in enumerate(spots):
+            for later in spots[i + 1:]:
+                behind = later[0] > earlier[0] + 0.01 and abs(later[1] - earlier[1]) < HAND_HALF[1]
+                assert not behind, spots
+        plate = scene.position("white plate")
+        assert np.allclose(surface_spot(scene, "white plate", "bagel"), plate[:2], atol=1e-6)
+    finally:
+        scene.close()
+
+
+def test_a_set_aside_object_goes_down_anywhere_but_behind_a_tray() -> None:
+    """A tray is there to be filled; what stands behind it is reached for
+    over what is set on it since (a pepper set aside there was obstructed
+    by the salt and ketchup on the tray).  Put down nearest where it is,
+    behind the tray, it goes elsewhere when the table has room."""
+    w = world([TRAY, {"name": "pepper", "category": "shaker", "on": "table", "position": [0.75, 0.2, 0.78]}])
+    scene = Scene(w, planning=True)
+    try:
+        action = GroundAction(B("pepper", "locate", "table"), "locate-table", ("pepper", "left", "table"), "left")
+        x, y = set_down_spot(scene, action, np.random.default_rng(0)) or (math.nan, math.nan)
+        tray_x, tray_y, _ = scene.position("tray")
+        tray_half = scene.shapes["tray"].half
+        assert not (x > tray_x - tray_half[0] and abs(y - tray_y) < tray_half[1]), (x, y)
+    finally:
+        scene.close()
