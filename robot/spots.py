@@ -38,20 +38,21 @@ def surface_spot(scene: Scene, support: str, x: str) -> tuple[float, float]:
     far_first = h[0] >= 2 * r
     t = scene.current_table()
     bx = scene.base_shift()[0]
-    inset = max(0.03, max(scene.shapes[x].half[:2]) + 0.01)  # it stands wholly on it, or it tips off the edge
-    best: tuple[tuple[float, ...], tuple[float, float]] | None = None
+    inset = max(0.03, min(scene.shapes[x].half[:2]) + 0.01)  # its narrow side wholly on it, or it tips off the edge
+    free: list[tuple[bool, tuple[float, ...], tuple[float, float]]] = []
     for dx in np.linspace(-max(0.0, h[0] - inset), max(0.0, h[0] - inset), 5):
         for dy in np.linspace(-max(0.0, h[1] - inset), max(0.0, h[1] - inset), 7):
             xy = (sx + float(dx), sy + float(dy))
-            if scene.is_free(xy, r, (x, support)) and _hand_room(scene, xy, x, (support,)):
-                if far_first:
-                    ahead = t.to_local(*xy)[0] - bx - SURFACE_FAR
-                    key: tuple[float, ...] = (round(max(-ahead, 2 * ahead), 3), round(abs(float(dy)), 3))
-                else:
-                    key = (round(math.hypot(dx, dy), 3),)
-                if best is None or key < best[0]:
-                    best = (key, xy)
-    return best[1] if best is not None else (sx, sy)
+            if not scene.is_free(xy, r, (x, support)):
+                continue
+            if far_first:
+                ahead = t.to_local(*xy)[0] - bx - SURFACE_FAR
+                key: tuple[float, ...] = (round(max(-ahead, 2 * ahead), 3), round(abs(float(dy)), 3))
+            else:
+                key = (round(math.hypot(dx, dy), 3),)
+            free.append((not _hand_room(scene, xy, x, (support,)), key, xy))
+    # room for the hand first; else a free point without it (never one taken: the arm would run into it)
+    return min(free)[2] if free else (sx, sy)
 
 
 #: How far ahead of the base a tray is filled first (metres): its far side,

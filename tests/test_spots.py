@@ -68,3 +68,20 @@ def test_a_set_aside_object_goes_down_anywhere_but_behind_a_tray() -> None:
         assert not (x > tray_x - tray_half[0] and abs(y - tray_y) < tray_half[1]), (x, y)
     finally:
         scene.close()
+
+
+def test_a_tray_without_room_for_the_hand_gives_a_free_point_never_a_taken_one() -> None:
+    """A soda in the middle of the tray leaves the cereal box no point with
+    room for the side-turned hand beside it; the cereal then goes to a free
+    point anyway, not onto the soda (random layout tidy 17: every arm pose
+    collided with the soda, and repair took it back off the tray)."""
+    w = world([{**TRAY, "position": [0.572, 0.033, 0.73]},
+               {"name": "soda", "category": "drink", "on": "table", "position": [0.575, 0.404, 0.82]},
+               {"name": "cereal", "category": "cereal", "on": "table", "position": [0.573, -0.345, 0.83]}])
+    scene = Scene(w, planning=True)
+    try:
+        _stand_on(scene, "soda", "tray", surface_spot(scene, "tray", "soda"))
+        xy = surface_spot(scene, "tray", "cereal")
+        assert scene.is_free(xy, math.hypot(*scene.shapes["cereal"].half[:2]), ("cereal", "tray")), xy
+    finally:
+        scene.close()
