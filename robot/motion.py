@@ -90,6 +90,39 @@ def get_extend_fn(resolution: float = 0.05) -> ExtendFn:
     return extend_fn
 
 
+#: How far from each of the Panda's joint axes a point of the arm, its
+#: fingers and a held object can be (metres): the most that point moves per
+#: radian of that joint.  Measured for the link frames out to the grasp
+#: point over 300 random poses (0.93, 0.95, 0.70, 0.62, 0.23, 0.23, 0.04),
+#: plus 12 cm for the fingertips and what the hand holds.
+ARM_REACH = (1.05, 1.07, 0.82, 0.74, 0.35, 0.35, 0.16)
+#: The most (metres, by `ARM_REACH`'s bound) any point moves between two
+#: checks of a path: the bound sums every joint's share, about twice the
+#: farthest any point moved in random steps, so a point between two checks
+#: 8 mm clear (the objects' clearance) stays off them.
+SWEEP = 0.016
+#: What objects keep from an arm in free-space motion (metres): execution
+#: tracks the plan to millimetres, not exactly.
+CLEARANCE = 0.008
+
+
+def get_sweep_extend_fn(resolution: float = 0.01, sweep: float = SWEEP) -> ExtendFn:
+    """Steps at most `resolution` (radians, the largest joint's) and at most
+    `sweep` metres of any point of the arm and what it holds, bounded by
+    each joint's lever (`ARM_REACH`).  At 0.01 rad alone, when every joint
+    turns at once, a finger sweeps 1.5 cm between two checks: a path checked
+    8 mm clear ran a finger 3 mm into a bottle in between (random layout
+    experiment3 11, where the arm pushed it over)."""
+    reach = np.asarray(ARM_REACH)
+
+    def extend_fn(a: np.ndarray, b: np.ndarray) -> Iterator[np.ndarray]:
+        d = np.abs(b - a)
+        n = max(1, int(np.ceil(max(float(np.max(d)) / resolution, float(reach @ d) / sweep))))
+        for i in range(1, n + 1):
+            yield a + (b - a) * (i / n)
+    return extend_fn
+
+
 @dataclass
 class CollisionCounter:
     checks: int = 0
@@ -98,7 +131,7 @@ class CollisionCounter:
 
 def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
                      counter: CollisionCounter | None = None, margin: float = 0.001,
-                     ignore_labels: set[str] | None = None, clearance: float = 0.008,
+                     ignore_labels: set[str] | None = None, clearance: float = CLEARANCE,
                      touch: Sequence[str] = (), touch_depth: float = TOUCH_DEPTH,
                      held_clearance: float = HELD_CLEARANCE) -> CollisionFn:
     """True when the arm at `q` touches anything but itself's neighbours: the
@@ -315,7 +348,7 @@ class MotionPlanner:
             if collision_fn(goal):
                 return MotionResult(MotionStatus.INVALID_GOAL, reason=f"the goal is in collision with {counter.last[0]}",
                                     checks=counter.checks)
-            if not any(collision_fn(q) for q in get_extend_fn(DENSE)(q0, goal)):
+            if not any(collision_fn(q) for q in get_sweep_extend_fn(DENSE)(q0, goal)):
                 path = [q0, goal]
                 return MotionResult(MotionStatus.SOLVED, path, planning_time=time.perf_counter() - t0,
                                     checks=counter.checks, planner="direct")
@@ -325,7 +358,7 @@ class MotionPlanner:
                 path, timed_out = backend.plan(np.clip(q0, arm.lower, arm.upper), goal, arm.lower, arm.upper,
                                                collision_fn, timeout=timeout or self.timeout, seed=self.seed)
                 if path and not any(collision_fn(q) for a, b in itertools.pairwise(path)
-                                    for q in get_extend_fn(DENSE)(a, b)):
+                                    for q in get_sweep_extend_fn(DENSE)(a, b)):
                     break
                 path = []
             elapsed = time.perf_counter() - t0

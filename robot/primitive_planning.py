@@ -23,6 +23,7 @@ from robot.body import ARM_JOINTS
 from robot.grip import Point
 from robot.kinematics import first_goal, line_ik, orn_error, solve_ik
 from robot.motion import (
+    CLEARANCE,
     TOUCH_CLEARANCE,
     CollisionCounter,
     MotionPlanner,
@@ -199,7 +200,7 @@ def plan_primitive(planning: Planning, prim: Reach | Line | Home) -> Callable[[S
                 first = first or planned
             assert first is not None
             return first
-        clearance = 0.008
+        clearance = CLEARANCE
         collision = get_collision_fn(scene, hand, allow=prim.allow, counter=counter, clearance=clearance)
         q0 = robot.q(hand)
         if isinstance(prim, Home):
