@@ -65,11 +65,16 @@ def _hand_room(scene: Scene, xy: tuple[float, float], x: str, ignore: tuple[str,
     of what it holds and a little behind it."""
     for other, (ox, oy, _), shape in scene.standing((x, *ignore)):
         h = shape.half
-        if category(scene.attrs[other].category).flat and top(scene, other) < TABLE_TOP + 0.03:
+        if _flat_on_table(scene, other):
             continue  # the hand passes over trays and plates
         if abs(ox - xy[0]) < h[0] + 0.07 and abs(oy - xy[1]) < h[1] + 0.12:
             return False
     return True
+
+
+def _flat_on_table(scene: Scene, name: str) -> bool:
+    """A tray or plate lying on the table, which the hand passes over."""
+    return category(scene.attrs[name].category).flat and top(scene, name) < TABLE_TOP + 0.03
 
 
 def _free(scene: Scene, xy: tuple[float, float], x: str) -> bool:
@@ -196,8 +201,7 @@ def _behind_a_tray(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
     r = math.hypot(*scene.shapes[x].half[:2])
     for other, (ox, oy, _), shape in scene.standing((x,)):
         h = shape.half
-        if category(scene.attrs[other].category).flat and top(scene, other) < TABLE_TOP + 0.03 \
-                and xy[0] - r > ox - h[0] and abs(xy[1] - oy) < h[1] + r:
+        if _flat_on_table(scene, other) and xy[0] - r > ox - h[0] and abs(xy[1] - oy) < h[1] + r:
             return True
     return False
 
