@@ -38,7 +38,7 @@ from robot.skills import (
     draw_back,
     primitives,
 )
-from robot.spots import SPOT_ACTIONS
+from robot.spots import SET_DOWNS, SPOT_ACTIONS, set_down_spot
 
 PUSH_LIMIT = 0.02  # metres an object a grasp approaches may be shoved before the motion stops
 POUR_REACH = 0.12  # metres beyond a receptacle's footprint that a tilted object still pours into it
@@ -108,9 +108,7 @@ class Execution:
         if self.queue is None:
             # the poses come from the planning copy of this moment, in the worker: no tick waits for them
             if self._future is None:
-                action, rng = self.action, self.rng
-                self._future = self._submit(
-                    self.live.snapshot(), lambda scene: Planned([], prims=primitives(scene, action, rng)))
+                self._future = self._submit(self.live.snapshot(), self._primitives)
             if not self._future.done():
                 self.live.robot.hold_still()
                 return self.status
@@ -182,6 +180,17 @@ class Execution:
         self._submitted_at = self.live.disturbances
         return self.planning.submit(snap, job)
 
+    def _primitives(self, scene: Scene) -> Planned:
+        """The action's primitives, in the planning copy.  A set-down no check
+        chose a spot for (going home) keeps the spot it goes to, so that a
+        failure there rules it out (`_veto_spot`) and a second try goes elsewhere."""
+        action, x = self.action, self.action.args[0] if self.action.args else ""
+        if action.action in SET_DOWNS and x not in scene.spot_chosen:
+            spot = set_down_spot(scene, action, self.rng)
+            if spot is not None:
+                scene.spot_chosen[x] = spot
+        return Planned([], prims=primitives(scene, action, self.rng))
+
     def _veto_spot(self, reason: Reason) -> Reason:
         """A carry or a set-down the arm cannot plan in the world as it is now,
         though the check planned it a moment before (something settled or
@@ -193,8 +202,8 @@ class Execution:
                 or x not in self.live.spot_chosen:
             return reason
         self.live.spot_vetoes.setdefault(x, []).append(self.live.spot_chosen.pop(x))
-        return Reason(ReasonKind.DISTURBED, f"{reason.message} (the spot the check chose a moment before no longer "
-                      "fits: checking again)", objects=reason.objects, hand=reason.hand)
+        return Reason(ReasonKind.DISTURBED, f"{reason.message} (the spot chosen for it no longer fits: ruled out)",
+                      objects=reason.objects, hand=reason.hand)
 
     def _fail(self, reason: Reason) -> bool:
         self.status, self.reason = ExecStatus.FAILURE, reason

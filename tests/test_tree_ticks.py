@@ -32,6 +32,7 @@ from bt_exec.tree.build import build_tree, find
 from bt_exec.tree.command import CommandIntake
 from bt_exec.tree.context import ExecutiveContext, Settings
 from bt_exec.tree.gaze import Idle
+from bt_exec.tree.go_home import SET_DOWN_TRIES
 from bt_exec.tree.perceive import Perceive
 from bt_exec.tree.repairing import GiveUp, Repair, RepairLimit
 from bt_exec.tree.robot_turn import Execute
@@ -592,6 +593,28 @@ def test_after_a_stop_the_robot_sets_down_what_it_holds_and_goes_home(make: Call
     h.until(lambda: len(h.log.of("home")) == 4, within=2.0, what="home again")
     assert h.log.of("home")[-1]["text"] == "at the initial state" and h.bb.get(keys.WENT_HOME), h.show()
     assert [e.action.action for e in robot.executions[3:]] == ["rest"], h.show()
+
+
+def test_going_home_tries_other_spots_then_its_place_and_never_lets_go_over_nothing(
+        make: Callable[..., Harness]) -> None:
+    """A set-down on the way home that fails is tried again (the robot rules
+    the failed spot out, so the next try goes elsewhere), then at the
+    object's original place; where none is reached the hand keeps the
+    object rather than open over nothing (an outside tester's sugar fell to
+    the floor after two failed set-downs)."""
+    robot = FakeRobot(toy_world(held={"right": "green square toy"}))
+    robot.hands = {"right": "green square toy"}
+    blocked = Reason(ReasonKind.NO_PATH, "every arm pose for it collides")
+    robot.fail = {Behaviour("green square toy", "locate", "table"): blocked,
+                  Behaviour("green square toy", "locate", "green square toy"): blocked}
+    h = make(robot=robot, simulator=FakeSimulator(reject={GRASP: 10**6}),
+             repairer=FakeRepairer(RepairStatus.FAILED, reason="no plan found"))
+    h.command()
+    h.until(lambda: h.bb.get(keys.WENT_HOME), within=4.0, what="the robot reaches its initial state")
+    assert [e.action.action for e in robot.executions] == ["locate-table"] * SET_DOWN_TRIES + ["locate-back", "rest"], \
+        h.show()
+    assert robot.holding() == {"right": "green square toy"}, "the hand let go of it" + h.show()
+    assert any(e["text"] == "still holding green square toy: no spot to set it down" for e in h.log.of("home")), h.show()
 
 
 def test_going_home_drives_the_base_back_to_its_first_table(make: Callable[..., Harness]) -> None:

@@ -1,6 +1,7 @@
 """After "no executable behaviour": the robot returns to its initial state,
-first setting down whatever it holds on a free spot (it never loses an
-object), then arms to rest and the base back to its first table."""
+first setting down whatever it holds on a free spot (a few, then its
+original place; where none is reached, the hand keeps it: it never lets an
+object fall), then arms to rest and the base back to its first table."""
 
 from __future__ import annotations
 
@@ -12,6 +13,9 @@ from core.actions import GroundAction
 from core.language import Behaviour
 from core.ports import ExecStatus, Execution
 
+#: Table spots tried for what a hand holds before its original place.
+SET_DOWN_TRIES = 4
+
 
 class GoHome(ExecutiveBehaviour):
     READS = (keys.WENT_HOME,)
@@ -22,9 +26,10 @@ class GoHome(ExecutiveBehaviour):
         self._queue: list[GroundAction] = []
         self._execution: Execution | None = None
         self._started = False
+        self._tries: dict[str, int] = {}
 
     def initialise(self) -> None:
-        self._queue, self._execution, self._started = [], None, False
+        self._queue, self._execution, self._started, self._tries = [], None, False, {}
 
     def _plan_the_way_home(self) -> None:
         robot = self.ctx.robot
@@ -65,12 +70,20 @@ class GoHome(ExecutiveBehaviour):
             self.ctx.log.add("finished", str(b), behaviour=list(b), home=True)
         else:
             self.ctx.log.add("failed", f"{b}: {self._execution.reason}", behaviour=list(b), home=True)
-            if action.action == "locate-table" and action.hand is not None:
-                # never drop it: back at its original place instead
-                name = action.args[0]
-                origin = self.ctx.robot.world().origin_of(name) or self.ctx.home
-                self._queue.insert(0, GroundAction(Behaviour(name, "locate", name), "locate-back",
-                                                   (name, action.hand, origin), action.hand))
+            name, hand = (action.args[0] if action.args else ""), action.hand
+            if action.action == "locate-table" and hand is not None:
+                # never drop it: another spot (the failed one is ruled out), then back at its original place
+                self._tries[name] = self._tries.get(name, 0) + 1
+                if self._tries[name] < SET_DOWN_TRIES:
+                    self._queue.insert(0, action)
+                else:
+                    origin = self.ctx.robot.world().origin_of(name) or self.ctx.home
+                    self._queue.insert(0, GroundAction(Behaviour(name, "locate", name), "locate-back",
+                                                       (name, hand, origin), hand))
+            elif action.action == "locate-back" and hand is not None:
+                # nowhere to set it down: the hand keeps it, rather than let it fall
+                self._queue = [a for a in self._queue if not (a.action == "release" and a.hand == hand)]
+                self.ctx.log.add("home", f"still holding {name}: no spot to set it down")
         self._execution = None
         return Status.RUNNING
 
