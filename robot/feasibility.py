@@ -42,7 +42,7 @@ from robot.skills import (
     target_of,
     to_park,
 )
-from robot.spots import SET_DOWNS, SPOT_ACTIONS, carry_spot, set_down_spot
+from robot.spots import SET_DOWNS, SPOT_ACTIONS, SURFACE_ACTIONS, carry_spot, set_down_spot, surface_spot_of
 
 #: Set-down spots tried before a locate's geometric failure is final.
 SPOT_TRIES = 10
@@ -236,13 +236,16 @@ class ArmFeasibility:
                                                            action.hand))
             rng = np.random.default_rng(self.seed)
             spot = carry_spot(scene, action, rng) if action.action == "move-to-table" \
-                else set_down_spot(scene, action, rng)
-            if spot is not None and reason is None and action.action in SPOT_ACTIONS:
+                else set_down_spot(scene, action, rng) or surface_spot_of(scene, action)
+            if spot is not None and reason is None and action.action in (*SPOT_ACTIONS, *SURFACE_ACTIONS):
                 scene.spot_chosen[action.args[0]] = spot  # the execution carries it or puts it down here
             if reason is None or spot is None or reason.kind not in (ReasonKind.NO_PATH, ReasonKind.UNREACHABLE):
                 return reason
-            # the arm cannot put it down there: another spot on the table, if any
-            scene.spot_vetoes.setdefault(action.args[0], []).append(spot)
+            vetoes = scene.spot_vetoes.setdefault(action.args[0], [])
+            if spot in vetoes:
+                return reason  # no spot left that the arm has not failed at
+            # the arm cannot put it down there: another spot on the table or the tray, if any
+            vetoes.append(spot)
         return reason
 
     def _run(self, scene: Scene, action: GroundAction) -> Reason | None:

@@ -25,7 +25,8 @@ from robot.tables import TABLE_TOP
 
 def surface_spot(scene: Scene, support: str, x: str) -> tuple[float, float]:
     """The free point of a tray or plate where `x` goes down (things already
-    standing on it keep their place).  On one with room for another of `x`
+    standing on it keep their place; none the arm failed at,
+    `Scene.spot_vetoes`; the one the check accepted while free).  On one with room for another of `x`
     in front of it, the far side first, as far as the arms reach with ease
     (`SURFACE_FAR` ahead of the base), nearest the middle along it: what is
     set down next goes in front, and the hand never reaches over what is
@@ -35,6 +36,10 @@ def surface_spot(scene: Scene, support: str, x: str) -> tuple[float, float]:
     sx, sy, _ = scene.position(support)
     h = scene.shapes[support].half
     r = math.hypot(*scene.shapes[x].half[:2])
+    chosen = scene.spot_chosen.get(x)
+    if chosen is not None and abs(chosen[0] - sx) <= h[0] and abs(chosen[1] - sy) <= h[1] \
+            and scene.is_free(chosen, r, (x, support)) and not _vetoed(scene, x, chosen):
+        return chosen  # the point the check accepted on it (`Scene.spot_chosen`), while it is free
     far_first = h[0] >= 2 * r
     t = scene.current_table()
     bx = scene.base_shift()[0]
@@ -43,7 +48,7 @@ def surface_spot(scene: Scene, support: str, x: str) -> tuple[float, float]:
     for dx in np.linspace(-max(0.0, h[0] - inset), max(0.0, h[0] - inset), 5):
         for dy in np.linspace(-max(0.0, h[1] - inset), max(0.0, h[1] - inset), 7):
             xy = (sx + float(dx), sy + float(dy))
-            if not scene.is_free(xy, r, (x, support)):
+            if not scene.is_free(xy, r, (x, support)) or _vetoed(scene, x, xy):
                 continue
             if far_first:
                 ahead = t.to_local(*xy)[0] - bx - SURFACE_FAR
@@ -126,6 +131,17 @@ def _still_chosen(scene: Scene, x: str) -> tuple[float, float] | None:
 
 #: The actions that take the held object to a table spot of their own choosing.
 SPOT_ACTIONS = ("move-to-table", *SET_DOWNS)
+#: The actions that take it to a free point of a tray or plate (`surface_spot`), where their target is one.
+SURFACE_ACTIONS = ("move-to-item", "locate-at-place", "locate-on")
+
+
+def surface_spot_of(scene: Scene, action: GroundAction) -> tuple[float, float] | None:
+    """The point of a tray or plate `action` carries its object to or sets
+    it down at (None where its target is not one)."""
+    if action.action not in SURFACE_ACTIONS or action.args[1] not in scene.bodies \
+            or not _flat_on_table(scene, action.args[1]):
+        return None
+    return surface_spot(scene, action.args[1], action.args[0])
 
 
 #: A spot this close to a vetoed one is vetoed too (what blocked the arm there blocks it nearby).

@@ -85,3 +85,28 @@ def test_a_tray_without_room_for_the_hand_gives_a_free_point_never_a_taken_one()
         assert scene.is_free(xy, math.hypot(*scene.shapes["cereal"].half[:2]), ("cereal", "tray")), xy
     finally:
         scene.close()
+
+
+def test_a_tray_point_the_arm_failed_at_is_not_chosen_again_and_the_chosen_one_is_kept() -> None:
+    """The check that finds the arm cannot set the cereal down at a point
+    of the tray rules it out (`Scene.spot_vetoes`) and the next choice is
+    another point of the tray; the one it accepts is where the execution
+    goes (`Scene.spot_chosen`).  Before, repair took what stood beside that
+    point back off the tray (an outside tester's tray behind clutter)."""
+    from robot.spots import VETO_RADIUS
+
+    w = world([TRAY, {"name": "cereal", "category": "cereal", "on": "table", "position": [0.55, -0.3, 0.83]}])
+    scene = Scene(w, planning=True)
+    try:
+        first = surface_spot(scene, "tray", "cereal")
+        scene.spot_vetoes["cereal"] = [first]
+        second = surface_spot(scene, "tray", "cereal")
+        tray_x, tray_y, _ = scene.position("tray")
+        half = scene.shapes["tray"].half
+        assert math.dist(first, second) >= VETO_RADIUS, (first, second)
+        assert abs(second[0] - tray_x) <= half[0] and abs(second[1] - tray_y) <= half[1], second
+        scene.spot_chosen["cereal"] = second
+        scene.spot_vetoes.clear()
+        assert surface_spot(scene, "tray", "cereal") == second
+    finally:
+        scene.close()
