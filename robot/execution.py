@@ -38,7 +38,7 @@ from robot.skills import (
     draw_back,
     primitives,
 )
-from robot.spots import SET_DOWNS, SPOT_ACTIONS, SURFACE_ACTIONS, set_down_spot
+from robot.spots import CHOSEN_SPOT_ACTIONS, SET_DOWNS, set_down_spot
 
 PUSH_LIMIT = 0.02  # metres an object a grasp approaches may be shoved before the motion stops
 POUR_REACH = 0.12  # metres beyond a receptacle's footprint that a tilted object still pours into it
@@ -198,7 +198,7 @@ class Execution:
         world's change, which the executive answers by checking again (the
         check picks another spot)."""
         x = self.action.args[0] if self.action.args else ""
-        if self.action.action not in (*SPOT_ACTIONS, *SURFACE_ACTIONS) \
+        if self.action.action not in CHOSEN_SPOT_ACTIONS \
                 or reason.kind not in (ReasonKind.NO_PATH, ReasonKind.UNREACHABLE) or x not in self.live.spot_chosen:
             return reason
         self.live.spot_vetoes.setdefault(x, []).append(self.live.spot_chosen.pop(x))

@@ -42,7 +42,7 @@ from robot.skills import (
     target_of,
     to_park,
 )
-from robot.spots import SET_DOWNS, SPOT_ACTIONS, SURFACE_ACTIONS, carry_spot, set_down_spot, surface_spot_of
+from robot.spots import CHOSEN_SPOT_ACTIONS, SET_DOWNS, carry_spot, set_down_spot, surface_spot_of
 
 #: Set-down spots tried before a locate's geometric failure is final.
 SPOT_TRIES = 10
@@ -237,7 +237,7 @@ class ArmFeasibility:
             rng = np.random.default_rng(self.seed)
             spot = carry_spot(scene, action, rng) if action.action == "move-to-table" \
                 else set_down_spot(scene, action, rng) or surface_spot_of(scene, action)
-            if spot is not None and reason is None and action.action in (*SPOT_ACTIONS, *SURFACE_ACTIONS):
+            if spot is not None and reason is None and action.action in CHOSEN_SPOT_ACTIONS:
                 scene.spot_chosen[action.args[0]] = spot  # the execution carries it or puts it down here
             if reason is None or spot is None or reason.kind not in (ReasonKind.NO_PATH, ReasonKind.UNREACHABLE):
                 return reason

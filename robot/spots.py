@@ -133,6 +133,8 @@ def _still_chosen(scene: Scene, x: str) -> tuple[float, float] | None:
 SPOT_ACTIONS = ("move-to-table", *SET_DOWNS)
 #: The actions that take it to a free point of a tray or plate (`surface_spot`), where their target is one.
 SURFACE_ACTIONS = ("move-to-item", "locate-at-place", "locate-on")
+#: Every action whose spot the check chooses (`Scene.spot_chosen`) and rules out where the arm fails.
+CHOSEN_SPOT_ACTIONS = (*SPOT_ACTIONS, *SURFACE_ACTIONS)
 
 
 def surface_spot_of(scene: Scene, action: GroundAction) -> tuple[float, float] | None:
