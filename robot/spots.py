@@ -36,9 +36,8 @@ def surface_spot(scene: Scene, support: str, x: str) -> tuple[float, float]:
     sx, sy, _ = scene.position(support)
     h = scene.shapes[support].half
     r = math.hypot(*scene.shapes[x].half[:2])
-    chosen = scene.spot_chosen.get(x)
-    if chosen is not None and abs(chosen[0] - sx) <= h[0] and abs(chosen[1] - sy) <= h[1] \
-            and scene.is_free(chosen, r, (x, support)) and not _vetoed(scene, x, chosen):
+    chosen = _still_chosen(scene, x, on=(support,))
+    if chosen is not None and abs(chosen[0] - sx) <= h[0] and abs(chosen[1] - sy) <= h[1]:
         return chosen  # the point the check accepted on it (`Scene.spot_chosen`), while it is free
     far_first = h[0] >= 2 * r
     t = scene.current_table()
@@ -82,9 +81,10 @@ def _flat_on_table(scene: Scene, name: str) -> bool:
     return category(scene.attrs[name].category).flat and top(scene, name) < TABLE_TOP + 0.03
 
 
-def _free(scene: Scene, xy: tuple[float, float], x: str) -> bool:
+def _free(scene: Scene, xy: tuple[float, float], x: str, on: tuple[str, ...] = ()) -> bool:
+    """Nothing but `x` (and what it would stand `on`) within its footprint at `xy`."""
     r = math.hypot(*scene.shapes[x].half[:2])
-    return scene.is_free(xy, r, (x,))
+    return scene.is_free(xy, r, (x, *on))
 
 
 #: The locates that put the held object down on a table spot of their own choosing.
@@ -123,10 +123,10 @@ def carry_spot(scene: Scene, action: GroundAction, rng: np.random.Generator) -> 
     return _table_spot(scene, x, action.args[2], rng, hand=action.hand)
 
 
-def _still_chosen(scene: Scene, x: str) -> tuple[float, float] | None:
-    """The spot the geometric check accepted for `x`, while it is free and not vetoed."""
+def _still_chosen(scene: Scene, x: str, on: tuple[str, ...] = ()) -> tuple[float, float] | None:
+    """The spot the geometric check accepted for `x`, while it is free (but for a tray it is `on`) and not vetoed."""
     chosen = scene.spot_chosen.get(x)
-    return chosen if chosen is not None and _free(scene, chosen, x) and not _vetoed(scene, x, chosen) else None
+    return chosen if chosen is not None and _free(scene, chosen, x, on) and not _vetoed(scene, x, chosen) else None
 
 
 #: The actions that take the held object to a table spot of their own choosing.
