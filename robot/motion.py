@@ -123,6 +123,16 @@ def get_sweep_extend_fn(resolution: float = 0.01, sweep: float = SWEEP) -> Exten
     return extend_fn
 
 
+def coarse_first(path: Sequence[np.ndarray], extend_fn: ExtendFn) -> list[np.ndarray]:
+    """The configurations `extend_fn` puts along `path`, every 2**k-th first
+    (k from the largest down), as OMPL's motion validator bisects: a path
+    through something is found out after a few checks, not after all those
+    before it.  Whether any collides is the same in any order."""
+    qs = [q for a, b in itertools.pairwise(path) for q in extend_fn(a, b)]
+    level = [((i + 1) & -(i + 1)) for i in range(len(qs))]  # the largest power of two dividing i + 1
+    return [qs[i] for i in sorted(range(len(qs)), key=lambda i: -level[i])]
+
+
 @dataclass
 class CollisionCounter:
     checks: int = 0
@@ -348,7 +358,7 @@ class MotionPlanner:
             if collision_fn(goal):
                 return MotionResult(MotionStatus.INVALID_GOAL, reason=f"the goal is in collision with {counter.last[0]}",
                                     checks=counter.checks)
-            if not any(collision_fn(q) for q in get_sweep_extend_fn(DENSE)(q0, goal)):
+            if not any(collision_fn(q) for q in coarse_first([q0, goal], get_sweep_extend_fn(DENSE))):
                 path = [q0, goal]
                 return MotionResult(MotionStatus.SOLVED, path, planning_time=time.perf_counter() - t0,
                                     checks=counter.checks, planner="direct")
@@ -357,8 +367,7 @@ class MotionPlanner:
                 self.seed += 1
                 path, timed_out = backend.plan(np.clip(q0, arm.lower, arm.upper), goal, arm.lower, arm.upper,
                                                collision_fn, timeout=timeout or self.timeout, seed=self.seed)
-                if path and not any(collision_fn(q) for a, b in itertools.pairwise(path)
-                                    for q in get_sweep_extend_fn(DENSE)(a, b)):
+                if path and not any(collision_fn(q) for q in coarse_first(path, get_sweep_extend_fn(DENSE))):
                     break
                 path = []
             elapsed = time.perf_counter() - t0

@@ -10,7 +10,7 @@ import numpy as np
 import pybullet as p
 
 from robot.body import EE_LINK
-from robot.motion import CLEARANCE, DENSE, get_extend_fn, get_sweep_extend_fn
+from robot.motion import CLEARANCE, DENSE, coarse_first, get_extend_fn, get_sweep_extend_fn
 from robot.scene import Scene
 from tests.conftest import world
 
@@ -49,3 +49,19 @@ def test_a_checked_path_moves_no_point_of_the_arm_more_than_its_sweep_between_ch
         assert dense_worst > CLEARANCE  # the joint step alone is what let the finger through
     finally:
         scene.close()
+
+
+def test_a_path_is_checked_at_every_sweep_step_farthest_apart_first() -> None:
+    """The path check visits every configuration the sweep puts on the
+    path, each once, but spread out first (a path through something is
+    found out after a few checks): the first two checked lie half the
+    path apart, not next to each other."""
+    rng = np.random.default_rng(1)
+    path = [rng.uniform(-1, 1, 7) for _ in range(3)]
+    extend = get_sweep_extend_fn(DENSE)
+    along = [q for a, b in itertools.pairwise(path) for q in extend(a, b)]
+    order = coarse_first(path, extend)
+    assert len(along) > 16
+    assert sorted(map(tuple, order)) == sorted(map(tuple, along))
+    first, second = (next(i for i, q in enumerate(along) if np.array_equal(q, o)) for o in order[:2])
+    assert abs(second - first) >= len(along) // 4, (first, second, len(along))
