@@ -133,6 +133,20 @@ def coarse_first(path: Sequence[np.ndarray], extend_fn: ExtendFn) -> list[np.nda
     return [qs[i] for i in sorted(range(len(qs)), key=lambda i: -level[i])]
 
 
+def shortcut(path: Sequence[np.ndarray], free: Callable[[np.ndarray, np.ndarray], bool]) -> list[np.ndarray]:
+    """`path` shortened greedily: from each waypoint kept, straight to the
+    farthest later one that `free` passes (the next one when none does: its
+    edge is the planner's, checked again with the rest of the path)."""
+    out, i = [path[0]], 0
+    while i < len(path) - 1:
+        j = len(path) - 1
+        while j > i + 1 and not free(path[i], path[j]):
+            j -= 1
+        out.append(path[j])
+        i = j
+    return out
+
+
 @dataclass
 class CollisionCounter:
     checks: int = 0
@@ -334,6 +348,12 @@ class MotionPlanner:
         # at DENSE, as the path is checked (its resolution is a fraction of the joint box's diagonal)
         self.fine = {hand: OmplPlanner(backend, DENSE / float(np.linalg.norm(arm.upper - arm.lower)),
                                        direct_first=False) for hand, arm in scene.robot.arms.items()}
+        # the last: OMPL's shortcuts pull a path taut round what it passes, to the clearance exactly, where
+        # checks other than OMPL's own find it a hair too near (both tries above gave the same path, which
+        # the sweep check found 8 mm from toast 43's plate at one step); its path unshortened instead, then
+        # shortened by the sweep check itself (`shortcut`)
+        self.raw = {hand: OmplPlanner(backend, fine.resolution, direct_first=False, smoothing="none")
+                    for hand, fine in self.fine.items()}
         self.rng = np.random.default_rng(seed)
         self.seed = seed
 
@@ -363,10 +383,15 @@ class MotionPlanner:
                 return MotionResult(MotionStatus.SOLVED, path, planning_time=time.perf_counter() - t0,
                                     checks=counter.checks, planner="direct")
             path, timed_out = [], False
-            for backend in (self.backend, self.fine[hand]):
+
+            def free(a: np.ndarray, b: np.ndarray) -> bool:
+                return not any(collision_fn(q) for q in coarse_first([a, b], get_sweep_extend_fn(DENSE)))
+            for backend in (self.backend, self.fine[hand], self.raw[hand]):
                 self.seed += 1
                 path, timed_out = backend.plan(np.clip(q0, arm.lower, arm.upper), goal, arm.lower, arm.upper,
                                                collision_fn, timeout=timeout or self.timeout, seed=self.seed)
+                if path and backend is self.raw[hand]:
+                    path = shortcut(path, free)
                 if path and not any(collision_fn(q) for q in coarse_first(path, get_sweep_extend_fn(DENSE))):
                     break
                 path = []

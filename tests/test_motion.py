@@ -10,7 +10,7 @@ import numpy as np
 import pybullet as p
 
 from robot.body import EE_LINK
-from robot.motion import CLEARANCE, DENSE, coarse_first, get_extend_fn, get_sweep_extend_fn
+from robot.motion import CLEARANCE, DENSE, coarse_first, get_extend_fn, get_sweep_extend_fn, shortcut
 from robot.scene import Scene
 from tests.conftest import world
 
@@ -65,3 +65,18 @@ def test_a_path_is_checked_at_every_sweep_step_farthest_apart_first() -> None:
     assert sorted(map(tuple, order)) == sorted(map(tuple, along))
     first, second = (next(i for i, q in enumerate(along) if np.array_equal(q, o)) for o in order[:2])
     assert abs(second - first) >= len(along) // 4, (first, second, len(along))
+
+
+def test_an_unshortened_path_is_shortened_only_where_the_check_passes() -> None:
+    """The last try's path (OMPL's, unshortened) is pulled straight only
+    across what the given check passes: here nothing may cross x = 1.5
+    below y = 0.5, so the corner at (1, 1) goes, the one at (2, 1) stays."""
+    def free(a: np.ndarray, b: np.ndarray) -> bool:
+        if (a[0] - 1.5) * (b[0] - 1.5) >= 0:
+            return True
+        t = (1.5 - a[0]) / (b[0] - a[0])
+        return bool(a[1] + t * (b[1] - a[1]) >= 0.5)
+    path = [np.array(v, dtype=float) for v in ((0, 0), (1, 1), (2, 1), (3, 0))]
+    assert [tuple(q) for q in shortcut(path, free)] == [(0, 0), (2, 1), (3, 0)]
+    assert [tuple(q) for q in shortcut(path, lambda a, b: True)] == [(0, 0), (3, 0)]
+    assert [tuple(q) for q in shortcut(path, lambda a, b: False)] == [tuple(q) for q in path]
