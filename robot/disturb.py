@@ -24,7 +24,7 @@ from robot.geometry import bottom, supports_of, top
 from robot.perception import Perception
 from robot.scene import Scene
 from robot.shapes import Shape, has_model, shape_of
-from robot.tables import TABLE_HALF, TABLE_TOP, TABLE_X, Table
+from robot.tables import TABLE_HALF, TABLE_TOP, TABLE_X, Table, footprint_margin
 from robot.user import SimulatedUser, UserRecognizer
 
 FLOOR_GAP = 0.2  # metres beside the table's end where a dropped object lands on the floor
@@ -75,7 +75,7 @@ class Disturber:
         hand, after a behaviour), and a fault that finds it taken then takes
         the nearest free spot and says so (`_free_near`)."""
         wx, wy = table.to_world(*xy)
-        margin = min(shape.half[0], shape.half[1])
+        margin = footprint_margin(shape.half)
         if not table.contains_xy(wx, wy, margin=margin):
             return table.off_table(xy[0], xy[1], margin)
         return None
@@ -198,7 +198,7 @@ class Disturber:
     def _first_free(self, table: Table, candidates: np.ndarray, shape: Shape, ignore: tuple[str, ...],
                     room: float) -> tuple[float, float] | None:
         r = math.hypot(shape.half[0], shape.half[1])
-        margin = min(shape.half[0], shape.half[1])
+        margin = footprint_margin(shape.half)
         for x, y in candidates:
             wxy = (float(x), float(y))
             if table.contains_xy(*wxy, margin=margin) and self.live.is_free(wxy, r + room, ignore) \

@@ -11,7 +11,7 @@ import numpy as np
 
 from core.world import World, WorldObject
 from robot.errors import SceneError
-from robot.tables import TABLE_TOP
+from robot.tables import TABLE_TOP, footprint_margin
 
 if TYPE_CHECKING:
     from robot.scene import Scene
@@ -64,7 +64,7 @@ def _place(scene: Scene, world: World, obj: WorldObject, index: int, placed: set
                                  f"z {z:.2f} is inside table '{parent}' (its top is at {TABLE_TOP}); "
                                  f"expected z >= {TABLE_TOP}")
             wx, wy = table.to_world(x, y)
-            margin = min(shape.half[0], shape.half[1])
+            margin = footprint_margin(shape.half)
             if not table.contains_xy(wx, wy, margin=margin):
                 raise SceneError(scene.source, f"{field_}.position",
                                  f"'{obj.name}' at {table.off_table(x, y, margin)}")

@@ -75,6 +75,22 @@ def test_bad_placements_are_one_line_errors(bad: dict[str, object], expected: st
     assert "\n" not in str(err.value)
 
 
+@pytest.mark.parametrize("y, builds", [(0.40, True), (0.42, True), (0.46, False)])
+def test_a_tray_may_reach_a_tenth_of_its_length_over_the_tables_edge(y: float, builds: bool) -> None:
+    """A 44 cm tray along the table's edge: 2 and 4 cm over it build (the
+    paper's Experiment 2 stands it 2 cm over); 8 cm over, a sixth of its top
+    unsupported, is a one-line error with the range it may take, where
+    the check of its narrow side alone let it through."""
+    tray = {"name": "tray", "category": "place", "on": "table", "position": [0.55, y, 0.75]}
+    if builds:
+        Scene(world([tray]), "w.yaml").close()
+        return
+    with pytest.raises(SceneError) as err:
+        Scene(world([tray]), "w.yaml")
+    assert str(err.value).startswith("w.yaml: objects[0].position: 'tray' at (0.550, 0.460) is off table 'table'")
+    assert "y in [-0.424, 0.424]" in str(err.value) and "\n" not in str(err.value)
+
+
 TRAY = {"name": "tray", "category": "place", "on": "table", "position": [0.55, 0.2, 0.75]}
 BOX = {"name": "toy box a", "category": "toy box", "on": "table", "position": [0.55, -0.2, 0.78]}
 
