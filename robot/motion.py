@@ -378,21 +378,25 @@ class MotionPlanner:
             if collision_fn(goal):
                 return MotionResult(MotionStatus.INVALID_GOAL, reason=f"the goal is in collision with {counter.last[0]}",
                                     checks=counter.checks)
-            if not any(collision_fn(q) for q in coarse_first([q0, goal], get_sweep_extend_fn(DENSE))):
+            sweep = get_sweep_extend_fn(DENSE)
+
+            def free(*path: np.ndarray) -> bool:
+                return not any(collision_fn(q) for q in coarse_first(path, sweep))
+            if free(q0, goal):
                 path = [q0, goal]
                 return MotionResult(MotionStatus.SOLVED, path, planning_time=time.perf_counter() - t0,
                                     checks=counter.checks, planner="direct")
-            path, timed_out = [], False
-
-            def free(a: np.ndarray, b: np.ndarray) -> bool:
-                return not any(collision_fn(q) for q in coarse_first([a, b], get_sweep_extend_fn(DENSE)))
+            path, timed_out, found = [], False, False
             for backend in (self.backend, self.fine[hand], self.raw[hand]):
+                if backend is self.raw[hand] and not found:
+                    break  # only a path found but not free has a taut way round something to undo
                 self.seed += 1
                 path, timed_out = backend.plan(np.clip(q0, arm.lower, arm.upper), goal, arm.lower, arm.upper,
                                                collision_fn, timeout=timeout or self.timeout, seed=self.seed)
+                found = found or bool(path)
                 if path and backend is self.raw[hand]:
                     path = shortcut(path, free)
-                if path and not any(collision_fn(q) for q in coarse_first(path, get_sweep_extend_fn(DENSE))):
+                if path and free(*path):
                     break
                 path = []
             elapsed = time.perf_counter() - t0
