@@ -69,6 +69,7 @@ class RobotController:
         self.planning.scene.base_chosen = self.live.base_chosen
         self.planning.scene.grasp_chosen = self.live.grasp_chosen
         self.planning.scene.keep_clear = self.live.keep_clear
+        self.planning.scene.blocked_from = self.live.blocked_from
         #: The tick holds it; the planning copy's worker gives way to it.
         self.foreground = Foreground()
         self.planning.scene.robot.give_way = self.foreground.give_way

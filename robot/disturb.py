@@ -129,6 +129,9 @@ class Disturber:
             landing = None if fault.floor else self._holder_below(fault.name)
             if landing is not None:  # turned as what it falls into or onto
                 self._stand(fault.name, landing[0], landing[1])
+                # the hand felt it go over what is below it: the robot knows it fell in there, where the
+                # head camera may not see it (a toy that slipped into its box was "not in the world")
+                s.let_go[fault.name] = s.position(fault.name)
             else:
                 self._stand(fault.name, self._floor_spot(fault.name) if fault.floor else self._below_hand(fault.name))
             return fault.describe() + self._landed(fault.name)

@@ -257,7 +257,7 @@ class ArmFeasibility:
                 if out.reason is not None:
                     target = target_of(action)
                     if target and out.blocked_at is not None and out.reason.objects:
-                        note_blocked(scene, target, prim.hand, out.blocked_at)
+                        note_blocked(scene, target, prim.hand, out.blocked_at, out.reason.objects)
                     return out.reason
                 if out.trajectory:
                     scene.robot.set_q(prim.hand, out.trajectory[-1])

@@ -6,6 +6,7 @@ object in front of another blocks both hands, as in the paper."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -262,12 +263,20 @@ def in_corridor_of_any(scene: Scene, xy: tuple[float, float], r: float, ignore: 
 BLOCKED_LINK_DISTANCE = 0.02
 
 
-def note_blocked(scene: Scene, target: str, hand: Hand, q: np.ndarray) -> None:
+def note_blocked(scene: Scene, target: str, hand: Hand, q: np.ndarray, blockers: Sequence[str] = ()) -> None:
     """A motion of `hand` toward `target` (to grasp it, or to set something
     down on it, pour into it, ...) ran into a standing object at arm pose
     `q`: remember where the arm's links were (`Scene.keep_clear`), so that
     the object, set aside, goes somewhere else than in the arm's way again.
-    The boxes are only true from this base pose."""
+    The boxes are only true from this base pose; where each of `blockers`
+    stood (`Scene.blocked_from`) is true from any."""
+    held = {h.name for h in scene.held.values()}
+    if target in scene.bodies:
+        for b in blockers:
+            if b in scene.bodies and b not in held and b != target:
+                record = (target, _xy(scene.position(target)), _xy(scene.position(b)))
+                if record not in scene.blocked_from.setdefault(b, []):
+                    scene.blocked_from[b].append(record)
     robot, c = scene.robot, scene.client
     key = (scene.current_table().name, scene.base_shift(), hand, tuple(np.round(q, 2)))
     boxes = scene.keep_clear.setdefault(target, {})
@@ -284,6 +293,10 @@ def note_blocked(scene: Scene, target: str, hand: Hand, q: np.ndarray) -> None:
                   [_link_box(body, link, c) for link in touching or every])
     robot.set_q(hand, q0)
     scene.follow_held()
+
+
+def _xy(pos: tuple[float, float, float]) -> tuple[float, float]:
+    return (round(pos[0], 3), round(pos[1], 3))
 
 
 def _link_box(body: int, link: int, client: int) -> Box:

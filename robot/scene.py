@@ -81,6 +81,11 @@ class Scene:
         #: every link's and those of the links that ran into it: a set-aside
         #: keeps out of them.  Shared the same way; the grasp clears it.
         self.keep_clear: dict[str, dict[tuple[object, ...], tuple[list[Box], list[Box]]]] = {}
+        #: Per object: where it stood when it blocked an arm on its way to
+        #: another, with that one and where it stood (`note_blocked`): a
+        #: set-aside does not put it back there while the other stays
+        #: (`robot.spots`).  Shared the same way.
+        self.blocked_from: dict[str, list[tuple[str, tuple[float, float], tuple[float, float]]]] = {}
         #: (hand, object) pairs that do not collide: what a hand holds, and
         #: what it let go of until the hand is clear of it (`step`).  A
         #: planning copy mirrors the live scene's pairs (`apply`): a hand

@@ -105,7 +105,7 @@ def set_down_spot(scene: Scene, action: GroundAction, rng: np.random.Generator) 
         return chosen
     if name == "locate-back":
         a = scene.attrs[x]
-        if a.origin_xy is not None and _free(scene, a.origin_xy, x) and not _vetoed(scene, x, a.origin_xy):
+        if a.origin_xy is not None and _free(scene, a.origin_xy, x) and not _arm_failed_at(scene, x, a.origin_xy):
             return a.origin_xy
         return _table_spot(scene, x, a.origin_table, rng, a.origin_xy, hand=hand)
     held_pos = scene.position(x)
@@ -148,10 +148,28 @@ def surface_spot_of(scene: Scene, action: GroundAction) -> tuple[float, float] |
 
 #: A spot this close to a vetoed one is vetoed too (what blocked the arm there blocks it nearby).
 VETO_RADIUS = 0.08
+#: An object this near where it stood when it blocked an arm's way still stands there.
+STILL_THERE = 0.02
 
 
 def _vetoed(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
+    return _arm_failed_at(scene, x, xy) or _blocked_there(scene, x, xy)
+
+
+def _arm_failed_at(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
     return any(math.dist(xy, v) < VETO_RADIUS for v in scene.spot_vetoes.get(x, ()))
+
+
+def _blocked_there(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
+    """Did `x`, standing near `xy`, block an arm on its way to an object
+    that still stands where it stood then (`Scene.blocked_from`)?  Set
+    aside there, it blocks that arm again: a milk carton that slipped from
+    the hand beside the cereal box had the box set aside three times beside
+    it, each time where it had blocked the grasp, and the robot gave up."""
+    held = {h.name for h in scene.held.values()}
+    return any(math.dist(xy, was) < VETO_RADIUS and target in scene.bodies and target not in held
+               and math.dist(scene.position(target)[:2], at) < STILL_THERE
+               for target, at, was in scene.blocked_from.get(x, ()))
 
 
 def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,

@@ -9,9 +9,9 @@ import numpy as np
 
 from core.actions import GroundAction
 from core.language import Behaviour as B
-from robot.geometry import HAND_HALF, top
+from robot.geometry import HAND_HALF, note_blocked, top
 from robot.scene import Scene
-from robot.spots import set_down_spot, surface_spot
+from robot.spots import VETO_RADIUS, set_down_spot, surface_spot
 from tests.conftest import world
 
 TRAY = {"name": "tray", "category": "place", "on": "table", "position": [0.55, 0.3, 0.75]}
@@ -108,5 +108,29 @@ def test_a_tray_point_the_arm_failed_at_is_not_chosen_again_and_the_chosen_one_i
         scene.spot_chosen["cereal"] = second
         scene.spot_vetoes.clear()
         assert surface_spot(scene, "tray", "cereal") == second
+    finally:
+        scene.close()
+
+
+def test_a_set_aside_object_never_goes_back_where_it_blocked_an_arm() -> None:
+    """The cereal box blocked the grasp of the milk carton beside it: set
+    aside, it goes elsewhere than where it stood, as long as the milk stands
+    there (a milk that slipped beside the box had the box set down there
+    three times); once the milk is gone, that spot is free to take again."""
+    w = world([{"name": "cereal box", "category": "cereal", "on": "table", "position": [0.52, 0.12, 0.83]},
+               {"name": "milk carton", "category": "milk", "on": "table", "position": [0.52, -0.02, 0.82]}])
+    scene = Scene(w, planning=True)
+    try:
+        action = GroundAction(B("cereal box", "locate", "table"), "locate-table", ("cereal box", "left", "table"),
+                              "left")
+        was = scene.position("cereal box")[:2]
+
+        def spot() -> tuple[float, float]:
+            return set_down_spot(scene, action, np.random.default_rng(0)) or (math.nan, math.nan)
+        assert math.dist(spot(), was) < VETO_RADIUS  # nearest where it is, with nothing learnt
+        note_blocked(scene, "milk carton", "left", scene.robot.q("left"), ("cereal box",))
+        assert math.dist(spot(), was) >= VETO_RADIUS, spot()
+        scene.set_pose("milk carton", (0.9, -0.4, 0.82), (0.0, 0.0, 0.0, 1.0))
+        assert math.dist(spot(), was) < VETO_RADIUS
     finally:
         scene.close()
