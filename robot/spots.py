@@ -166,10 +166,12 @@ def _blocked_there(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
     aside there, it blocks that arm again: a milk carton that slipped from
     the hand beside the cereal box had the box set aside three times beside
     it, each time where it had blocked the grasp, and the robot gave up."""
+    records = scene.blocked_from.get(x)
+    if not records:  # asked for every spot a set-down weighs: nothing to work out for most objects
+        return False
     held = {h.name for h in scene.held.values()}
     return any(math.dist(xy, was) < VETO_RADIUS and target in scene.bodies and target not in held
-               and math.dist(scene.position(target)[:2], at) < STILL_THERE
-               for target, at, was in scene.blocked_from.get(x, ()))
+               and math.dist(scene.position(target)[:2], at) < STILL_THERE for target, at, was in records)
 
 
 def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
