@@ -43,10 +43,28 @@ class SearchTimeout(Exception):
 
 
 class _DeadlineHFF(hFFHeuristic):  # type: ignore[misc]
+    """hFF with a deadline, and every tie broken by the facts' names.
+
+    pyperplan queues a state's facts, and a relaxed operator's effects, in
+    the order of a set of strings, which Python's per-process string hashing
+    changes from one process to the next: the cheapest achiever chosen among
+    equals, and so hFF and the plan, differed between two runs of one
+    scenario (a cereal box set aside where it blocked the pepper again, in
+    one process of three)."""
+
     def __init__(self, task: Any, deadline: float) -> None:
         super().__init__(task)
         self.deadline = deadline
         self.evaluations = 0
+        for op in self.operators:
+            op.add_effects = tuple(sorted(op.add_effects))
+
+    def dijkstra(self, queue: list[Any]) -> None:
+        if queue:  # the state's facts, queued in a set's order: numbered by name instead
+            first = min(entry[1] for entry in queue)
+            ordered = sorted(queue, key=lambda entry: (entry[0], entry[2].name))
+            queue[:] = [(d, first + i, fact) for i, (d, _, fact) in enumerate(ordered)]  # sorted: a heap already
+        super().dijkstra(queue)
 
     def _tick(self) -> None:
         self.evaluations += 1
@@ -103,6 +121,7 @@ class PyperplanFF(EngineImpl):  # type: ignore[misc]
         compiled, map_back = compile_for_pyperplan(problem)
         self.pyp_types: dict[str, Any] = {}
         task = _trim(_ground(self._convert_problem(self._convert_domain(compiled), compiled)))
+        task.operators.sort(key=lambda op: op.name)  # grounded in a set's order, which differs between processes
         stats: dict[str, Any] = {"operators": len(task.operators), "ground_s": time.perf_counter() - start}
         try:
             names = self._plan(task, compiled, deadline, stats)

@@ -237,3 +237,29 @@ def test_two_processes_repairing_with_fast_downward_at_once_each_get_their_plans
     outs = [p.communicate(timeout=300) for p in procs]
     assert [o[0].strip() for o in outs] == ["20", "20"], [o[1][-500:] for o in outs]
     assert not (tmp_path / "output.sas").exists()
+
+
+_SAME_IN_ANY_PROCESS = """
+from core.reasons import Reason, ReasonKind
+from core.world import World
+from planning.repair import RepairPlanner
+w = World.from_dict({"tables": ["table"], "robot": {"at": "table"}, "objects": [
+    {"name": "pepper", "category": "shaker", "on": "table"}, {"name": "salt", "category": "shaker", "on": "table"},
+    {"name": "milk carton", "category": "milk", "on": "table"}]})
+reason = Reason(ReasonKind.NO_PATH, "blocked by pepper and salt", objects=("pepper", "salt"), hand="right")
+print(RepairPlanner().repair(w, ("milk carton", "grasp", "milk carton"), reason).pddl_plan)
+"""
+
+
+@pytest.mark.slow
+def test_a_repair_is_the_same_in_every_process() -> None:
+    """Python hashes strings differently in each process, and pyperplan
+    broke ties in the order of sets of strings: two blockers set aside by
+    the left hand in one process, by the right in another (a scenario run
+    alone and in a batch worker then differed).  Four processes, four
+    hash seeds, one plan."""
+    root = Path(__file__).resolve().parents[1]
+    plans = {subprocess.run([sys.executable, "-c", _SAME_IN_ANY_PROCESS], capture_output=True, text=True, check=True,
+                            cwd=root, env={"PYTHONPATH": str(root), "PATH": "/usr/bin:/bin", "PYTHONHASHSEED": str(seed)},
+                            ).stdout.strip() for seed in (1, 2, 3, 4)}
+    assert len(plans) == 1 and "grasp(o_pepper" in next(iter(plans)), plans
