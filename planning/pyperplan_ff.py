@@ -49,8 +49,8 @@ class _DeadlineHFF(hFFHeuristic):  # type: ignore[misc]
     the order of a set of strings, which Python's per-process string hashing
     changes from one process to the next: the cheapest achiever chosen among
     equals, and so hFF and the plan, differed between two runs of one
-    scenario (a cereal box set aside where it blocked the pepper again, in
-    one process of three)."""
+    repair (two blockers set aside by the left hand in one process, by the
+    right in another)."""
 
     def __init__(self, task: Any, deadline: float) -> None:
         super().__init__(task)
