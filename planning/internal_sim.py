@@ -149,8 +149,8 @@ class InternalSimulator:
 
 def held_after(world: World, name: str, hand: Hand) -> World | None:
     """`world` with `name` taken up by `hand` (its place remembered as its
-    origin), or None when that world would not be valid (something stands
-    on it)."""
+    origin, the obstructions it was part of gone), or None when that world
+    would not be valid (something stands on it)."""
     data = world.to_dict()
     table = world.table_of(name)
     for obj in data["objects"]:
@@ -159,6 +159,8 @@ def held_after(world: World, name: str, hand: Hand) -> World | None:
                 obj.pop(key, None)
             obj["hand"] = hand
             obj.setdefault("origin", table)
+    # held, it blocks nothing: without this, no grasp of a blocker (a set-aside) had its next step checked
+    data["obstructions"] = [o for o in data.get("obstructions", []) if name not in (o["blocker"], o["target"])]
     try:
         return World.from_dict(data)
     except InputError:

@@ -42,7 +42,7 @@ from robot.skills import (
     target_of,
     to_park,
 )
-from robot.spots import CHOSEN_SPOT_ACTIONS, SET_DOWNS, carry_spot, set_down_spot, surface_spot_of
+from robot.spots import CHOSEN_SPOT_ACTIONS, SET_DOWNS, carry_spot, in_an_approach, set_down_spot, surface_spot_of
 
 #: Set-down spots tried before a locate's geometric failure is final.
 SPOT_TRIES = 10
@@ -68,6 +68,9 @@ class ArmFeasibility:
         #: is blocked by what no repair can move, one blocked only by objects
         #: the robot can set aside is the reason repair gets.
         self._alternatives: list[tuple[str, Reason]] = []
+        #: A carry's spot must stand out of every object's approach (the
+        #: first pass of `_reason`), and whether a spot was refused for that.
+        self._clear, self._in_the_way = False, False
 
     def check(self, world: World, action: GroundAction) -> Reason | None:
         return self._check_now(action, alone=False)
@@ -92,13 +95,25 @@ class ArmFeasibility:
                    move_base: bool = True) -> Reason | None:
         """`then` checked as it would be right after `first` (a grasp):
         `first`'s primitives run kinematically, then `then`'s check (other
-        base poses only with `move_base`), all undone after."""
+        base poses only with `move_base`; without, a carry must find a spot
+        out of every approach, so that a hand that can is preferred), all
+        undone after."""
         self.checks += 1
         # the world `first` was checked in, if that check found it possible
         snap = self._from if self._from is not None and any(k[0] == first for k in self._grasped) \
             else self.snapshot()
 
         def job(scene: Scene) -> Planned:
+            # the spots `then`'s arm failed at are this hand's, after this grasp: the other hand's follow-up and
+            # the real check start without them (a right hand found every spot the left had failed at vetoed)
+            vetoes = {x: list(v) for x, v in scene.spot_vetoes.items()}
+            try:
+                return follow(scene)
+            finally:
+                scene.spot_vetoes.clear()  # in place: the live scene shares it
+                scene.spot_vetoes.update(vetoes)
+
+        def follow(scene: Scene) -> Planned:
             with _what_if(scene):
                 after = self._grasped.get(_grasp_key(scene, first)) if snap is self._from else None
                 if after is not None:
@@ -107,7 +122,7 @@ class ArmFeasibility:
                     return Planned([], None)  # `first` itself is the other check's to judge
                 key = base_key(then)
                 chosen = scene.base_chosen.get(key)
-                reason = self._reason(scene, then, move_base=move_base)
+                reason = self._reason(scene, then, move_base=move_base, clear_only=not move_base)
                 scene.base_chosen.pop(key, None)  # chosen again when `then` itself is checked
                 if chosen is not None:
                     scene.base_chosen[key] = chosen
@@ -128,7 +143,27 @@ class ArmFeasibility:
         return ", ".join(out)
 
     def _reason(self, scene: Scene, action: GroundAction, *, move_base: bool = True,
-                alone: bool = False) -> Reason | None:
+                alone: bool = False, clear_only: bool = False) -> Reason | None:
+        """Why the arm cannot do `action` from here or any alternative.  A
+        carry to the table first looks for a spot out of every object's
+        approach from every base pose; only where none has one does it take
+        the free spot it reaches, in an approach or not.  A bowl set aside
+        by the left hand, whose side of the table was all in the cereal
+        box's approach, went back in front of the box at every repair
+        (`clear_only`: no spot in an approach at all)."""
+        if action.action != "move-to-table":
+            return self._reason_once(scene, action, move_base=move_base, alone=alone)
+        self._clear, self._in_the_way = True, False
+        try:
+            reason = self._reason_once(scene, action, move_base=move_base, alone=alone)
+        finally:
+            self._clear = False
+        if reason is None or not self._in_the_way or clear_only:
+            return reason
+        return self._reason_once(scene, action, move_base=move_base, alone=alone)
+
+    def _reason_once(self, scene: Scene, action: GroundAction, *, move_base: bool = True,
+                     alone: bool = False) -> Reason | None:
         scene.base_chosen.pop(base_key(action), None)  # a fresh choice at every check
         if action.action == "grasp":
             scene.grasp_chosen.pop(action.args[0], None)
@@ -237,6 +272,10 @@ class ArmFeasibility:
             rng = np.random.default_rng(self.seed)
             spot = carry_spot(scene, action, rng) if action.action == "move-to-table" \
                 else set_down_spot(scene, action, rng) or surface_spot_of(scene, action)
+            if spot is not None and reason is None and self._clear and in_an_approach(scene, action.args[0], spot):
+                self._in_the_way = True  # the arm can carry it there, but it would block another object
+                return Reason(ReasonKind.UNREACHABLE, f"every free spot the {action.hand} hand reaches with "
+                              f"'{action.args[0]}' stands in another object's approach", hand=action.hand)
             if spot is not None and reason is None and action.action in CHOSEN_SPOT_ACTIONS:
                 scene.spot_chosen[action.args[0]] = spot  # the execution carries it or puts it down here
             if reason is None or spot is None or reason.kind not in (ReasonKind.NO_PATH, ReasonKind.UNREACHABLE):

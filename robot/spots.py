@@ -123,6 +123,11 @@ def carry_spot(scene: Scene, action: GroundAction, rng: np.random.Generator) -> 
     return _table_spot(scene, x, action.args[2], rng, hand=action.hand)
 
 
+def in_an_approach(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
+    """Would `x`, standing at `xy`, block the hand's approach to another object?"""
+    return in_corridor_of_any(scene, xy, math.hypot(*scene.shapes[x].half[:2]), (x,))
+
+
 def _still_chosen(scene: Scene, x: str, on: tuple[str, ...] = ()) -> tuple[float, float] | None:
     """The spot the geometric check accepted for `x`, while it is free (but for a tray it is `on`) and not vetoed."""
     chosen = scene.spot_chosen.get(x)

@@ -9,7 +9,7 @@ from core.world import World
 from planning.conditions import action_instance
 from planning.domain import load_domain
 from planning.grounding import ground
-from planning.internal_sim import InternalSimulator
+from planning.internal_sim import InternalSimulator, held_after
 from planning.problem import build_problem
 from tests.conftest import example, world
 
@@ -334,3 +334,13 @@ def test_a_checks_problem_has_the_kind_the_domain_keeps(name: str) -> None:
     known = domain.known_kind(problem)
     assert known.kind is domain.kind and computed == domain.kind  # type: ignore[attr-defined]
     assert type(known).__name__ == "Problem"
+
+
+def test_a_blocker_taken_up_blocks_nothing() -> None:
+    """The world after a set-aside's grasp is valid, so its follow-up is checked (it was None, never checked)."""
+    w, _ = example("obstruction")
+    after = held_after(w, "pepper", "right")
+    assert after is not None
+    assert after.held_by("right") == "pepper"
+    assert not [o for o in after.to_dict().get("obstructions", []) if "pepper" in (o["blocker"], o["target"])]
+    assert held_after(w, "milk carton", "left") is not None
