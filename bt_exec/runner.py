@@ -30,6 +30,8 @@ from bt_exec.tree.perceive import Perceive
 from bt_exec.tree.robot_turn import Execute
 from bt_exec.tree.svg import tree_svg
 from bt_exec.video import VideoRecorder
+from core.aliases import CatalogueAliases
+from core.catalogue import categories_of
 from core.cli_types import MAX_SEED
 from core.errors import BtExecError, expect_callable, expect_int, expect_path, expect_port, expect_type
 from core.faults import FaultKind
@@ -97,6 +99,10 @@ class ScenarioRunner:
         self.seed = scenario.seed if seed is None else seed
         repairer = RepairPlanner(engine)  # checks the engine name before the robot is built
         memory = memory if memory is not None else load_memory()
+        raw_memory = memory
+        outside = _outside_the_catalogue(scenario)
+        if outside:  # the memory reads names: it learns what an object it never heard of is from an alias
+            memory = CatalogueAliases(memory, outside)
         self.robot = robot if robot is not None else make_robot(scenario.world, source, seed=self.seed, gui=gui)
         #: With a window to watch, the run keeps to real time.
         self.real_time = gui
@@ -106,7 +112,7 @@ class ScenarioRunner:
             self._sink = (out / "events.jsonl").open("w", encoding="utf-8")
         self.log = EventLog(clock=lambda: self.robot.time, echo=echo, sink=self._sink)
         self.provenance = {"seed": self.seed, "engine": engine, "version": _version(),
-                           "memory_checksum": getattr(memory, "checksum", None), "commit": _git_commit()}
+                           "memory_checksum": getattr(raw_memory, "checksum", None), "commit": _git_commit()}
         self.namespace = f"{keys.NAMESPACE}run-{uuid.uuid4().hex[:12]}/"
         settings = Settings(quiet_period=scenario.quiet_period)
         self.ctx = ExecutiveContext(
@@ -133,7 +139,7 @@ class ScenarioRunner:
         self._check_faults()
         self._recognizer: SpeechPort | None = None
         if any(isinstance(e.command, SpokenCommand) for e in scenario.timeline):
-            self._recognizer = self._speech(memory)
+            self._recognizer = self._speech(raw_memory)
         if video is not None:
             try:
                 self.video = VideoRecorder(video)
@@ -410,6 +416,17 @@ class ScenarioRunner:
         label = "end" if final else ("start" if b is None else str(b).replace(" ", "_"))
         self.robot.save_png(self.out / "snapshots" / f"{self._snap:03d}_{label}.png", (480, 360))
         self._snap += 1
+
+
+def _outside_the_catalogue(scenario: Scenario) -> dict[str, str]:
+    """{name: category} of the scenario's objects (the world's and those a
+    fault adds) that the catalogue does not list."""
+    out = {o.name: o.category for o in scenario.world.objects if not categories_of(o.name)}
+    for e in scenario.timeline:
+        fault = e.disturbance.fault() if e.disturbance is not None else None
+        if fault is not None and fault.kind is FaultKind.ADD and fault.category and not categories_of(fault.name):
+            out[fault.name] = fault.category
+    return out
 
 
 def check_run_arguments(where: str, *, memory: object, robot: object, seed: object) -> int | None:
