@@ -28,6 +28,16 @@ class ReasonKind(StrEnum):
     DISTURBED = "disturbed"
 
 
+#: What a geometric reason names that is part of the robot or the room, not
+#: an object of the world (the labels of `robot.motion`'s collision checks).
+ROBOT_BASE, OTHER_ARM, ITSELF, A_TABLE, BUTTON_OF = "robot base", "the other arm", "itself", "the table", "the button of "
+
+
+def is_object_name(name: str) -> bool:
+    """Whether `name`, as a reason names it, is an object, not part of the robot or the room."""
+    return name not in (ROBOT_BASE, OTHER_ARM, ITSELF, A_TABLE) and not name.startswith(BUTTON_OF)
+
+
 @dataclass(frozen=True)
 class Reason:
     """One failure: its kind, a readable message, the culprit objects (the

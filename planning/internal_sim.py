@@ -16,7 +16,7 @@ from core.catalogue import AFFORDANCES
 from core.errors import ArgumentError, InputError, expect_type, type_name
 from core.language import Behaviour, as_behaviour
 from core.ports import ChecksEachHand, ChecksFollowUp, ExplainsChoice, GeometricCheck, SymbolicOnly, Verdict
-from core.reasons import Reason, ReasonKind
+from core.reasons import Reason, ReasonKind, is_object_name
 from core.world import HANDS, Hand, World, as_world
 from planning.conditions import Literal, action_instance, holds, precondition_literals
 from planning.domain import UP_LOCK, HomeDomain, load_domain
@@ -89,6 +89,9 @@ class InternalSimulator:
             blocked = _blocked_approach(world, b.subject, tried[len(able):]) if len(tried) > len(able) else None
             if blocked is not None:
                 return Verdict(b, False, action=ga, reason=blocked)
+            unseen = _unseen(world, tried)
+            if unseen is not None:
+                return Verdict(b, False, action=ga, reason=replace(unseen, message=f"no hand can: {_each_hand(tried)}"))
             reason = tried[0].reason
             assert reason is not None and follow is not None
             return Verdict(b, False, action=ga, reason=Reason(
@@ -100,7 +103,8 @@ class InternalSimulator:
         if len({v.reason.message if v.reason else "" for v in tried}) == 1:
             return first
         assert first.reason is not None
-        return Verdict(b, False, action=ga, reason=replace(first.reason, message=f"no hand can: {_each_hand(tried)}"))
+        reason = _unseen(world, tried) or first.reason
+        return Verdict(b, False, action=ga, reason=replace(reason, message=f"no hand can: {_each_hand(tried)}"))
 
     def _grasps(self, world: World, b: Behaviour, first: Verdict) -> Iterator[Verdict]:
         """The first hand's verdict, then each other free hand's."""
@@ -165,6 +169,15 @@ def held_after(world: World, name: str, hand: Hand) -> World | None:
         return World.from_dict(data)
     except InputError:
         return None
+
+
+def _unseen(world: World, tried: list[Verdict]) -> Reason | None:
+    """The first hand's reason that names an object the world seen so far
+    lacks (it appeared where the head was not looking): the executive looks
+    before it repairs, and needs that name to know it should."""
+    return next((v.reason for v in tried if v.reason is not None
+                 and any(is_object_name(o) and o not in world and o not in world.tables
+                         for o in v.reason.objects)), None)
 
 
 def _blocked_approach(world: World, target: str, tried: list[Verdict]) -> Reason | None:

@@ -18,7 +18,7 @@ import pybullet as p
 
 from core.actions import GroundAction
 from core.language import Behaviour
-from core.reasons import Reason, ReasonKind
+from core.reasons import A_TABLE, Reason, ReasonKind
 from core.world import HANDS, World
 from robot.geometry import Grasp, corridor_blockers, grasp_for, grasp_variants, note_blocked, other_face
 from robot.motion import CollisionCounter, get_collision_fn
@@ -366,7 +366,7 @@ def drive_blocked(scene: Scene, prim: Drive) -> Reason | None:
                               f"arm would touch {counter.last[0]}", hand=hand)
         for pt in p.getContactPoints(bodyA=scene.robot.base, physicsClientId=scene.client):
             if pt[2] not in robot_bodies and pt[2] not in held and pt[8] < 0.0:
-                what = scene.names.get(pt[2], "the table")
+                what = scene.names.get(pt[2], A_TABLE)
                 return Reason(ReasonKind.NO_PATH, f"the base cannot move {describe_shift(prim.shift)}: it would "
                               f"touch {what}")
     return None

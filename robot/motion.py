@@ -18,6 +18,7 @@ from enum import StrEnum
 import numpy as np
 import pybullet as p
 
+from core.reasons import A_TABLE, BUTTON_OF, ITSELF, OTHER_ARM, ROBOT_BASE
 from core.world import Hand
 from robot.body import ARM_JOINTS
 from robot.errors import PlannerNotFoundError, RobotError
@@ -177,8 +178,8 @@ def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
     counter = counter if counter is not None else CollisionCounter()
     names = scene.names
     other_arms = {a.body for a in scene.robot.arms.values()} - {arm.body}
-    labels = {scene.robot.base: "robot base", **{b: "the other arm" for b in other_arms},
-              **{b: f"the button of {n}" for n, b in scene.buttons.items()}}
+    labels = {scene.robot.base: ROBOT_BASE, **{b: OTHER_ARM for b in other_arms},
+              **{b: f"{BUTTON_OF}{n}" for n, b in scene.buttons.items()}}
     held_ok = allowed | {arm.body, scene.robot.base}
     if held is not None:
         held_ok |= {b for n, b in scene.bodies.items() if n == held.name}
@@ -207,7 +208,7 @@ def get_collision_fn(scene: Scene, hand: Hand, *, allow: Sequence[str] = (),
         # out of a toaster would be planned through the toaster's wall)
 
     def label(body: int) -> str:
-        return names.get(body, labels.get(body, "itself" if body == arm.body else "the table"))
+        return names.get(body, labels.get(body, ITSELF if body == arm.body else A_TABLE))
 
     give_way = scene.robot.give_way
 

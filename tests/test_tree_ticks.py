@@ -206,6 +206,7 @@ class FakeSimulator:
     reject: dict[Behaviour, int] = field(default_factory=dict)
     checks: list[Behaviour] = field(default_factory=list)
     raises: Exception | None = None
+    reason: Reason = OBSTRUCTED
 
     def check(self, world: World, behaviour: Behaviour | tuple[str, str, str], prefer: Hand | None = None,
               then: Behaviour | None = None) -> Verdict:
@@ -215,7 +216,7 @@ class FakeSimulator:
             raise self.raises
         if self.reject.get(b, 0) > 0:
             self.reject[b] -= 1
-            return Verdict(b, False, None, OBSTRUCTED)
+            return Verdict(b, False, None, self.reason)
         return Verdict(b, True, GroundAction(b, b.verb, b.names, prefer or "right"))
 
 
@@ -525,6 +526,23 @@ def test_an_execution_that_fails_is_repaired_with_its_reason(make: Callable[...,
     assert h.repairer.calls == [(GRASP, OBSTRUCTED)], h.show()
     assert h.scheduler.sequence == (R1, R2, *PLAN), h.show()
     h.until(h.logged("finished", behaviour=list(THROW)), within=3.0, what="the plan ends")
+
+
+def test_a_check_that_finds_an_unseen_object_in_the_way_looks_before_it_repairs(
+        make: Callable[..., Harness]) -> None:
+    """An object that appeared where the head was not looking is in the scene the check plans in, not in the
+    world seen so far, from which no repair can set it aside: the robot looks first, and that is no repair."""
+    unseen = Reason(ReasonKind.OBSTRUCTED, "'red arc toy' is obstructed by 'blue bottle'", objects=("blue bottle",))
+    h = make(simulator=FakeSimulator(reject={MOVE: 2}, reason=unseen), settings=Settings(max_repairs=1))
+    h.command()
+    h.until(h.logged("look"), within=3.0, what="the look")
+    assert "blue bottle in the way, not seen yet" in h.log.of("look")[0]["text"], h.show()
+    assert h.robot.look_requests >= 2 and not h.repairer.calls, h.show()  # the command's look, then this one
+    assert not find(h.root, RepairLimit).repairs, "a look is no repair" + h.show()
+    h.until(h.logged("repair"), within=2.0, what="the repair, after the second check")
+    assert h.repairer.calls == [(MOVE, unseen)] and len(h.log.of("look")) == 1, h.show()
+    h.until(h.logged("finished", behaviour=list(THROW)), within=3.0, what="the plan ends")
+    assert not h.log.of("stopped"), h.show()
 
 
 # -- 5. the retry limit ---------------------------------------------------------------

@@ -25,7 +25,7 @@ from bt_exec.tree.base import ExecutiveBehaviour
 from bt_exec.tree.job import JobBehaviour, Request
 from core.language import Behaviour
 from core.ports import RepairResult, RepairStatus, Verdict
-from core.reasons import ReasonKind
+from core.reasons import ReasonKind, is_object_name
 
 
 class Repair(JobBehaviour[RepairResult]):
@@ -39,8 +39,13 @@ class Repair(JobBehaviour[RepairResult]):
         self.target: Behaviour | None = None
         #: Behaviours not found once already, for which the robot looked over the tables.
         self._looked: set[str] = set()
+        #: (behaviour, objects) whose check named objects the robot had not seen, looked for once.
+        self._looked_for: set[tuple[str, tuple[str, ...]]] = set()
+        #: This tick only looked (a look is no repair: RepairLimit does not count it).
+        self.only_looked = False
 
     def on_tick(self) -> Request | Status:
+        self.only_looked = False
         verdict: Verdict | None = self.bb.get(keys.REPAIR_PENDING)
         if verdict is None:
             return Status.FAILURE
@@ -49,10 +54,15 @@ class Repair(JobBehaviour[RepairResult]):
         if reason is not None and reason.kind is ReasonKind.NOT_FOUND and str(self.target) not in self._looked:
             # something the robot may just not see now (moved while it looked elsewhere): look first
             self._looked.add(str(self.target))
-            self.ctx.robot.request_look(around=True)
-            self.ctx.log.add("look", f"{self.target}: {reason.message}: looking over the tables")
-            self.bb.set(keys.REPAIR_PENDING, None)
-            return Status.SUCCESS
+            return self._look(f"{self.target}: {reason.message}: looking over the tables")
+        world = self.bb.get(keys.WORLD)
+        # the check found in the way what the robot has not seen (it appeared where the head was not
+        # looking): a plan from the world seen so far cannot set it aside, so look first
+        unseen = tuple(o for o in (reason.objects if reason is not None else ())
+                       if is_object_name(o) and o not in world.names and o not in world.tables)
+        if unseen and (str(self.target), unseen) not in self._looked_for:
+            self._looked_for.add((str(self.target), unseen))
+            return self._look(f"{self.target}: {', '.join(unseen)} in the way, not seen yet: looking over the tables")
         # still not there after looking: a repair's steps to set it aside are moot (someone took it away);
         # the scheduler's event names the steps it dropped
         if reason is not None and reason.kind is ReasonKind.NOT_FOUND and reason.objects \
@@ -60,7 +70,14 @@ class Repair(JobBehaviour[RepairResult]):
             self._looked.discard(str(self.target))
             self.bb.set(keys.REPAIR_PENDING, None)
             return Status.SUCCESS
-        return self.ctx.repairer.repair, (self.bb.get(keys.WORLD), verdict.behaviour, verdict.reason)
+        return self.ctx.repairer.repair, (world, verdict.behaviour, verdict.reason)
+
+    def _look(self, text: str) -> Status:
+        self.ctx.robot.request_look(around=True)
+        self.ctx.log.add("look", text)
+        self.bb.set(keys.REPAIR_PENDING, None)  # checked again once the look is in
+        self.only_looked = True
+        return Status.SUCCESS
 
     def on_wait_for_result(self) -> str:
         return f"repairing {self.target}"
@@ -124,7 +141,7 @@ class RepairLimit(py_trees.decorators.Decorator):
             return Status.FAILURE
         status = self.decorated.status
         pending = self._bb.get(keys.REPAIR_PENDING) if self._bb is not None else None
-        if status is Status.SUCCESS:  # a finished repair (inserted, or not needed) of its behaviour
+        if status is Status.SUCCESS and not self.repair.only_looked:  # a repair (inserted, or not needed)
             self.repairs[str(self.repair.target)] += 1
         elif status is Status.FAILURE and pending is not None:
             self.repairs.clear()  # Give up follows; a new sequence starts afresh
