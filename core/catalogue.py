@@ -125,7 +125,9 @@ CONTRACT_CATEGORIES: tuple[Category, ...] = (
              Shape("open box", (0.09, 0.09, 0.06), (0.6, 0.45, 0.3, 1), 1.0, 0.01)),
     Category("pot", tuple(_join(p, k) for k in ("pot", "flowerpot") for p in _POT_PREFIXES),
              _G | {"receptacle", "plant"}, Shape("open box", (0.06, 0.06, 0.06), (0.55, 0.35, 0.2, 1), 0.4)),
-    Category("sprinkler", tuple(_join(p, "sprinkler") for p in _POT_PREFIXES), _G | {"pourable", "sprinkler"},
+    # a receptacle too: the contract counts every sprinkler as a container (a drink's, when it is the first)
+    Category("sprinkler", tuple(_join(p, "sprinkler") for p in _POT_PREFIXES),
+             _G | {"pourable", "sprinkler", "receptacle"},
              Shape("cylinder", (0.032, 0.032, 0.09), (0.3, 0.6, 0.3, 1), 0.3)),
     Category("bread", ("bread", "white bread", "wheat bread", "whole grain bread", "french bread", "croissant",
                        "bagel", "donut", "rolls", "hot dog bun"), _G,
