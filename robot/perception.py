@@ -137,6 +137,7 @@ def read_world(scene: Scene, names: list[str]) -> World:
     objects = []
     here = scene.current_table().name
     kept = set(names)
+    places: dict[str, dict[str, object]] = {}
     for name in names:
         a = scene.attrs[name]
         x, y, z = scene.position(name)
@@ -156,6 +157,13 @@ def read_world(scene: Scene, names: list[str]) -> World:
             else:
                 table = scene.table_at(x, y)
                 place["on"] = table.name if table is not None else _nearest_table(scene, x, y)
+        places[name] = place
+    _cut_loops(scene, places)
+    for name in names:
+        a = scene.attrs[name]
+        x, y, z = scene.position(name)
+        hand = held_by.get(name)
+        place = places[name]
         table = scene.table_at(x, y)
         local = table.to_local(x, y) if table is not None else (x, y)
         objects.append(WorldObject(
@@ -176,6 +184,30 @@ def read_world(scene: Scene, names: list[str]) -> World:
                 obstructions.append(Obstruction(blocker=blocker, target=name))
     return World(tables=tuple(scene.tables), robot=RobotState(at=here), objects=tuple(objects),
                  obstructions=tuple(obstructions))
+
+
+def _cut_loops(scene: Scene, places: dict[str, dict[str, object]]) -> None:
+    """Where the poses say two objects each stand on or in the other (a tray
+    tipped against the bowl set down at its edge), the lower one stands on its
+    table: a world whose on/in chain loops is no world, and perception must
+    always give one."""
+    def support(n: str) -> str | None:
+        s = places[n].get("on", places[n].get("in"))
+        return s if isinstance(s, str) and s in places else None
+
+    for start in list(places):
+        seen: list[str] = []
+        n: str | None = start
+        while n is not None and n not in seen:
+            seen.append(n)
+            n = support(n)
+        if n is None:
+            continue
+        loop = seen[seen.index(n):]
+        low = min(loop, key=lambda o: bottom(scene, o))
+        x, y, _ = scene.position(low)
+        table = scene.table_at(x, y)
+        places[low] = {"on": table.name if table is not None else _nearest_table(scene, x, y)}
 
 
 def _same_table(scene: Scene, a: str, b: str) -> bool:

@@ -24,6 +24,7 @@ from robot.execution import Execution
 from robot.geometry import grasp_for
 from robot.kinematics import solve_ik
 from robot.motion import DENSE, MotionPlanner, MotionStatus, get_collision_fn, get_extend_fn
+from robot.perception import read_world
 from robot.scene import Scene
 from robot.shapes import has_model
 from tests.conftest import example, world
@@ -725,7 +726,6 @@ def test_the_planning_copy_collides_with_what_the_live_hand_let_go_of() -> None:
 
 @pytest.mark.slow
 def test_the_perceived_world_is_read_again_only_when_something_moved() -> None:
-    from robot.perception import read_world
 
     for c in controller(example("obstruction")[0]):
         for _ in range(30):
@@ -1004,3 +1004,19 @@ def test_a_set_aside_goes_where_its_hand_reaches_out_of_the_way() -> None:
             ("soda", "release", "soda"))
         after = sim.check(c.world(), ("apple juice", "grasp", "apple juice"))
         assert after.executable or (after.reason is not None and "soda" not in after.reason.objects), after.reason
+
+
+def test_two_objects_that_each_stand_on_the_other_read_as_a_world() -> None:
+    """A tray and a plate pushed into each other at the same height: the poses
+    say each stands on the other, and the world read from them looped (a
+    fuzzed run crashed in perception); the lower one stands on the table."""
+    plate = {"name": "white plate", "category": "plate", "on": "table", "position": [0.5, -0.25, 0.75]}
+    scene = Scene(world([TRAY, plate]), "w.yaml")
+    try:
+        (x, y, z), orn = scene.pose("tray")
+        scene.set_pose("white plate", (x + 0.03, y, z + 0.001), orn)
+        w = read_world(scene, ["tray", "white plate"])
+        assert {w.table_of("tray"), w.table_of("white plate")} == {"table"}
+        assert "table" in (w.get("tray").on, w.get("white plate").on)
+    finally:
+        scene.close()

@@ -635,6 +635,33 @@ def test_going_home_tries_other_spots_then_its_place_and_never_lets_go_over_noth
     assert any(e["text"] == "still holding green square toy: no spot to set it down" for e in h.log.of("home")), h.show()
 
 
+@pytest.mark.parametrize("tray_too", [False, True], ids=["on-the-tray", "nowhere"])
+def test_going_home_sets_it_on_a_tray_where_no_table_spot_is_reached(make: Callable[..., Harness],
+                                                                     tray_too: bool) -> None:
+    """Every table spot and its own place blocked (a fuzzed drop left a bowl where every set-down ran into a
+    tray): a place at the table (the tray) next, carried to and set down on, then released; where that fails
+    too the hand keeps it."""
+    data = toy_world(held={"right": "green square toy"}).to_dict()
+    data["objects"].append({"name": "tray", "category": "place", "on": "table", "position": [0.6, 0.3, 0.75]})
+    robot = FakeRobot(World.from_dict(data))
+    robot.hands = {"right": "green square toy"}
+    blocked = Reason(ReasonKind.NO_PATH, "the right hand's straight move is blocked by tray")
+    robot.fail = {Behaviour("green square toy", "locate", "table"): blocked,
+                  Behaviour("green square toy", "locate", "green square toy"): blocked}
+    if tray_too:
+        robot.fail[Behaviour("green square toy", "locate", "tray")] = blocked
+    h = make(robot=robot, simulator=FakeSimulator(reject={GRASP: 10**6}),
+             repairer=FakeRepairer(RepairStatus.FAILED, reason="no plan found"))
+    h.command()
+    h.until(lambda: h.bb.get(keys.WENT_HOME), within=5.0, what="the robot reaches its initial state")
+    on_tray = ["move-to-item", "locate-at-place"]
+    then = ["rest"] if tray_too else ["release", "rest"]
+    assert [e.action.action for e in robot.executions] == \
+        ["locate-table"] * SET_DOWN_TRIES + ["locate-back", *on_tray, *then], h.show()
+    assert robot.executions[-len(then) - 1].action.args == ("green square toy", "tray", "right", "table"), h.show()
+    assert robot.holding() == ({"right": "green square toy"} if tray_too else {}), h.show()
+
+
 def test_going_home_drives_the_base_back_to_its_first_table(make: Callable[..., Harness]) -> None:
     h = make(robot=FakeRobot(table="counter"), simulator=FakeSimulator(reject={GRASP: 10**6}),
              repairer=FakeRepairer(RepairStatus.FAILED, reason="no plan found"))

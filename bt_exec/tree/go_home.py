@@ -12,6 +12,7 @@ from bt_exec.tree.base import ExecutiveBehaviour
 from core.actions import GroundAction
 from core.language import Behaviour
 from core.ports import ExecStatus, Execution
+from core.world import Hand
 
 #: Table spots tried for what a hand holds before its original place.
 SET_DOWN_TRIES = 4
@@ -27,9 +28,11 @@ class GoHome(ExecutiveBehaviour):
         self._execution: Execution | None = None
         self._started = False
         self._tries: dict[str, int] = {}
+        #: The places (trays) each held object was tried on.
+        self._on_places: dict[str, set[str]] = {}
 
     def initialise(self) -> None:
-        self._queue, self._execution, self._started, self._tries = [], None, False, {}
+        self._queue, self._execution, self._started, self._tries, self._on_places = [], None, False, {}, {}
 
     def _plan_the_way_home(self) -> None:
         robot = self.ctx.robot
@@ -80,12 +83,29 @@ class GoHome(ExecutiveBehaviour):
                     origin = self.ctx.robot.world().origin_of(name) or self.ctx.home
                     self._queue.insert(0, GroundAction(Behaviour(name, "locate", name), "locate-back",
                                                        (name, hand, origin), hand))
-            elif action.action == "locate-back" and hand is not None:
+            elif action.action == "locate-back" and hand is not None and self._places_left(name, hand):
+                pass  # the places at this table (a tray) next, each carried to and set down on
+            elif action.action in ("locate-back", "locate-at-place") and hand is not None:
                 # nowhere to set it down: the hand keeps it, rather than let it fall
                 self._queue = [a for a in self._queue if not (a.action == "release" and a.hand == hand)]
                 self.ctx.log.add("home", f"still holding {name}: no spot to set it down")
         self._execution = None
         return Status.RUNNING
+
+    def _places_left(self, name: str, hand: Hand) -> bool:
+        """Queue the carry to the next place at this table (a tray) that `name`
+        was not yet tried on, and its set-down there; False when none is left."""
+        world, table = self.ctx.robot.world(), self.ctx.robot.base_table()
+        tried = self._on_places.setdefault(name, set())
+        place = next((o.name for o in world.objects if "place" in o.affordances and o.name != name
+                      and o.name not in tried and world.table_of(o.name) == table), None)
+        if place is None:
+            return False
+        tried.add(place)
+        self._queue[:0] = [GroundAction(Behaviour(name, "move", place), "move-to-item", (name, place, hand, table), hand),
+                           GroundAction(Behaviour(name, "locate", place), "locate-at-place", (name, place, hand, table),
+                                        hand)]
+        return True
 
     def terminate(self, new_status: Status) -> None:
         if new_status is Status.INVALID and self._execution is not None:
