@@ -3,6 +3,7 @@ simulator gives and the repair planner reads."""
 
 from __future__ import annotations
 
+from collections.abc import Container
 from dataclasses import asdict, dataclass
 from enum import StrEnum
 from typing import Any
@@ -36,6 +37,13 @@ ROBOT_BASE, OTHER_ARM, ITSELF, A_TABLE, BUTTON_OF = "robot base", "the other arm
 def is_object_name(name: str) -> bool:
     """Whether `name`, as a reason names it, is an object, not part of the robot or the room."""
     return name not in (ROBOT_BASE, OTHER_ARM, ITSELF, A_TABLE) and not name.startswith(BUTTON_OF)
+
+
+def unseen_objects(reason: Reason | None, known: Container[str]) -> tuple[str, ...]:
+    """The objects `reason` names that are not `known` (the world's objects
+    and tables as the robot has seen them): put down where the head was not
+    looking, they are in the scene a check plans in but in no repair's world."""
+    return tuple(o for o in (reason.objects if reason is not None else ()) if is_object_name(o) and o not in known)
 
 
 @dataclass(frozen=True)

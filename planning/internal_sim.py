@@ -16,7 +16,7 @@ from core.catalogue import AFFORDANCES
 from core.errors import ArgumentError, InputError, expect_type, type_name
 from core.language import Behaviour, as_behaviour
 from core.ports import ChecksEachHand, ChecksFollowUp, ExplainsChoice, GeometricCheck, SymbolicOnly, Verdict
-from core.reasons import Reason, ReasonKind, is_object_name
+from core.reasons import Reason, ReasonKind, unseen_objects
 from core.world import HANDS, Hand, World, as_world
 from planning.conditions import Literal, action_instance, holds, precondition_literals
 from planning.domain import UP_LOCK, HomeDomain, load_domain
@@ -175,9 +175,8 @@ def _unseen(world: World, tried: list[Verdict]) -> Reason | None:
     """The first hand's reason that names an object the world seen so far
     lacks (it appeared where the head was not looking): the executive looks
     before it repairs, and needs that name to know it should."""
-    return next((v.reason for v in tried if v.reason is not None
-                 and any(is_object_name(o) and o not in world and o not in world.tables
-                         for o in v.reason.objects)), None)
+    known = {*world.names, *world.tables}
+    return next((v.reason for v in tried if unseen_objects(v.reason, known)), None)
 
 
 def _blocked_approach(world: World, target: str, tried: list[Verdict]) -> Reason | None:

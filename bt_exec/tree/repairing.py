@@ -25,7 +25,7 @@ from bt_exec.tree.base import ExecutiveBehaviour
 from bt_exec.tree.job import JobBehaviour, Request
 from core.language import Behaviour
 from core.ports import RepairResult, RepairStatus, Verdict
-from core.reasons import ReasonKind, is_object_name
+from core.reasons import ReasonKind, unseen_objects
 
 
 class Repair(JobBehaviour[RepairResult]):
@@ -58,8 +58,7 @@ class Repair(JobBehaviour[RepairResult]):
         world = self.bb.get(keys.WORLD)
         # the check found in the way what the robot has not seen (it appeared where the head was not
         # looking): a plan from the world seen so far cannot set it aside, so look first
-        unseen = tuple(o for o in (reason.objects if reason is not None else ())
-                       if is_object_name(o) and o not in world.names and o not in world.tables)
+        unseen = unseen_objects(reason, {*world.names, *world.tables})
         if unseen and (str(self.target), unseen) not in self._looked_for:
             self._looked_for.add((str(self.target), unseen))
             return self._look(f"{self.target}: {', '.join(unseen)} in the way, not seen yet: looking over the tables")
