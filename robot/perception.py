@@ -139,8 +139,7 @@ def read_world(scene: Scene, names: list[str]) -> World:
     kept = set(names)
     places: dict[str, dict[str, object]] = {}
     for name in names:
-        a = scene.attrs[name]
-        x, y, z = scene.position(name)
+        x, y, _ = scene.position(name)
         hand = held_by.get(name)
         place: dict[str, object] = {}
         if hand is not None:
@@ -155,8 +154,7 @@ def read_world(scene: Scene, names: list[str]) -> World:
             elif under is not None:
                 place["on"] = under
             else:
-                table = scene.table_at(x, y)
-                place["on"] = table.name if table is not None else _nearest_table(scene, x, y)
+                place["on"] = _table_under(scene, x, y)
         places[name] = place
     _cut_loops(scene, places)
     for name in names:
@@ -205,9 +203,13 @@ def _cut_loops(scene: Scene, places: dict[str, dict[str, object]]) -> None:
             continue
         loop = seen[seen.index(n):]
         low = min(loop, key=lambda o: bottom(scene, o))
-        x, y, _ = scene.position(low)
-        table = scene.table_at(x, y)
-        places[low] = {"on": table.name if table is not None else _nearest_table(scene, x, y)}
+        places[low] = {"on": _table_under(scene, *scene.position(low)[:2])}
+
+
+def _table_under(scene: Scene, x: float, y: float) -> str:
+    """The table at (x, y), else the nearest one."""
+    table = scene.table_at(x, y)
+    return table.name if table is not None else _nearest_table(scene, x, y)
 
 
 def _same_table(scene: Scene, a: str, b: str) -> bool:

@@ -83,10 +83,11 @@ class GoHome(ExecutiveBehaviour):
                     origin = self.ctx.robot.world().origin_of(name) or self.ctx.home
                     self._queue.insert(0, GroundAction(Behaviour(name, "locate", name), "locate-back",
                                                        (name, hand, origin), hand))
-            elif action.action == "locate-back" and hand is not None and self._places_left(name, hand):
-                pass  # the places at this table (a tray) next, each carried to and set down on
-            elif action.action in ("locate-back", "locate-at-place") and hand is not None:
-                # nowhere to set it down: the hand keeps it, rather than let it fall
+            # after its own place, the places at this table (a tray), each carried to and set down on
+            # (`_places_left` queues the next); with none left, or a place failed, nowhere to set it down:
+            # the hand keeps it, rather than let it fall
+            elif action.action in ("locate-back", "locate-at-place") and hand is not None and \
+                    (action.action == "locate-at-place" or not self._places_left(name, hand)):
                 self._queue = [a for a in self._queue if not (a.action == "release" and a.hand == hand)]
                 self.ctx.log.add("home", f"still holding {name}: no spot to set it down")
         self._execution = None
