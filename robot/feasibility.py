@@ -210,7 +210,12 @@ class ArmFeasibility:
         """`reason`, the arm's failure from here, unless another base pose
         along the table, cheapest first, lets it do the action (None then)."""
         tried: dict[str, list[str]] = {}
+        # the spots the arm failed at from one base pose are that pose's: ruled out for every pose, nine poses
+        # of two spots each left a crowded table without a free spot for a cup that had one (tray_of_three)
+        here = {x: list(v) for x, v in scene.spot_vetoes.items()}
         for shift in shifts_from(scene, action):
+            scene.spot_vetoes.clear()  # in place: the live scene shares it
+            scene.spot_vetoes.update({x: list(v) for x, v in here.items()})
             scene.base_chosen[base_key(action)] = shift
             alt = self._spots(scene, action, SHIFT_SPOT_TRIES)
             if alt is None:
@@ -218,6 +223,8 @@ class ArmFeasibility:
             self._alternatives.append((f"with the base {describe_shift(shift)}", alt))
             tried.setdefault(alt.message, []).append(describe_shift(shift))
         scene.base_chosen.pop(base_key(action), None)
+        scene.spot_vetoes.clear()
+        scene.spot_vetoes.update(here)
         if not tried:
             return replace(reason, message=f"{reason.message}, and no base pose at the table brings it within reach")
         others = "; ".join(f"{', '.join(where)}: {why}" for why, where in tried.items())
@@ -269,6 +276,8 @@ class ArmFeasibility:
                     x = action.args[0]
                     reason = self._run(scene, GroundAction(Behaviour(x, "release", x), "release", (x, action.hand),
                                                            action.hand))
+                if reason is None and action.action == "move-to-table" and action.hand is not None:
+                    reason = self._set_down_after_carry(scene, action)
             rng = np.random.default_rng(self.seed)
             spot = carry_spot(scene, action, rng) if action.action == "move-to-table" \
                 else set_down_spot(scene, action, rng) or surface_spot_of(scene, action)
@@ -286,6 +295,24 @@ class ArmFeasibility:
             # the arm cannot put it down there: another spot on the table or the tray, if any
             vetoes.append(spot)
         return reason
+
+    def _set_down_after_carry(self, scene: Scene, action: GroundAction) -> Reason | None:
+        """Can the hand that carried `x` over its spot also set it down
+        there?  The carry's spot is chosen for the hover's reach: a pepper
+        carried over the table's far edge could be neither set down there
+        nor anywhere near, and the robot stopped holding it (tray_of_three,
+        the pepper dropped while carried aside)."""
+        x, table, hand = action.args[0], action.args[2], action.hand
+        assert hand is not None
+        chosen = scene.spot_chosen.get(x)
+        scene.spot_chosen[x] = carry_spot(scene, action, np.random.default_rng(self.seed))
+        try:
+            return self._run(scene, GroundAction(Behaviour(x, "locate", table), "locate-table", (x, hand, table), hand))
+        finally:
+            if chosen is None:
+                scene.spot_chosen.pop(x, None)
+            else:
+                scene.spot_chosen[x] = chosen
 
     def _run(self, scene: Scene, action: GroundAction) -> Reason | None:
         rng = np.random.default_rng(self.seed)

@@ -22,7 +22,7 @@ from robot.geometry import Grasp, bottom, grasp_for, side_turn_limit, top
 from robot.grip import HOVER, Point, carry_orn, hand_over, held_offset
 from robot.kinematics import top_grasp_orn
 from robot.scene import Scene
-from robot.spots import SET_DOWNS, carry_spot, set_down_spot, surface_spot
+from robot.spots import SET_DOWN_HEIGHT, SET_DOWNS, carry_spot, set_down_spot, surface_spot
 from robot.tables import TABLE_TOP
 
 
@@ -276,7 +276,7 @@ def _primitives(scene: Scene, action: GroundAction, rng: np.random.Generator) ->
             z, support = top(scene, s), (s,)
         orn = carry_orn(scene, hand)
         return [Reach(hand, hand_over(scene, x, spot, z + 0.05, held_now), orn),
-                Line(hand, hand_over(scene, x, spot, z + 0.004, held_now), orn, support)]
+                Line(hand, hand_over(scene, x, spot, z + SET_DOWN_HEIGHT, held_now), orn, support)]
     raise AssertionError(f"no skill for {name}")
 
 

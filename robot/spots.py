@@ -19,6 +19,7 @@ from core.world import Hand
 from robot.geometry import in_an_arms_way, in_corridor_of_any, top
 from robot.grip import HOVER, carry_orn, hand_over, held_offset
 from robot.kinematics import solve_ik
+from robot.motion import get_collision_fn
 from robot.scene import Scene
 from robot.tables import TABLE_TOP
 
@@ -205,7 +206,7 @@ def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
                    for ly in np.arange(-0.48, 0.49, 0.03)), key=lambda xy: math.dist(xy, near))
     band = [xy for xy in band if t.contains_xy(*xy, margin=r) and scene.is_free(xy, r, (x,))
             and not _vetoed(scene, x, xy) and not in_corridor_of_any(scene, xy, r, (x,))]
-    reaches = _reaches(scene, hand, x)
+    reaches = _reaches(scene, hand, x, table)
     first: tuple[float, float] | None = None
     for rule in _LEVELS:
         rejected = functools.partial(rule, scene, x)
@@ -264,15 +265,29 @@ _LEVELS: tuple[Callable[[Scene, str, tuple[float, float]], bool], ...] = (_stric
 REACH_TRIES = 6
 
 
-def _reaches(scene: Scene, hand: Hand | None, x: str) -> Callable[[tuple[float, float]], bool] | None:
+def _reaches(scene: Scene, hand: Hand | None, x: str, table: str) -> Callable[[tuple[float, float]], bool] | None:
     """Does the hand holding `x` have an arm pose over a spot, as it carries
-    `x` there?  A right hand offered only spots on the table's far left,
-    vetoed one by one, set a drink aside in front of the object it was set
-    aside for (random layout drinks 17).  Only in a planning copy, where
-    setting the arm's joints moves nothing live (None elsewhere)."""
+    `x` there, and one clear of everything with `x` set down on it?  A right
+    hand offered only spots on the table's far left, vetoed one by one, set
+    a drink aside in front of the object it was set aside for (random layout
+    drinks 17); a left hand that could hover over the far edge but not set
+    the pepper down there tried ten spots near it and stopped holding it
+    (tray_of_three, the pepper dropped while carried aside).  Only in a
+    planning copy, where setting the arm's joints moves nothing live (None
+    elsewhere)."""
     held = scene.held.get(hand) if hand is not None else None
     if hand is None or held is None or held.name != x or not scene.planning:
         return None
     orn, offset = carry_orn(scene, hand), held_offset(scene, hand)
-    return lambda xy: solve_ik(scene.robot, hand, hand_over(scene, x, xy, TABLE_TOP + HOVER, offset), orn,
-                               seeds=2) is not None
+    collides = get_collision_fn(scene, hand, allow=(table,))
+
+    def reaches(xy: tuple[float, float]) -> bool:
+        return solve_ik(scene.robot, hand, hand_over(scene, x, xy, TABLE_TOP + HOVER, offset), orn,
+                        seeds=2) is not None and \
+            solve_ik(scene.robot, hand, hand_over(scene, x, xy, TABLE_TOP + SET_DOWN_HEIGHT, offset), orn,
+                     seeds=2, collision_fn=collides) is not None
+    return reaches
+
+
+#: How far above its support (a table, a tray) a locate lets the held object go: its last straight move ends there.
+SET_DOWN_HEIGHT = 0.004
