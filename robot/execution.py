@@ -227,11 +227,8 @@ class Execution:
             return True
         if isinstance(prim, LetGo):
             if self._t == 0.0:
-                name = live.detach(prim.hand)
+                live.detach(prim.hand)  # which forgets the spots chosen for what it held
                 self._holding.pop(prim.hand, None)
-                if name is not None:  # let go: the next handling of it chooses its spots afresh
-                    live.spot_chosen.pop(name, None)
-                    live.spot_vetoes.pop(name, None)
             return self._t >= prim.settle
         if isinstance(prim, Turn):
             return self._follow(prim)

@@ -325,6 +325,10 @@ class Scene:
             p.removeConstraint(held.constraint, physicsClientId=self.client)
         if held.name in self.bodies:
             self.let_go[held.name] = self.position(held.name)
+        # let go, or slipped: the next handling of it chooses its spots afresh (a ketchup that slipped on its
+        # way to the tray went to the point chosen before, now in front of a pepper set aside since)
+        self.spot_chosen.pop(held.name, None)
+        self.spot_vetoes.pop(held.name, None)
         return held.name
 
     def set_ghosts(self, pairs: Set[tuple[Hand, str]]) -> None:

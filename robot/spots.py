@@ -16,7 +16,7 @@ import numpy as np
 from core.actions import GroundAction
 from core.catalogue import category
 from core.world import Hand
-from robot.geometry import in_an_arms_way, in_corridor_of_any, top
+from robot.geometry import bottom, in_an_arms_way, in_corridor_of_any, top
 from robot.grip import HOVER, carry_orn, hand_over, held_offset
 from robot.kinematics import solve_ik
 from robot.motion import get_collision_fn
@@ -33,18 +33,19 @@ def surface_spot(scene: Scene, support: str, x: str) -> tuple[float, float]:
     set down next goes in front, and the hand never reaches over what is
     there.  Filled from the middle, the second of three left the third no
     arm pose (an outside tester's ketchup, pepper and salt).  On a smaller
-    one (a plate for the bread), the free point nearest its centre."""
+    one (a plate for the bread), the free point nearest its centre.  Either
+    way, out of the approach of anything off it where a point is."""
     sx, sy, _ = scene.position(support)
     h = scene.shapes[support].half
     r = math.hypot(*scene.shapes[x].half[:2])
-    chosen = _still_chosen(scene, x, on=(support,))
-    if chosen is not None and abs(chosen[0] - sx) <= h[0] and abs(chosen[1] - sy) <= h[1]:
-        return chosen  # the point the check accepted on it (`Scene.spot_chosen`), while it is free
     far_first = h[0] >= 2 * r
     t = scene.current_table()
     bx = scene.base_shift()[0]
     inset = max(0.03, min(scene.shapes[x].half[:2]) + 0.01)  # its narrow side wholly on it, or it tips off the edge
-    free: list[tuple[bool, tuple[float, ...], tuple[float, float]]] = []
+    # what stands on it already goes first: only the approaches of the others count
+    stays = (x, support, *(n for n in scene.bodies if n != support and abs(bottom(scene, n) - top(scene, support)) < 0.01
+                           and abs(scene.position(n)[0] - sx) <= h[0] and abs(scene.position(n)[1] - sy) <= h[1]))
+    free: list[tuple[bool, bool, tuple[float, ...], tuple[float, float]]] = []
     for dx in np.linspace(-max(0.0, h[0] - inset), max(0.0, h[0] - inset), 5):
         for dy in np.linspace(-max(0.0, h[1] - inset), max(0.0, h[1] - inset), 7):
             xy = (sx + float(dx), sy + float(dy))
@@ -55,9 +56,18 @@ def surface_spot(scene: Scene, support: str, x: str) -> tuple[float, float]:
                 key: tuple[float, ...] = (round(max(-ahead, 2 * ahead), 3), round(abs(float(dy)), 3))
             else:
                 key = (round(math.hypot(dx, dy), 3),)
-            free.append((not _hand_room(scene, xy, x, (support,)), key, xy))
-    # room for the hand first; else a free point without it (never one taken: the arm would run into it)
-    return min(free)[2] if free else (sx, sy)
+            free.append((not _hand_room(scene, xy, x, (support,)), in_corridor_of_any(scene, xy, r, stays), key, xy))
+    # room for the hand first; else a free point without it (never one taken: the arm would run into it); then
+    # out of the approach of whatever stands beyond it (a pepper set aside behind the tray, blocked by the ketchup
+    # put on its far side, had the ketchup taken back off the tray to free it)
+    if not free:
+        return (sx, sy)
+    best = min(free)
+    chosen = _still_chosen(scene, x, on=(support,))
+    if chosen is not None and abs(chosen[0] - sx) <= h[0] and abs(chosen[1] - sy) <= h[1] \
+            and (not _hand_room(scene, chosen, x, (support,)), in_corridor_of_any(scene, chosen, r, stays)) <= best[:2]:
+        return chosen  # the point the check accepted on it (`Scene.spot_chosen`), while it is free and as good
+    return best[3]
 
 
 #: How far ahead of the base a tray is filled first (metres): its far side,

@@ -12,6 +12,7 @@ from core.language import Behaviour as B
 from robot.geometry import HAND_HALF, note_blocked, top
 from robot.scene import Scene
 from robot.spots import VETO_RADIUS, set_down_spot, surface_spot
+from robot.tables import TABLE_TOP
 from tests.conftest import world
 
 TRAY = {"name": "tray", "category": "place", "on": "table", "position": [0.55, 0.3, 0.75]}
@@ -108,6 +109,50 @@ def test_a_tray_point_the_arm_failed_at_is_not_chosen_again_and_the_chosen_one_i
         scene.spot_chosen["cereal"] = second
         scene.spot_vetoes.clear()
         assert surface_spot(scene, "tray", "cereal") == second
+    finally:
+        scene.close()
+
+
+def test_a_tray_point_in_the_approach_of_what_stands_behind_the_tray_comes_last() -> None:
+    """A pepper set aside behind the tray: the ketchup goes to a point of the
+    tray out of the pepper's approach, and a point chosen before the pepper
+    stood there is not kept (the ketchup, put on the far side in front of
+    it, was taken back off the tray to free the pepper: tray_of_three, the
+    ketchup dropped while carried).  What stands on the tray itself does
+    not count: the tray still fills from its far side."""
+    from robot.geometry import in_corridor_of_any
+
+    w = world([TRAY, {"name": "ketchup", "category": "squeezer", "on": "table", "position": [0.5, -0.1, 0.8]},
+               {"name": "salt", "category": "shaker", "on": "table", "position": [0.6, -0.3, 0.78]},
+               {"name": "pepper", "category": "shaker", "on": "table", "position": [0.45, -0.24, 0.78]}])
+    scene = Scene(w, planning=True)
+    try:
+        r = math.hypot(*scene.shapes["ketchup"].half[:2])
+        before = surface_spot(scene, "tray", "ketchup")
+        scene.spot_chosen["ketchup"] = before
+        z = TABLE_TOP + scene.shapes["pepper"].half[2]  # right behind that point, on the table
+        scene.set_pose("pepper", (before[0] + 0.14, before[1], z), (0.0, 0.0, 0.0, 1.0))
+        assert in_corridor_of_any(scene, before, r, ("ketchup", "tray"))
+        after = surface_spot(scene, "tray", "ketchup")
+        assert not in_corridor_of_any(scene, after, r, ("ketchup", "tray")), after
+        _stand_on(scene, "ketchup", "tray", after)
+        salt = surface_spot(scene, "tray", "salt")
+        behind = salt[0] > after[0] + 0.01 and abs(salt[1] - after[1]) < HAND_HALF[1]
+        assert not behind, (after, salt)
+    finally:
+        scene.close()
+
+
+def test_an_object_that_slips_from_the_hand_has_its_spots_chosen_afresh() -> None:
+    """Let go or slipped, what the check chose and ruled out for the object
+    no longer holds (`Scene.detach`): its next handling chooses again."""
+    w = world([TRAY, {"name": "salt", "category": "shaker", "on": "table", "position": [0.5, -0.2, 0.78]}])
+    scene = Scene(w)
+    try:
+        scene.attach("right", "salt")
+        scene.spot_chosen["salt"], scene.spot_vetoes["salt"] = (0.6, 0.3), [(0.5, 0.3)]
+        assert scene.detach("right") == "salt"
+        assert "salt" not in scene.spot_chosen and "salt" not in scene.spot_vetoes
     finally:
         scene.close()
 
