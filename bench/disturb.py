@@ -3,7 +3,7 @@ handles is removed, moved or dropped at several moments of its handling
 (approach, grasp, carry, pour, set down), each run reporting crashes,
 anything lost and whether the task still completed.
 
-    python bench/disturb.py [--scenarios toys experiment1 ...] [--limit N]
+    python bench/disturb.py [--scenarios toys experiment1 ...] [--limit N [--offset K]]
                             [--workers 2] [--out bench/results/disturb.json]
     python bench/disturb.py --again bench/results/disturb.json --out ...   (only the bad cases, again)
 
@@ -216,6 +216,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "disturb.json")
     ap.add_argument("--rescore", type=Path, help="recompute the verdicts of a finished run's JSON, and stop")
     ap.add_argument("--again", type=Path, help="run again only the cases a finished run's JSON found bad")
+    ap.add_argument("--offset", type=int, default=0,
+                    help="with --limit, start the even spread this many cases later (another sample of the same size)")
     ap.add_argument("--faults", nargs="*", help="only these faults (drop, 'drop to floor', move, remove; default: all)")
     args = ap.parse_args(argv)
     if args.rescore is not None:
@@ -237,7 +239,7 @@ def main(argv: list[str] | None = None) -> int:
         all_cases = [c for c in all_cases if c.fault in args.faults]
     if args.limit and len(all_cases) > args.limit:
         step = len(all_cases) / args.limit
-        all_cases = [all_cases[int(i * step)] for i in range(args.limit)]
+        all_cases = [all_cases[(int(i * step) + args.offset) % len(all_cases)] for i in range(args.limit)]
     print(f"{len(all_cases)} cases over {len(names)} scenarios", file=sys.stderr)
     rows: list[dict[str, Any]] = []
     args.out.parent.mkdir(parents=True, exist_ok=True)
