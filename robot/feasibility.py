@@ -42,7 +42,16 @@ from robot.skills import (
     target_of,
     to_park,
 )
-from robot.spots import CHOSEN_SPOT_ACTIONS, SET_DOWNS, carry_spot, in_an_approach, set_down_spot, surface_spot_of
+from robot.spots import (
+    CHOSEN_SPOT_ACTIONS,
+    SET_DOWNS,
+    SPOT_ACTIONS,
+    carry_spot,
+    in_an_approach,
+    set_down_spot,
+    surface_spot_of,
+    usable,
+)
 
 #: Set-down spots tried before a locate's geometric failure is final.
 SPOT_TRIES = 10
@@ -281,6 +290,11 @@ class ArmFeasibility:
             rng = np.random.default_rng(self.seed)
             spot = carry_spot(scene, action, rng) if action.action == "move-to-table" \
                 else set_down_spot(scene, action, rng) or surface_spot_of(scene, action)
+            if spot is not None and reason is not None and action.action in SPOT_ACTIONS \
+                    and not usable(scene, action.args[0], spot):
+                # the search found no spot (why the motion failed at its last resort is beside the point)
+                return Reason(reason.kind, f"no free spot left on the table for '{action.args[0]}' (every one is "
+                              "taken, or where an arm already failed with it)", hand=action.hand)
             if spot is not None and reason is None and self._clear and in_an_approach(scene, action.args[0], spot):
                 self._in_the_way = True  # the arm can carry it there, but it would block another object
                 return Reason(ReasonKind.UNREACHABLE, f"every free spot the {action.hand} hand reaches with "

@@ -955,6 +955,33 @@ def test_a_carry_goes_where_its_check_chose_and_a_vetoed_spot_is_chosen_again_el
         assert np.hypot(*np.subtract(carry_spot(c.live, action, rng), chosen)) >= VETO_RADIUS
 
 
+def test_a_carry_with_no_spot_left_on_the_table_says_so() -> None:
+    """Every spot of the table ruled out for the held salt (an arm failed
+    with it there): the check says no free spot is left, not why a motion
+    failed at the spot search's last resort, the table's middle (a bowl on
+    a full table was said to collide with a soda standing there).  Before
+    that, a carry the check accepts also sets the salt down at its spot."""
+    from robot.tables import TABLE_HALF, TABLE_X
+
+    w = world([{"name": "salt", "category": "shaker", "on": "table", "position": [0.5, -0.2, 0.78]},
+               {"name": "bowl", "category": "bowl", "on": "table", "position": [0.5, 0.0, 0.76]}])
+    for c in controller(w):
+        run(c, ("salt", "grasp", "salt"))
+        sim = InternalSimulator(c.feasibility)
+        carry = sim.check(c.world(), ("salt", "move", "table"))
+        assert carry.executable, carry.reason
+        run(c, ("salt", "move", "table"))
+        down = sim.check(c.world(), ("salt", "locate", "table"))
+        assert down.executable, down.reason
+        c.live.spot_chosen.pop("salt", None)
+        c.live.spot_vetoes["salt"] = [(float(x), float(y))
+                                      for x in np.arange(TABLE_X - TABLE_HALF[0], TABLE_X + TABLE_HALF[0] + 0.05, 0.05)
+                                      for y in np.arange(-TABLE_HALF[1], TABLE_HALF[1] + 0.05, 0.05)]
+        full = sim.check(c.world(), ("salt", "locate", "table"))
+        assert not full.executable and full.reason is not None, c.live.spot_chosen
+        assert "no free spot left on the table for 'salt'" in full.reason.message, full.reason.message
+
+
 def test_an_arm_whose_grasp_was_interrupted_leaves_its_object_where_it_stands() -> None:
     """A pause can come after the fingers close on a toy, before it is
     held.  The next behaviour draws that arm back to rest: its fingers open
