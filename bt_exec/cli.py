@@ -240,6 +240,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return EXIT_OK if report.success else EXIT_FAILED
 
 
+
+def _counted(n: int, what: str) -> str:
+    return f"{n} {what}" if n == 1 else f"{n} {what}s"
+
 def _cmd_validate(args: argparse.Namespace) -> int:
     """Every file given is checked; exit 2 when any is bad."""
     _import_pybullet_quietly()
@@ -256,8 +260,10 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             print(f"bt-exec: error: {exc}", file=sys.stderr)
             bad += 1
             continue
-        print(f"{path}: ok ({s.name}: {len(s.world.objects)} objects, {len(s.timeline)} events, "
-              f"{len(s.expect.end)} end expectations{unchecked})")
+        counts = ", ".join(_counted(n, what) for n, what in ((len(s.world.objects), "object"),
+                                                            (len(s.timeline), "event"),
+                                                            (len(s.expect.end), "end expectation")))
+        print(f"{path}: ok ({s.name}: {counts}{unchecked})")
         for w in warnings:
             print(f"  warning: {w}")
     return EXIT_BAD_INPUT if bad else EXIT_OK
