@@ -46,6 +46,7 @@ from robot.spots import (
     CHOSEN_SPOT_ACTIONS,
     SET_DOWNS,
     SPOT_ACTIONS,
+    SURFACE_SET_DOWNS,
     carry_spot,
     in_an_approach,
     set_down_spot,
@@ -115,12 +116,11 @@ class ArmFeasibility:
         def job(scene: Scene) -> Planned:
             # the spots `then`'s arm failed at are this hand's, after this grasp: the other hand's follow-up and
             # the real check start without them (a right hand found every spot the left had failed at vetoed)
-            vetoes = {x: list(v) for x, v in scene.spot_vetoes.items()}
+            vetoes = _copied(scene.spot_vetoes)
             try:
                 return follow(scene)
             finally:
-                scene.spot_vetoes.clear()  # in place: the live scene shares it
-                scene.spot_vetoes.update(vetoes)
+                _set_vetoes(scene, vetoes)
 
         def follow(scene: Scene) -> Planned:
             with _what_if(scene):
@@ -221,10 +221,9 @@ class ArmFeasibility:
         tried: dict[str, list[str]] = {}
         # the spots the arm failed at from one base pose are that pose's: ruled out for every pose, nine poses
         # of two spots each left a crowded table without a free spot for a cup that had one (tray_of_three)
-        here = {x: list(v) for x, v in scene.spot_vetoes.items()}
+        here = _copied(scene.spot_vetoes)
         for shift in shifts_from(scene, action):
-            scene.spot_vetoes.clear()  # in place: the live scene shares it
-            scene.spot_vetoes.update({x: list(v) for x, v in here.items()})
+            _set_vetoes(scene, here)
             scene.base_chosen[base_key(action)] = shift
             alt = self._spots(scene, action, SHIFT_SPOT_TRIES)
             if alt is None:
@@ -232,8 +231,7 @@ class ArmFeasibility:
             self._alternatives.append((f"with the base {describe_shift(shift)}", alt))
             tried.setdefault(alt.message, []).append(describe_shift(shift))
         scene.base_chosen.pop(base_key(action), None)
-        scene.spot_vetoes.clear()
-        scene.spot_vetoes.update(here)
+        _set_vetoes(scene, here)
         if not tried:
             return replace(reason, message=f"{reason.message}, and no base pose at the table brings it within reach")
         others = "; ".join(f"{', '.join(where)}: {why}" for why, where in tried.items())
@@ -280,8 +278,9 @@ class ArmFeasibility:
                 reason = self._run(scene, action)
                 if reason is None and action.action == "grasp":
                     self._grasped[_grasp_key(scene, action)] = scene.snapshot()
-                if reason is None and action.action in SET_DOWNS and action.hand is not None:
-                    # the whole set-down: the hand must also let go there and draw back
+                if reason is None and action.hand is not None and action.action in (*SET_DOWNS, *SURFACE_SET_DOWNS):
+                    # the whole set-down: the hand must also let go there and draw back (a pepper set down at a
+                    # serving tray's edge, the forearm low over the table, could not be let go of)
                     x = action.args[0]
                     reason = self._run(scene, GroundAction(Behaviour(x, "release", x), "release", (x, action.hand),
                                                            action.hand))
@@ -411,6 +410,16 @@ def drive_blocked(scene: Scene, prim: Drive) -> Reason | None:
                 return Reason(ReasonKind.NO_PATH, f"the base cannot move {describe_shift(prim.shift)}: it would "
                               f"touch {what}")
     return None
+
+
+def _copied(vetoes: dict[str, list[tuple[float, float]]]) -> dict[str, list[tuple[float, float]]]:
+    return {x: list(v) for x, v in vetoes.items()}
+
+
+def _set_vetoes(scene: Scene, vetoes: dict[str, list[tuple[float, float]]]) -> None:
+    """The scene's spot vetoes set to (a copy of) `vetoes`, in place: the live scene shares them."""
+    scene.spot_vetoes.clear()
+    scene.spot_vetoes.update(_copied(vetoes))
 
 
 @contextmanager

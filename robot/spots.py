@@ -147,8 +147,10 @@ def _still_chosen(scene: Scene, x: str, on: tuple[str, ...] = ()) -> tuple[float
 
 #: The actions that take the held object to a table spot of their own choosing.
 SPOT_ACTIONS = ("move-to-table", *SET_DOWNS)
+#: The locates that put the held object down on a tray or plate, where their target is one.
+SURFACE_SET_DOWNS = ("locate-at-place", "locate-on")
 #: The actions that take it to a free point of a tray or plate (`surface_spot`), where their target is one.
-SURFACE_ACTIONS = ("move-to-item", "locate-at-place", "locate-on")
+SURFACE_ACTIONS = ("move-to-item", *SURFACE_SET_DOWNS)
 #: Every action whose spot the check chooses (`Scene.spot_chosen`) and rules out where the arm fails.
 CHOSEN_SPOT_ACTIONS = (*SPOT_ACTIONS, *SURFACE_ACTIONS)
 
