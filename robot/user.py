@@ -197,6 +197,12 @@ class SimulatedUser:
             above = np.array([ox, oy, top(s, b.object) + 0.12])
             return [*lifted(above - held), _Waypoint(above - held), _Waypoint(above - held, drop=True, dwell=0.5),
                     _Waypoint(self.rest.copy())]
+        if b.verb == "put":  # into it (bread into the toaster): lowered in half its height, let go
+            ox, oy, _ = s.position(b.object)
+            above = np.array([ox, oy, top(s, b.object) + s.shapes[x].half[2] + 0.03])
+            inside = above - np.array([0.0, 0.0, s.shapes[x].half[2] + 0.03])
+            return [*lifted(above - held), _Waypoint(above - held), _Waypoint(inside - held, drop=True, dwell=0.5),
+                    _Waypoint(above - held), _Waypoint(self.rest.copy())]
         return [_Waypoint(self.pos.copy(), dwell=0.5)]
 
     def _transit(self, goal: np.ndarray) -> list[_Waypoint]:
@@ -328,8 +334,8 @@ class UserRecognizer:
             if self.state == "dropped":
                 if tr.still_for > 0.3:
                     box = s.inside_of(x)
-                    if box is not None:
-                        new.append(Behaviour(x, "throw", box))
+                    if box is not None:  # into an appliance (bread into the toaster) it is put, into a box thrown
+                        new.append(Behaviour(x, "put" if "appliance" in s.affordances(box) else "throw", box))
                     else:
                         new += [Behaviour(x, "locate", self._support(x, pos)), Behaviour(x, "release", x)]
                     tr.rest = pos.copy()
@@ -355,7 +361,10 @@ class UserRecognizer:
                 elif tr.still_for > 0.3 and tilt < 0.2 and np.linalg.norm(pos[:2] - self.origin[:2]) > 0.08:
                     y = self._nearest(x, pos, receptacle=False) or "table"
                     if y != self.last_move and not (y == "table" and self.last_move is not None):
-                        new.append(Behaviour(x, "move", y))
+                        # brought to an appliance, it is located there (the language's toast: "bread locate
+                        # toaster, bread put toaster"); read as a move, the memory continued it with nothing useful
+                        verb = "locate" if y in s.bodies and "appliance" in s.affordances(y) else "move"
+                        new.append(Behaviour(x, verb, y))
                         self.last_move = y
             elif self.state == "located":
                 if np.linalg.norm(hand - pos) > self.grip + 0.06:

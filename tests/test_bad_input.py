@@ -236,6 +236,10 @@ SCENARIO_EDITS: dict[str, tuple[Callable[[dict[str, Any]], object], str]] = {
     "user grasps in two events": (lambda d: d["timeline"].extend(
         [{"at": 1, "user": [grasp(d)]}, {"at": 2, "user": [f"{obj(d, 1)['name']} grasp {obj(d, 1)['name']}"]}]),
                                   "one hand"),
+    "user ends holding what it took up": (lambda d: d["timeline"].append({"at": 1, "user": [grasp(d)]}),
+                                          "ends holding"),
+    "user pushes a button": (lambda d: d["timeline"].append({"at": 1, "user": ["button push button"]}),
+                             "cannot 'push'"),
     "user acts on what was taken away": (lambda d: [fault(d, {"remove": obj(d)["name"]}, at=1),
                                                     d["timeline"].append({"at": 2, "user": [grasp(d)]})], "takes away"),
     # behaviours and expectations of kinds their verb or predicate does not take

@@ -213,6 +213,25 @@ def test_recognises_the_scripted_users_behaviours() -> None:
         assert "cereal box" in c.world().get("bowl").contains  # type: ignore[union-attr]
 
 
+def test_a_user_putting_bread_in_the_toaster_is_recognised_in_the_languages_words() -> None:
+    """The simulated user puts a bagel into the toaster; it is read as the
+    language's toast begins, "locate toaster, put toaster" (before, the user
+    stood still holding it, and the robot waited to the time limit; read as
+    "move, throw", the memory continued it with nothing useful)."""
+    w = world([{"name": "toaster", "category": "toaster", "on": "table", "position": [0.62, -0.25, 0.8]},
+               {"name": "bagel", "category": "bread", "on": "table", "position": [0.5, 0.1, 0.79]}])
+    script = [B("bagel", "grasp", "bagel"), B("bagel", "put", "toaster")]
+    for c in controller(w):
+        c.user.perform(script)
+        for _ in range(3000):
+            c.step()
+            if not c.user.busy:
+                break
+        assert c.recognizer.behaviours == [B("bagel", "grasp", "bagel"), B("bagel", "locate", "toaster"),
+                                           B("bagel", "put", "toaster")]
+        assert c.live.inside_of("bagel") == "toaster"
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("crowded", [False, True])
 def test_a_user_moving_a_cup_to_the_table_moves_it_away_and_is_recognised_so(crowded: bool) -> None:
