@@ -235,8 +235,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     for e in report.expectations:
         print(f"  {'ok  ' if e['ok'] else 'FAIL'} {e['expectation']}" + ("" if e["ok"] else f"  ({e['detail']})"))
     print(f"{scenario.name}: {'success' if report.success else 'FAILED'} in {report.sim_time_s:.1f} s sim, "
-          f"{report.wall_time_s:.1f} s wall; {len(report.behaviours_executed)} behaviours, "
-          f"{len(report.repairs)} repairs, {len(report.pauses)} pauses" + (f"; outputs in {args.out}" if args.out else ""))
+          f"{report.wall_time_s:.1f} s wall; {_counted(len(report.behaviours_executed), 'behaviour')}, "
+          f"{_counted(len(report.repairs), 'repair')}, {_counted(len(report.pauses), 'pause')}"
+          + (f"; outputs in {args.out}" if args.out else ""))
     return EXIT_OK if report.success else EXIT_FAILED
 
 
