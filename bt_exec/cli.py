@@ -241,9 +241,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return EXIT_OK if report.success else EXIT_FAILED
 
 
-
 def _counted(n: int, what: str) -> str:
     return f"{n} {what}" if n == 1 else f"{n} {what}s"
+
 
 def _cmd_validate(args: argparse.Namespace) -> int:
     """Every file given is checked; exit 2 when any is bad."""

@@ -92,7 +92,7 @@ def _flat_on_table(scene: Scene, name: str) -> bool:
     return category(scene.attrs[name].category).flat and top(scene, name) < TABLE_TOP + 0.03
 
 
-def is_free_for(scene: Scene, xy: tuple[float, float], x: str, on: tuple[str, ...] = ()) -> bool:
+def _free(scene: Scene, xy: tuple[float, float], x: str, on: tuple[str, ...] = ()) -> bool:
     """Nothing but `x` (and what it would stand `on`) within its footprint at `xy`."""
     r = math.hypot(*scene.shapes[x].half[:2])
     return scene.is_free(xy, r, (x, *on))
@@ -116,7 +116,7 @@ def set_down_spot(scene: Scene, action: GroundAction, rng: np.random.Generator) 
         return chosen
     if name == "locate-back":
         a = scene.attrs[x]
-        if a.origin_xy is not None and is_free_for(scene, a.origin_xy, x) and not _arm_failed_at(scene, x, a.origin_xy):
+        if a.origin_xy is not None and _free(scene, a.origin_xy, x) and not _arm_failed_at(scene, x, a.origin_xy):
             return a.origin_xy
         return _table_spot(scene, x, a.origin_table, rng, a.origin_xy, hand=hand)
     held_pos = scene.position(x)
@@ -142,7 +142,7 @@ def in_an_approach(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
 def _still_chosen(scene: Scene, x: str, on: tuple[str, ...] = ()) -> tuple[float, float] | None:
     """The spot the geometric check accepted for `x`, while it is free (but for a tray it is `on`) and not vetoed."""
     chosen = scene.spot_chosen.get(x)
-    return chosen if chosen is not None and is_free_for(scene, chosen, x, on) and not _vetoed(scene, x, chosen) else None
+    return chosen if chosen is not None and _free(scene, chosen, x, on) and not _vetoed(scene, x, chosen) else None
 
 
 #: The actions that take the held object to a table spot of their own choosing.
@@ -174,7 +174,7 @@ def usable(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
     """Free for `x`, and not where an arm already failed with it: what every
     spot search returns unless it found none (its last resort is the
     table's middle)."""
-    return is_free_for(scene, xy, x) and not _arm_failed_at(scene, x, xy)
+    return _free(scene, xy, x) and not _arm_failed_at(scene, x, xy)
 
 
 def _vetoed(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
