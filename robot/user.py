@@ -197,7 +197,7 @@ class SimulatedUser:
             above = np.array([ox, oy, top(s, b.object) + 0.12])
             return [*lifted(above - held), _Waypoint(above - held), _Waypoint(above - held, drop=True, dwell=0.5),
                     _Waypoint(self.rest.copy())]
-        if b.verb == "put":  # into it (bread into the toaster): lowered in half its height, let go
+        if b.verb == "put":  # into it (bread into the toaster): lowered until its middle is at the top, let go
             ox, oy, _ = s.position(b.object)
             above = np.array([ox, oy, top(s, b.object) + s.shapes[x].half[2] + 0.03])
             inside = above - np.array([0.0, 0.0, s.shapes[x].half[2] + 0.03])
