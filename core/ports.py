@@ -11,7 +11,7 @@ PyBullet, OMPL or torch, and another robot can be plugged in.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from pathlib import Path
@@ -122,6 +122,15 @@ class ChecksEachHand(Protocol):
     can check a hand on its own, with every alternative of its own."""
 
     def check_alone(self, world: World, action: GroundAction) -> Reason | None: ...
+
+
+@runtime_checkable
+class ExpectsWhatComes(Protocol):
+    """A geometric check told which objects the rest of the robot's sequence
+    names: where an object set aside must block some object's approach, it
+    may block only one the robot no longer goes to."""
+
+    def expect(self, names: frozenset[str]) -> None: ...
 
 
 class SymbolicOnly:
@@ -294,9 +303,11 @@ class SimulatorPort(Protocol):
     """The internal simulator: can `behaviour` run next in `world`?"""
 
     def check(self, world: World, behaviour: Behaviour | tuple[str, str, str],
-              prefer: Hand | None = None, then: Behaviour | None = None) -> Verdict:
+              prefer: Hand | None = None, then: Behaviour | None = None,
+              coming: Collection[str] | None = None) -> Verdict:
         """`then`: the behaviour after it in its part (a grasp is checked
-        together with what the hand does next with the object)."""
+        together with what the hand does next with the object); `coming`:
+        the objects the rest of the sequence names."""
 
 
 @runtime_checkable

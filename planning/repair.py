@@ -107,13 +107,14 @@ class RepairPlanner:
                 else f"the planner failed: {result.detail}"
             return failed(f"{why} ({explain(built, ga, [lit for lit in literals if not holds(built, lit)])})",
                           strategy=result.strategy)
-        valid = validate(built, result.plan)
-        plan = tuple(to_behaviours(built, result.plan))
+        found = one_hand_at_a_time(built, result.plan) if validate(built, result.plan) else None
+        valid = found is not None
+        plan = tuple(to_behaviours(built, found if found is not None else result.plan))
         return RepairResult(RepairStatus.REPAIRED if valid else RepairStatus.FAILED, b, plan if valid else None,
                             self.engine_name, time.perf_counter() - start, valid=valid,
                             reason="" if valid else "the planner's plan did not pass validation",
                             strategy=result.strategy,
-                            pddl_plan=tuple(str(a) for a in result.plan.actions))
+                            pddl_plan=tuple(str(a) for a in (found or result.plan).actions))
 
     def _dump(self, built: BuiltProblem) -> None:
         if self.dump_pddl is None:
@@ -196,6 +197,45 @@ def validate(built: BuiltProblem, plan: Any) -> bool:
     with PlanValidator(name="sequential_plan_validator") as validator:
         validator.skip_checks = True  # the problem is of the domain's kind; tests check it is supported
         return bool(validator.validate(built.problem, plan).status.name == "VALID")
+
+
+def _hand(ai: Any) -> str | None:
+    """The hand an action instance uses, if it names one."""
+    for param, value in zip(ai.action.parameters, ai.actual_parameters, strict=True):
+        if param.type.name == "hand":
+            return str(value.object().name)
+    return None
+
+
+def one_hand_at_a_time(built: BuiltProblem, plan: Any) -> Any:
+    """`plan` with each object's part (its grasp to its release) finished
+    before the other hand grasps, where that order is valid too.
+
+    The planner breaks ties between plans of the same length at random, and
+    one that grasps a blocker, sets a second one aside with the other hand
+    and only then sets the first down needs two free spots on the table where
+    one after the other needs one: a table that was full but for the spot the
+    first came from ran out of room for it, and the robot stopped."""
+    from unified_planning.plans import SequentialPlan
+
+    actions = list(plan.actions)
+    for i in range(len(actions)):
+        a = actions[i]
+        hand = _hand(a)
+        if a.action.name != "grasp" or hand is None:
+            continue
+        end = next((k for k in range(i + 1, len(actions))
+                    if actions[k].action.name == "release" and _hand(actions[k]) == hand), None)
+        if end is None:
+            continue
+        part = [actions[k] for k in range(i, end + 1) if _hand(actions[k]) == hand]
+        rest = [actions[k] for k in range(i, end + 1) if _hand(actions[k]) != hand]
+        if not any(r.action.name == "grasp" for r in rest):
+            continue
+        candidate = SequentialPlan(actions[:i] + part + rest + actions[end + 1:])
+        if validate(built, candidate):
+            actions = list(candidate.actions)
+    return SequentialPlan(actions)
 
 
 def to_behaviours(built: BuiltProblem, plan: Any) -> list[Behaviour]:

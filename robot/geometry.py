@@ -6,7 +6,7 @@ object in front of another blocks both hands, as in the paper."""
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -246,12 +246,16 @@ def supports_of(scene: Scene, name: str) -> set[str]:
     return out
 
 
-def in_corridor_of_any(scene: Scene, xy: tuple[float, float], r: float, ignore: tuple[str, ...] = ()) -> bool:
-    """Would something standing at `xy` block the approach to an object?
-    For one taken from the side the corridor is as wide as the hand, which
-    sticks out 11 cm to either side of its fingers at the object's height
-    (for the others, as wide as the fingers)."""
+def in_corridor_of_any(scene: Scene, xy: tuple[float, float], r: float, ignore: tuple[str, ...] = (),
+                       among: Collection[str] | None = None) -> bool:
+    """Would something standing at `xy` block the approach to an object
+    (one of `among`, where given)?  For one taken from the side the
+    corridor is as wide as the hand, which sticks out 11 cm to either side
+    of its fingers at the object's height (for the others, as wide as the
+    fingers)."""
     for name, (ox, oy, _), s in scene.standing(ignore):
+        if among is not None and name not in among:
+            continue
         near_x = ox - s.half[0]
         half = HAND_HALF[1] if side_grasped(scene, name) else CORRIDOR_HALF_WIDTH
         if near_x - APPROACH - 0.06 - r <= xy[0] <= near_x and abs(xy[1] - oy) <= half + r + 0.01:

@@ -6,7 +6,6 @@ there; the spots the geometric check ruled out stay ruled out
 
 from __future__ import annotations
 
-import functools
 import itertools
 import math
 from collections.abc import Callable
@@ -208,7 +207,9 @@ def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
     The rules relax in turn (`_LEVELS`): room for the side-turned hand and
     out of the whole arm's way where a motion was blocked, then out of the
     way of the links that ran into something, then only out of every
-    approach.  At each, the spots in the arms' comfortable band come first,
+    approach and from behind every tray, then only out of the approaches
+    of the objects still to handle (`Scene.still_to_handle`) and from
+    behind the trays among them.  At each, the spots in the arms' comfortable band come first,
     then spots sampled over the table's reachable part; in a planning copy
     the first the hand reaches over is taken (`_reaches`).  Where the hand
     reaches none, the first at the strictest rules, as if unreached, and
@@ -224,14 +225,17 @@ def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
                    for lx in np.arange(0.48, 0.63, 0.03)  # the arms' comfortable band, ahead of the base
                    for ly in np.arange(-0.48, 0.49, 0.03)), key=lambda xy: math.dist(xy, near))
     band = [xy for xy in band if t.contains_xy(*xy, margin=r) and scene.is_free(xy, r, (x,))
-            and not _vetoed(scene, x, xy) and not in_corridor_of_any(scene, xy, r, (x,))]
+            and not _vetoed(scene, x, xy)]
     reaches = _reaches(scene, hand, x, table)
     first: tuple[float, float] | None = None
-    for rule in _LEVELS:
-        rejected = functools.partial(rule, scene, x)
+    for rule, every in _LEVELS:
+        if not every and scene.still_to_handle is None:
+            continue
+        among = None if every else scene.still_to_handle
+        rejected = _level_reject(scene, x, r, rule, among)
         budget = REACH_TRIES
         for xy in itertools.chain((xy for xy in band if not rejected(xy)), scene.free_spots(
-                table, shape, rng, near=near, ignore=(x,), reject=_sampled_reject(scene, x, r, rule))):
+                table, shape, rng, near=near, ignore=(x,), reject=_level_reject(scene, x, r, rule, among, vetoed=True))):
             first = first or xy
             if reaches is None:
                 return xy
@@ -246,24 +250,30 @@ def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
     return spot if spot is not None else t.to_world(0.5, 0.0)
 
 
-def _sampled_reject(scene: Scene, x: str, r: float, rule: Callable[[Scene, str, tuple[float, float]], bool],
-                    ) -> Callable[[tuple[float, float]], bool]:
-    """What rules a sampled spot out at one level: vetoed, in an approach, or by the level's rule."""
-    return lambda xy: _vetoed(scene, x, xy) or in_corridor_of_any(scene, xy, r, (x,)) or rule(scene, x, xy)
+def _level_reject(scene: Scene, x: str, r: float, rule: Callable[[Scene, str, tuple[float, float]], bool],
+                  among: frozenset[str] | None, *, vetoed: bool = False) -> Callable[[tuple[float, float]], bool]:
+    """What rules a free spot out at one level: in the approach to an
+    object or behind a tray (one of `among`, where given), the level's
+    rule, or (`vetoed`, for a sampled spot) ruled out for `x`."""
+    return lambda xy: (vetoed and _vetoed(scene, x, xy)) or in_corridor_of_any(scene, xy, r, (x,), among) or \
+        _behind_a_tray(scene, x, xy, among) or rule(scene, x, xy)
 
 
 def _strict(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
-    return not _hand_room(scene, xy, x) or in_an_arms_way(scene, x, xy) or _behind_a_tray(scene, x, xy)
+    return not _hand_room(scene, xy, x) or in_an_arms_way(scene, x, xy)
 
 
-def _behind_a_tray(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
-    """Would `x` at `xy` stand behind a tray or plate, as the robot sees it
-    (farther, and within its width)?  The hand passes over the empty tray,
-    but a set-aside pepper there was reached for again over the ketchup and
-    salt set on it since."""
+def _behind_a_tray(scene: Scene, x: str, xy: tuple[float, float], among: frozenset[str] | None = None) -> bool:
+    """Would `x` at `xy` stand behind a tray or plate (one of `among`,
+    where given), as the robot sees it (farther, and within its width)?
+    The hand passes over the empty tray, but a set-aside pepper there was
+    reached for again over the ketchup and salt set on it since: the rule
+    holds at every level, as an object's approach does."""
     r = math.hypot(*scene.shapes[x].half[:2])
     for other, (ox, oy, _), shape in scene.standing((x,)):
         h = shape.half
+        if among is not None and other not in among:
+            continue
         if _flat_on_table(scene, other) and xy[0] - r > ox - h[0] and abs(xy[1] - oy) < h[1] + r:
             return True
     return False
@@ -277,8 +287,13 @@ def _anywhere(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
     return False
 
 
-#: The rules a table spot keeps besides being free and out of every approach, strictest first.
-_LEVELS: tuple[Callable[[Scene, str, tuple[float, float]], bool], ...] = (_strict, _touched, _anywhere)
+#: The rules a table spot keeps besides being free, strictest first, and
+#: whether it keeps out of every object's approach (else out of those the
+#: robot still goes to, `Scene.still_to_handle`: on a table of ten with no
+#: spot out of every approach, the last resort, the free spot nearest, set
+#: the bowl down in front of the soda it had been lifted for, three times).
+_LEVELS: tuple[tuple[Callable[[Scene, str, tuple[float, float]], bool], bool], ...] = (
+    (_strict, True), (_touched, True), (_anywhere, True), (_anywhere, False))
 
 #: How many spots, at each level, the reach test tries.
 REACH_TRIES = 6

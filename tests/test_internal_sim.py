@@ -344,3 +344,30 @@ def test_a_blocker_taken_up_blocks_nothing() -> None:
     assert after.held_by("right") == "pepper"
     assert not [o for o in after.to_dict().get("obstructions", []) if "pepper" in (o["blocker"], o["target"])]
     assert held_after(w, "milk carton", "left") is not None
+
+
+class _Expects:
+    """A geometric check that remembers what it was told comes next."""
+
+    def __init__(self) -> None:
+        self.told: list[frozenset[str]] = []
+
+    def check(self, world: World, action: GroundAction) -> Reason | None:
+        return None
+
+    def expect(self, names: frozenset[str]) -> None:
+        self.told.append(names)
+
+
+def test_the_objects_the_rest_of_the_sequence_names_reach_a_geometric_check_that_asks() -> None:
+    from core.errors import InputError
+
+    w = world([{"name": "pepper", "category": "shaker", "on": "table"},
+               {"name": "milk carton", "category": "milk", "on": "table"}])
+    geometry = _Expects()
+    sim = InternalSimulator(geometry=geometry)
+    assert sim.check(w, ("pepper", "grasp", "pepper"), coming=["pepper", "milk carton"]).executable
+    assert sim.check(w, ("pepper", "grasp", "pepper")).executable  # not told: nothing changes
+    assert geometry.told == [frozenset({"pepper", "milk carton"})]
+    with pytest.raises(InputError, match="coming"):
+        sim.check(w, ("pepper", "grasp", "pepper"), coming="pepper")

@@ -263,3 +263,76 @@ def test_a_repair_is_the_same_in_every_process() -> None:
                             cwd=root, env={"PYTHONPATH": str(root), "PATH": "/usr/bin:/bin", "PYTHONHASHSEED": str(seed)},
                             ).stdout.strip() for seed in (1, 2, 3, 4)}
     assert len(plans) == 1 and "grasp(o_pepper" in next(iter(plans)), plans
+
+
+def _chain_world() -> Any:
+    """The bowl stands in front of the soda, the soda in front of the ketchup."""
+    return world([{"name": "ketchup", "category": "squeezer", "on": "table"},
+                  {"name": "soda", "category": "drink", "on": "table"},
+                  {"name": "bowl", "category": "bowl", "on": "table"}],
+                 obstructions=[{"blocker": "bowl", "target": "soda"}, {"blocker": "soda", "target": "ketchup"}])
+
+
+def _parts_overlap(plan: list[Behaviour]) -> bool:
+    held: set[str] = set()
+    for b in plan:
+        if b.verb == "grasp":
+            if held:
+                return True
+            held.add(b.subject)
+        elif b.verb == "release":
+            held.discard(b.subject)
+    return False
+
+
+def test_a_repair_sets_each_blocker_down_before_the_other_hand_grasps(planner: RepairPlanner) -> None:
+    """Holding the bowl while the other hand sets the soda aside needs two
+    free spots on the table where one after the other needs one (a full
+    table ran out of room for the bowl, tray_of_three with the ketchup
+    slipping)."""
+    r = planner.repair(_chain_world(), ("ketchup", "grasp", "ketchup"))
+    assert r.status is RepairStatus.REPAIRED and r.valid and r.plan
+    assert [b.subject for b in r.plan if b.verb == "grasp"] == ["bowl", "soda"]
+    assert not _parts_overlap(list(r.plan)), r.plan
+
+
+def _plan(built: Any, *steps: tuple[str, ...]) -> Any:
+    from unified_planning.plans import ActionInstance, SequentialPlan
+
+    prob = built.problem
+    pddl = {"left": "h_left", "right": "h_right", "table": "t_table"}
+    return SequentialPlan([ActionInstance(prob.action(name), [prob.object(pddl.get(a) or built.names.to_pddl[a])
+                                                              for a in args]) for name, *args in steps])
+
+
+def test_an_interleaved_plan_is_put_in_order_only_where_that_order_is_valid() -> None:
+    from planning.conditions import precondition_literals
+    from planning.repair import goal_literals, one_hand_at_a_time, to_behaviours, validate
+
+    w = _chain_world()
+    ga = ground(w, Behaviour("ketchup", "grasp", "ketchup"))
+    assert isinstance(ga, GroundAction)
+    built = build_problem(load_domain(), w, relevant_items(w, ga.items), name="repair")
+    for goal in goal_literals(built, precondition_literals(built, ga)):
+        built.problem.add_goal(goal.node)
+    interleaved = _plan(built, ("grasp", "bowl", "left", "table"), ("grasp", "soda", "right", "table"),
+                        ("move-to-table", "soda", "right", "table"), ("locate-table", "soda", "right", "table"),
+                        ("release", "soda", "right"), ("move-to-table", "bowl", "left", "table"),
+                        ("locate-table", "bowl", "left", "table"), ("release", "bowl", "left"))
+    assert validate(built, interleaved)
+    assert to_behaviours(built, one_hand_at_a_time(built, interleaved)) == [
+        ("bowl", "grasp", "bowl"), ("bowl", "move", "table"), ("bowl", "locate", "table"), ("bowl", "release", "bowl"),
+        ("soda", "grasp", "soda"), ("soda", "move", "table"), ("soda", "locate", "table"), ("soda", "release", "soda")]
+
+    # the soda stands in the way of the tray the bowl goes to: the bowl's part cannot end before the soda is moved
+    w = world([{"name": "tray", "category": "place", "on": "table"},
+               {"name": "soda", "category": "drink", "on": "table"},
+               {"name": "bowl", "category": "bowl", "on": "table"}],
+              obstructions=[{"blocker": "soda", "target": "tray"}])
+    built = build_problem(load_domain(), w, ("tray", "soda", "bowl", "table"), name="repair")
+    needed = _plan(built, ("grasp", "bowl", "left", "table"), ("grasp", "soda", "right", "table"),
+                   ("move-to-table", "soda", "right", "table"), ("locate-table", "soda", "right", "table"),
+                   ("release", "soda", "right"), ("move-to-item", "bowl", "tray", "left", "table"),
+                   ("locate-at-place", "bowl", "tray", "left", "table"), ("release", "bowl", "left"))
+    assert validate(built, needed)
+    assert to_behaviours(built, one_hand_at_a_time(built, needed)) == to_behaviours(built, needed)

@@ -9,7 +9,7 @@ import numpy as np
 
 from core.actions import GroundAction
 from core.language import Behaviour as B
-from robot.geometry import HAND_HALF, note_blocked, top
+from robot.geometry import HAND_HALF, in_corridor_of_any, note_blocked, top
 from robot.scene import Scene
 from robot.spots import VETO_RADIUS, set_down_spot, surface_spot
 from robot.tables import TABLE_TOP
@@ -177,5 +177,31 @@ def test_a_set_aside_object_never_goes_back_where_it_blocked_an_arm() -> None:
         assert math.dist(spot(), was) >= VETO_RADIUS, spot()
         scene.set_pose("milk carton", (0.9, -0.4, 0.82), (0.0, 0.0, 0.0, 1.0))
         assert math.dist(spot(), was) < VETO_RADIUS
+    finally:
+        scene.close()
+
+
+def test_on_a_table_with_no_spot_out_of_every_approach_a_set_aside_keeps_clear_of_what_comes_next() -> None:
+    """Two rows of shakers leave no free spot out of every object's
+    approach.  Told which objects the rest of the sequence names
+    (`Scene.still_to_handle`), the cup set aside stands in front of only
+    those the robot no longer goes to: on a table of ten, the bowl set
+    aside in front of the soda it was set aside for was moved again and
+    again, and the robot gave up."""
+    far = [{"name": f"far {i}", "category": "shaker", "on": "table", "position": [0.74, round(-0.48 + 0.16 * i, 2), 0.78]}
+           for i in range(7)]
+    near = [{"name": f"near {i}", "category": "shaker", "on": "table", "position": [0.57, round(-0.4 + 0.16 * i, 2), 0.78]}
+            for i in range(6)]
+    scene = Scene(world([*far, *near, {"name": "cup", "category": "container", "on": "table",
+                                       "position": [0.42, 0.0, 0.78]}]), planning=True)
+    try:
+        action = GroundAction(B("cup", "locate", "table"), "locate-table", ("cup", "left", "table"), "left")
+        r = math.hypot(*scene.shapes["cup"].half[:2])
+        for coming in (far, near):
+            scene.still_to_handle = frozenset([*(o["name"] for o in coming), "cup"])
+            xy = set_down_spot(scene, action, np.random.default_rng(0))
+            assert xy is not None and scene.is_free(xy, r, ("cup",))
+            assert in_corridor_of_any(scene, xy, r, ("cup",)), "the table leaves no spot out of every approach"
+            assert not in_corridor_of_any(scene, xy, r, ("cup",), [str(o["name"]) for o in coming]), xy
     finally:
         scene.close()
