@@ -11,7 +11,7 @@ PyBullet, OMPL or torch, and another robot can be plugged in.
 
 from __future__ import annotations
 
-from collections.abc import Collection, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from pathlib import Path
@@ -130,7 +130,8 @@ class ExpectsWhatComes(Protocol):
     names: where an object set aside must block some object's approach, it
     may block only one the robot no longer goes to."""
 
-    def expect(self, names: frozenset[str]) -> None: ...
+    def expect(self, names: tuple[str, ...]) -> None:
+        """`names`: in the order the sequence names them, each once."""
 
 
 class SymbolicOnly:
@@ -304,10 +305,10 @@ class SimulatorPort(Protocol):
 
     def check(self, world: World, behaviour: Behaviour | tuple[str, str, str],
               prefer: Hand | None = None, then: Behaviour | None = None,
-              coming: Collection[str] | None = None) -> Verdict:
+              coming: Sequence[str] | None = None) -> Verdict:
         """`then`: the behaviour after it in its part (a grasp is checked
         together with what the hand does next with the object); `coming`:
-        the objects the rest of the sequence names."""
+        the objects the rest of the sequence names, in its order."""
 
 
 @runtime_checkable

@@ -8,7 +8,7 @@ comes back with a structured `Reason`, which the repair planner reads.
 
 from __future__ import annotations
 
-from collections.abc import Collection, Iterable, Iterator
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import replace
 
 from core.actions import GroundAction
@@ -35,24 +35,25 @@ class InternalSimulator:
         self.domain = domain or load_domain()
 
     def check(self, world: World, behaviour: Behaviour | tuple[str, str, str], prefer: Hand | None = None,
-              then: Behaviour | None = None, coming: Collection[str] | None = None) -> Verdict:
+              then: Behaviour | None = None, coming: Sequence[str] | None = None) -> Verdict:
         """The verdict on `behaviour` as the next thing the robot does in
         `world` (`prefer`: the hand a grasp should take if it can; `then`:
         the behaviour after it in its part, which a grasp's hand must be
         able to reach too; `coming`: the objects the rest of the sequence
-        names, told to a geometric check that asks, `ExpectsWhatComes`)."""
+        names, in its order, told to a geometric check that asks,
+        `ExpectsWhatComes`)."""
         b = as_behaviour(behaviour)
         follow = as_behaviour(then) if then is not None else None
         world = as_world(world, "InternalSimulator.check")
         if prefer is not None and prefer not in HANDS:
             raise InputError("InternalSimulator.check", "prefer", f"expected one of {', '.join(HANDS)}, got {prefer!r}")
         if coming is not None:
-            if isinstance(coming, str) or not isinstance(coming, Iterable) or \
+            if isinstance(coming, str) or not isinstance(coming, Sequence) or \
                     not all(isinstance(n, str) for n in coming):
                 raise InputError("InternalSimulator.check", "coming",
-                                 f"expected a collection of object names (str) or None, got {type_name(coming)}")
+                                 f"expected a sequence of object names (str) or None, got {type_name(coming)}")
             if isinstance(self.geometry, ExpectsWhatComes):
-                self.geometry.expect(frozenset(coming))
+                self.geometry.expect(tuple(dict.fromkeys(coming)))
         ga = ground(world, b, prefer)
         if isinstance(ga, Reason):
             return Verdict(b, False, reason=ga)

@@ -85,9 +85,9 @@ class ArmFeasibility:
     def check(self, world: World, action: GroundAction) -> Reason | None:
         return self._check_now(action, alone=False)
 
-    def expect(self, names: frozenset[str]) -> None:
-        """The objects the rest of the sequence names (`Scene.still_to_handle`)."""
-        self.planning.scene.still_to_handle = frozenset(names)
+    def expect(self, names: tuple[str, ...]) -> None:
+        """The objects the rest of the sequence names, in its order (`Scene.still_to_handle`)."""
+        self.planning.scene.still_to_handle = tuple(names)
 
     def check_alone(self, world: World, action: GroundAction) -> Reason | None:
         """`check`, with this hand's base poses and grasps tried even where

@@ -6,7 +6,7 @@ object in front of another blocks both hands, as in the paper."""
 from __future__ import annotations
 
 import math
-from collections.abc import Collection, Sequence
+from collections.abc import Collection, Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -253,14 +253,20 @@ def in_corridor_of_any(scene: Scene, xy: tuple[float, float], r: float, ignore: 
     corridor is as wide as the hand, which sticks out 11 cm to either side
     of its fingers at the object's height (for the others, as wide as the
     fingers)."""
+    return any(corridors_at(scene, xy, r, ignore, among))
+
+
+def corridors_at(scene: Scene, xy: tuple[float, float], r: float, ignore: tuple[str, ...] = (),
+                 among: Collection[str] | None = None) -> Iterator[str]:
+    """The objects (of `among`, where given) whose approach something
+    standing at `xy` would block (`in_corridor_of_any`)."""
     for name, (ox, oy, _), s in scene.standing(ignore):
         if among is not None and name not in among:
             continue
         near_x = ox - s.half[0]
         half = HAND_HALF[1] if side_grasped(scene, name) else CORRIDOR_HALF_WIDTH
         if near_x - APPROACH - 0.06 - r <= xy[0] <= near_x and abs(xy[1] - oy) <= half + r + 0.01:
-            return True
-    return False
+            yield name
 
 
 #: How near a link of the blocked arm comes to a standing object to count as one that ran into it (metres).
@@ -327,3 +333,4 @@ def in_an_arms_way(scene: Scene, x: str, xy: tuple[float, float], *, touching_on
                    for b_lo, b_hi in boxes[touching_only]):
                 return True
     return False
+

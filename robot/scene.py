@@ -96,11 +96,12 @@ class Scene:
         #: asked (`Perception.known`): the robot knows where it put
         #: something down, in view or not, until it moves.
         self.let_go: dict[str, tuple[float, float, float]] = {}
-        #: The objects the rest of the robot's sequence names, as of the
-        #: check under way (`ArmFeasibility.expect`; None: not told).  Where
-        #: no table spot is out of every object's approach, a set-aside may
-        #: stand in front of an object the robot no longer goes to.
-        self.still_to_handle: frozenset[str] | None = None
+        #: The objects the rest of the robot's sequence names, in its order,
+        #: as of the check under way (`ArmFeasibility.expect`; None: not
+        #: told).  Where no table spot is out of every object's approach, a
+        #: set-aside may stand in front of an object the robot no longer
+        #: goes to, or else of one it goes to later (`robot.spots`).
+        self.still_to_handle: tuple[str, ...] | None = None
         self._positions: dict[str, tuple[float, float, float]] = {}
         try:
             self._build(world)

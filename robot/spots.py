@@ -8,14 +8,14 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 
 import numpy as np
 
 from core.actions import GroundAction
 from core.catalogue import category
 from core.world import Hand
-from robot.geometry import bottom, in_an_arms_way, in_corridor_of_any, top
+from robot.geometry import bottom, corridors_at, in_an_arms_way, in_corridor_of_any, top
 from robot.grip import HOVER, carry_orn, hand_over, held_offset
 from robot.kinematics import solve_ik
 from robot.motion import get_collision_fn
@@ -228,10 +228,11 @@ def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
             and not _vetoed(scene, x, xy)]
     reaches = _reaches(scene, hand, x, table)
     first: tuple[float, float] | None = None
+    coming = scene.still_to_handle
     for rule, every in _LEVELS:
-        if not every and scene.still_to_handle is None:
+        if coming is None and not every:
             continue
-        among = None if every else scene.still_to_handle
+        among = None if every else coming
         rejected = _level_reject(scene, x, r, rule, among)
         budget = REACH_TRIES
         for xy in itertools.chain((xy for xy in band if not rejected(xy)), scene.free_spots(
@@ -246,12 +247,33 @@ def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
                 return xy
     if first is not None:
         return first
-    spot = scene.free_spot(table, shape, rng, near=near, ignore=(x,), reject=lambda xy: _vetoed(scene, x, xy))
+    spot = _least_in_the_way(scene, x, table, rng, near)
     return spot if spot is not None else t.to_world(0.5, 0.0)
 
 
+def _least_in_the_way(scene: Scene, x: str, table: str, rng: np.random.Generator,
+                      near: tuple[float, float]) -> tuple[float, float] | None:
+    """The last resort: a free spot nearest `near` among those in the way of
+    the fewest objects still to handle, the sooner one weighing more than
+    all after it (`Scene.still_to_handle`; the nearest free spot where not
+    told).  The free spot nearest had set a bowl down in front of the
+    ketchup it was lifted for, three times."""
+    coming = scene.still_to_handle or ()
+    r = math.hypot(*scene.shapes[x].half[:2])
+    best: tuple[float, tuple[float, float]] | None = None
+    for xy in scene.free_spots(table, scene.shapes[x], rng, near=near, ignore=(x,),
+                               reject=lambda xy: _vetoed(scene, x, xy)):
+        blocked = set(corridors_at(scene, xy, r, (x,), coming))
+        cost = sum(0.5 ** i for i, name in enumerate(coming) if name in blocked)
+        if best is None or cost < best[0]:
+            best = (cost, xy)
+        if cost == 0:
+            break
+    return best[1] if best is not None else None
+
+
 def _level_reject(scene: Scene, x: str, r: float, rule: Callable[[Scene, str, tuple[float, float]], bool],
-                  among: frozenset[str] | None, *, vetoed: bool = False) -> Callable[[tuple[float, float]], bool]:
+                  among: Collection[str] | None, *, vetoed: bool = False) -> Callable[[tuple[float, float]], bool]:
     """What rules a free spot out at one level: in the approach to an
     object or behind a tray (one of `among`, where given), the level's
     rule, or (`vetoed`, for a sampled spot) ruled out for `x`."""
@@ -263,7 +285,7 @@ def _strict(scene: Scene, x: str, xy: tuple[float, float]) -> bool:
     return not _hand_room(scene, xy, x) or in_an_arms_way(scene, x, xy)
 
 
-def _behind_a_tray(scene: Scene, x: str, xy: tuple[float, float], among: frozenset[str] | None = None) -> bool:
+def _behind_a_tray(scene: Scene, x: str, xy: tuple[float, float], among: Collection[str] | None = None) -> bool:
     """Would `x` at `xy` stand behind a tray or plate (one of `among`,
     where given), as the robot sees it (farther, and within its width)?
     The hand passes over the empty tray, but a set-aside pepper there was

@@ -350,12 +350,12 @@ class _Expects:
     """A geometric check that remembers what it was told comes next."""
 
     def __init__(self) -> None:
-        self.told: list[frozenset[str]] = []
+        self.told: list[tuple[str, ...]] = []
 
     def check(self, world: World, action: GroundAction) -> Reason | None:
         return None
 
-    def expect(self, names: frozenset[str]) -> None:
+    def expect(self, names: tuple[str, ...]) -> None:
         self.told.append(names)
 
 
@@ -366,8 +366,8 @@ def test_the_objects_the_rest_of_the_sequence_names_reach_a_geometric_check_that
                {"name": "milk carton", "category": "milk", "on": "table"}])
     geometry = _Expects()
     sim = InternalSimulator(geometry=geometry)
-    assert sim.check(w, ("pepper", "grasp", "pepper"), coming=["pepper", "milk carton"]).executable
+    assert sim.check(w, ("pepper", "grasp", "pepper"), coming=["pepper", "milk carton", "pepper"]).executable
     assert sim.check(w, ("pepper", "grasp", "pepper")).executable  # not told: nothing changes
-    assert geometry.told == [frozenset({"pepper", "milk carton"})]
+    assert geometry.told == [("pepper", "milk carton")]  # in the sequence's order, each once
     with pytest.raises(InputError, match="coming"):
         sim.check(w, ("pepper", "grasp", "pepper"), coming="pepper")

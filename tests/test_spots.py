@@ -198,10 +198,33 @@ def test_on_a_table_with_no_spot_out_of_every_approach_a_set_aside_keeps_clear_o
         action = GroundAction(B("cup", "locate", "table"), "locate-table", ("cup", "left", "table"), "left")
         r = math.hypot(*scene.shapes["cup"].half[:2])
         for coming in (far, near):
-            scene.still_to_handle = frozenset([*(o["name"] for o in coming), "cup"])
+            scene.still_to_handle = (*(str(o["name"]) for o in coming), "cup")
             xy = set_down_spot(scene, action, np.random.default_rng(0))
             assert xy is not None and scene.is_free(xy, r, ("cup",))
             assert in_corridor_of_any(scene, xy, r, ("cup",)), "the table leaves no spot out of every approach"
             assert not in_corridor_of_any(scene, xy, r, ("cup",), [str(o["name"]) for o in coming]), xy
+    finally:
+        scene.close()
+
+
+def test_where_every_free_spot_blocks_what_comes_next_a_set_aside_blocks_what_comes_last() -> None:
+    """The same two rows, every shaker still to handle: each free spot is
+    in the approach of one of them.  The cup goes in front of those the
+    sequence reaches last, not of the next (the free spot nearest had set
+    a bowl down in front of the ketchup it was lifted for, three times)."""
+    far = [{"name": f"far {i}", "category": "shaker", "on": "table", "position": [0.74, round(-0.48 + 0.16 * i, 2), 0.78]}
+           for i in range(7)]
+    near = [{"name": f"near {i}", "category": "shaker", "on": "table", "position": [0.57, round(-0.4 + 0.16 * i, 2), 0.78]}
+            for i in range(6)]
+    scene = Scene(world([*far, *near, {"name": "cup", "category": "container", "on": "table",
+                                       "position": [0.42, 0.0, 0.78]}]), planning=True)
+    try:
+        action = GroundAction(B("cup", "locate", "table"), "locate-table", ("cup", "left", "table"), "left")
+        r = math.hypot(*scene.shapes["cup"].half[:2])
+        for first, last in ((far, near), (near, far)):
+            scene.still_to_handle = ("cup", *(str(o["name"]) for o in first), *(str(o["name"]) for o in last))
+            xy = set_down_spot(scene, action, np.random.default_rng(0))
+            assert xy is not None and scene.is_free(xy, r, ("cup",))
+            assert not in_corridor_of_any(scene, xy, r, ("cup",), [str(o["name"]) for o in first]), xy
     finally:
         scene.close()

@@ -16,7 +16,7 @@ import subprocess
 import sys
 import textwrap
 import uuid
-from collections.abc import Callable, Collection, Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -209,7 +209,7 @@ class FakeSimulator:
     reason: Reason = OBSTRUCTED
 
     def check(self, world: World, behaviour: Behaviour | tuple[str, str, str], prefer: Hand | None = None,
-              then: Behaviour | None = None, coming: Collection[str] | None = None) -> Verdict:
+              then: Behaviour | None = None, coming: Sequence[str] | None = None) -> Verdict:
         b = Behaviour(*behaviour)
         self.checks.append(b)
         if self.raises is not None:

@@ -80,7 +80,7 @@ class CheckNext(JobBehaviour[Verdict]):
         self._b = b
         at = head.index(b) if b in head else -1
         then = head[at + 1] if 0 <= at < len(head) - 1 else None  # a grasp's hand must manage that too
-        coming = frozenset(n for c in self.ctx.scheduler.sequence for n in (c.subject, c.object))
+        coming = tuple(dict.fromkeys(n for c in self.ctx.scheduler.sequence for n in (c.subject, c.object)))
         return self.ctx.simulator.check, (world, b, hand_for_part(world, head), then, coming)
 
     def on_wait_for_result(self) -> str:
