@@ -9,7 +9,7 @@ import numpy as np
 
 from core.actions import GroundAction
 from core.language import Behaviour as B
-from robot.geometry import HAND_HALF, in_corridor_of_any, note_blocked, top
+from robot.geometry import HAND_HALF, corridors_at, in_corridor_of_any, note_blocked, top
 from robot.scene import Scene
 from robot.spots import VETO_RADIUS, set_down_spot, surface_spot
 from robot.tables import TABLE_TOP
@@ -181,50 +181,48 @@ def test_a_set_aside_object_never_goes_back_where_it_blocked_an_arm() -> None:
         scene.close()
 
 
+FAR = [f"far {i}" for i in range(7)]
+NEAR = [f"near {i}" for i in range(6)]
+
+
+def _cup_set_aside_among_two_rows(coming: tuple[str, ...]) -> tuple[bool, list[str]]:
+    """Two rows of shakers, which leave no free spot out of every object's
+    approach, and a cup set aside among them with `coming` still to handle:
+    is its spot in any approach, and the shakers whose approach it is in."""
+    rows = [{"name": n, "category": "shaker", "on": "table", "position": [0.74, round(-0.48 + 0.16 * i, 2), 0.78]}
+            for i, n in enumerate(FAR)]
+    rows += [{"name": n, "category": "shaker", "on": "table", "position": [0.57, round(-0.4 + 0.16 * i, 2), 0.78]}
+             for i, n in enumerate(NEAR)]
+    scene = Scene(world([*rows, {"name": "cup", "category": "container", "on": "table",
+                                 "position": [0.42, 0.0, 0.78]}]), planning=True)
+    try:
+        scene.still_to_handle = coming
+        action = GroundAction(B("cup", "locate", "table"), "locate-table", ("cup", "left", "table"), "left")
+        xy = set_down_spot(scene, action, np.random.default_rng(0))
+        r = math.hypot(*scene.shapes["cup"].half[:2])
+        assert xy is not None and scene.is_free(xy, r, ("cup",))
+        return in_corridor_of_any(scene, xy, r, ("cup",)), list(corridors_at(scene, xy, r, ("cup",)))
+    finally:
+        scene.close()
+
+
 def test_on_a_table_with_no_spot_out_of_every_approach_a_set_aside_keeps_clear_of_what_comes_next() -> None:
-    """Two rows of shakers leave no free spot out of every object's
-    approach.  Told which objects the rest of the sequence names
+    """Told which objects the rest of the sequence names
     (`Scene.still_to_handle`), the cup set aside stands in front of only
     those the robot no longer goes to: on a table of ten, the bowl set
     aside in front of the soda it was set aside for was moved again and
     again, and the robot gave up."""
-    far = [{"name": f"far {i}", "category": "shaker", "on": "table", "position": [0.74, round(-0.48 + 0.16 * i, 2), 0.78]}
-           for i in range(7)]
-    near = [{"name": f"near {i}", "category": "shaker", "on": "table", "position": [0.57, round(-0.4 + 0.16 * i, 2), 0.78]}
-            for i in range(6)]
-    scene = Scene(world([*far, *near, {"name": "cup", "category": "container", "on": "table",
-                                       "position": [0.42, 0.0, 0.78]}]), planning=True)
-    try:
-        action = GroundAction(B("cup", "locate", "table"), "locate-table", ("cup", "left", "table"), "left")
-        r = math.hypot(*scene.shapes["cup"].half[:2])
-        for coming in (far, near):
-            scene.still_to_handle = (*(str(o["name"]) for o in coming), "cup")
-            xy = set_down_spot(scene, action, np.random.default_rng(0))
-            assert xy is not None and scene.is_free(xy, r, ("cup",))
-            assert in_corridor_of_any(scene, xy, r, ("cup",)), "the table leaves no spot out of every approach"
-            assert not in_corridor_of_any(scene, xy, r, ("cup",), [str(o["name"]) for o in coming]), xy
-    finally:
-        scene.close()
+    for coming in (FAR, NEAR):
+        in_any, blocked = _cup_set_aside_among_two_rows((*coming, "cup"))
+        assert in_any, "the table leaves no spot out of every approach"
+        assert not set(blocked) & set(coming), blocked
 
 
 def test_where_every_free_spot_blocks_what_comes_next_a_set_aside_blocks_what_comes_last() -> None:
-    """The same two rows, every shaker still to handle: each free spot is
-    in the approach of one of them.  The cup goes in front of those the
-    sequence reaches last, not of the next (the free spot nearest had set
-    a bowl down in front of the ketchup it was lifted for, three times)."""
-    far = [{"name": f"far {i}", "category": "shaker", "on": "table", "position": [0.74, round(-0.48 + 0.16 * i, 2), 0.78]}
-           for i in range(7)]
-    near = [{"name": f"near {i}", "category": "shaker", "on": "table", "position": [0.57, round(-0.4 + 0.16 * i, 2), 0.78]}
-            for i in range(6)]
-    scene = Scene(world([*far, *near, {"name": "cup", "category": "container", "on": "table",
-                                       "position": [0.42, 0.0, 0.78]}]), planning=True)
-    try:
-        action = GroundAction(B("cup", "locate", "table"), "locate-table", ("cup", "left", "table"), "left")
-        r = math.hypot(*scene.shapes["cup"].half[:2])
-        for first, last in ((far, near), (near, far)):
-            scene.still_to_handle = ("cup", *(str(o["name"]) for o in first), *(str(o["name"]) for o in last))
-            xy = set_down_spot(scene, action, np.random.default_rng(0))
-            assert xy is not None and scene.is_free(xy, r, ("cup",))
-            assert not in_corridor_of_any(scene, xy, r, ("cup",), [str(o["name"]) for o in first]), xy
-    finally:
-        scene.close()
+    """Every shaker still to handle: each free spot is in the approach of
+    one of them.  The cup goes in front of those the sequence reaches last,
+    not of the next (the free spot nearest had set a bowl down in front of
+    the ketchup it was lifted for, three times)."""
+    for first, last in ((FAR, NEAR), (NEAR, FAR)):
+        _, blocked = _cup_set_aside_among_two_rows(("cup", *first, *last))
+        assert blocked and not set(blocked) & set(first), blocked
