@@ -211,11 +211,12 @@ def one_hand_at_a_time(built: BuiltProblem, plan: Any) -> Any:
     """`plan` with each object's part (its grasp to its release) finished
     before the other hand grasps, where that order is valid too.
 
-    The planner breaks ties between plans of the same length at random, and
-    one that grasps a blocker, sets a second one aside with the other hand
-    and only then sets the first down needs two free spots on the table where
-    one after the other needs one: a table that was full but for the spot the
-    first came from ran out of room for it, and the robot stopped."""
+    Both orders are as short, and which one the planner finds is a tie it
+    breaks by names.  One that grasps a blocker, sets a second one aside
+    with the other hand and only then sets the first down needs two free
+    spots on the table where one after the other needs one: a table that was
+    full but for the spot the first came from ran out of room for it, and
+    the robot stopped."""
     from unified_planning.plans import SequentialPlan
 
     actions = list(plan.actions)

@@ -333,4 +333,3 @@ def in_an_arms_way(scene: Scene, x: str, xy: tuple[float, float], *, touching_on
                    for b_lo, b_hi in boxes[touching_only]):
                 return True
     return False
-

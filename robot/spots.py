@@ -209,8 +209,9 @@ def _table_spot(scene: Scene, x: str, table: str, rng: np.random.Generator,
     way of the links that ran into something, then only out of every
     approach and from behind every tray, then only out of the approaches
     of the objects still to handle (`Scene.still_to_handle`) and from
-    behind the trays among them.  At each, the spots in the arms' comfortable band come first,
-    then spots sampled over the table's reachable part; in a planning copy
+    behind the trays among them.  At each, the spots in the arms'
+    comfortable band come first, then spots sampled over the table's
+    reachable part; in a planning copy
     the first the hand reaches over is taken (`_reaches`).  Where the hand
     reaches none, the first at the strictest rules, as if unreached, and
     the check's vetoes go on from there."""
