@@ -277,7 +277,19 @@ class ArmFeasibility:
         """The action from the base pose chosen (or where it stands), set-downs
         and carries at up to `tries` spots."""
         reason = None
+        x = action.args[0] if action.args else ""
         for _ in range(tries):
+            # the spot is chosen once, before the run, and the run goes there: chosen again after it (and again
+            # by the carry's set-down), the search cost three times as much, and where the run had noted an arm
+            # blocked on its way, the spot ruled out below could be another than the one the arm failed at
+            rng = np.random.default_rng(self.seed)
+            spot = carry_spot(scene, action, rng) if action.action == "move-to-table" \
+                else set_down_spot(scene, action, rng) or surface_spot_of(scene, action)
+            pinned = spot is not None and action.action in CHOSEN_SPOT_ACTIONS
+            before = scene.spot_chosen.get(x)
+            if pinned:
+                assert spot is not None
+                scene.spot_chosen[x] = spot
             with _what_if(scene):
                 reason = self._run(scene, action)
                 if reason is None and action.action == "grasp":
@@ -285,14 +297,15 @@ class ArmFeasibility:
                 if reason is None and action.hand is not None and action.action in (*SET_DOWNS, *SURFACE_SET_DOWNS):
                     # the whole set-down: the hand must also let go there and draw back (a pepper set down at a
                     # serving tray's edge, the forearm low over the table, could not be let go of)
-                    x = action.args[0]
                     reason = self._run(scene, GroundAction(Behaviour(x, "release", x), "release", (x, action.hand),
                                                            action.hand))
                 if reason is None and action.action == "move-to-table" and action.hand is not None:
                     reason = self._set_down_after_carry(scene, action)
-            rng = np.random.default_rng(self.seed)
-            spot = carry_spot(scene, action, rng) if action.action == "move-to-table" \
-                else set_down_spot(scene, action, rng) or surface_spot_of(scene, action)
+            if pinned:  # chosen below only where the check passes
+                if before is None:
+                    scene.spot_chosen.pop(x, None)
+                else:
+                    scene.spot_chosen[x] = before
             if spot is not None and reason is not None and action.action in SPOT_ACTIONS \
                     and not usable(scene, action.args[0], spot):
                 # the search found no spot (why the motion failed at its last resort is beside the point)

@@ -24,6 +24,7 @@ from robot.tables import TABLE_TOP
 CAMERA_SIZE = (160, 120)
 CAMERA_FOV = 80.0
 MOVED = 0.02  # metres: a seen object that moved more is seen again before it counts
+MEMO_OBJECTS = 4096  # objects kept as read (`Perception._objects`), about 1 MB
 NEAR = 0.16
 
 
@@ -37,15 +38,27 @@ class Perception:
     #: every tick, and between two ticks where nothing moved the answer is
     #: the same (a read costs about 1 ms: relations, corridors, validation).
     _memo: tuple[tuple[object, ...], World] | None = None
+    #: Each object as last read, by everything it was read from: between two
+    #: reads most objects read the same, and a model validated once is
+    #: reused (`read_world`; the models are frozen).
+    _objects: dict[tuple[object, ...], WorldObject] = field(default_factory=dict)
     reads: int = 0
+    #: What the camera saw at its last render and the scene it rendered
+    #: (`_drawn`): a look at a scene drawn the same renders nothing new.
+    _last_look: tuple[tuple[object, ...], frozenset[str]] | None = None
 
     def look(self) -> set[str]:
         """Render the head camera's mask; returns the objects visible now."""
         self._note_let_go()  # before what the camera shows now, which is newer
-        mask = head_mask(self.scene)
-        self.renders += 1
-        ids = set(np.unique(mask).tolist())
-        visible = {name for body, name in self.scene.names.items() if body in ids}
+        drawn = _drawn(self.scene)
+        if self._last_look is not None and self._last_look[0] == drawn:
+            visible = set(self._last_look[1])
+        else:
+            mask = head_mask(self.scene)
+            self.renders += 1
+            ids = set(np.unique(mask).tolist())
+            visible = {name for body, name in self.scene.names.items() if body in ids}
+            self._last_look = (drawn, frozenset(visible))
         for name in visible:
             self.seen[name] = self.scene.position(name)
         return visible
@@ -110,7 +123,7 @@ class Perception:
         if self._memo is not None and self._memo[0] == key:
             return self._memo[1]
         self.reads += 1
-        world = read_world(self.scene, names)
+        world = read_world(self.scene, names, self._objects)
         self._memo = (key, world)
         return world
 
@@ -131,8 +144,9 @@ def _state(scene: Scene, names: list[str]) -> tuple[object, ...]:
                   for a in scene.attrs.values()), tuple(scene.bodies))
 
 
-def read_world(scene: Scene, names: list[str]) -> World:
-    """The symbolic state of `names` as the poses show it."""
+def read_world(scene: Scene, names: list[str], memo: dict[tuple[object, ...], WorldObject] | None = None) -> World:
+    """The symbolic state of `names` as the poses show it (`memo`: objects
+    read before, by what they were read from, reused where they read the same)."""
     held_by = {v.name: h for h, v in scene.held.items()}
     objects = []
     here = scene.current_table().name
@@ -164,7 +178,7 @@ def read_world(scene: Scene, names: list[str]) -> World:
         place = places[name]
         table = scene.table_at(x, y)
         local = table.to_local(x, y) if table is not None else (x, y)
-        objects.append(WorldObject(
+        fields = dict(
             name=name, category=a.category, position=(round(local[0], 3), round(local[1], 3), round(z, 3)),
             origin=a.origin_table, watered=a.watered, toasted=a.toasted,
             # what was poured from an object since taken away is no longer named
@@ -172,7 +186,17 @@ def read_world(scene: Scene, names: list[str]) -> World:
             running=a.running_until is not None,
             reachable_by=HANDS if hand is not None or _on_table_top(scene, name) else (),
             **place,
-        ))
+        )
+        if memo is None:
+            objects.append(WorldObject(**fields))
+            continue
+        key = tuple(sorted(fields.items()))
+        obj = memo.get(key)
+        if obj is None:
+            if len(memo) > MEMO_OBJECTS:
+                memo.clear()
+            obj = memo[key] = WorldObject(**fields)
+        objects.append(obj)
     obstructions = []
     for name in names:
         if name in held_by or "graspable" not in scene.affordances(name):
@@ -282,6 +306,24 @@ def view_matrices(scene: Scene) -> tuple[list[float], list[float]]:
     w, h = CAMERA_SIZE
     proj = p.computeProjectionMatrixFOV(CAMERA_FOV, w / h, 0.05, 6.0, physicsClientId=scene.client)
     return list(view), list(proj)
+
+
+def _drawn(scene: Scene) -> tuple[object, ...]:
+    """Everything a render of the head camera depends on: the camera, and
+    every body's pose and joints (to `STILL`; a mask is 80 by 60 pixels).
+    A render costs about 50 ms; a look every few seconds at a scene where
+    nothing moved (the robot waits, or watches the user) drew it again."""
+    c = scene.client
+    view, _ = view_matrices(scene)
+    out: list[object] = [tuple(round(v / STILL) for v in view)]
+    for i in range(p.getNumBodies(physicsClientId=c)):
+        body = p.getBodyUniqueId(i, physicsClientId=c)
+        pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=c)
+        out.append((body, *(round(v / STILL) for v in (*pos, *orn))))
+        joints = p.getNumJoints(body, physicsClientId=c)
+        if joints:
+            out.append(tuple(round(s[0] / STILL) for s in p.getJointStates(body, range(joints), physicsClientId=c)))
+    return tuple(out)
 
 
 def head_mask(scene: Scene) -> np.ndarray:

@@ -305,8 +305,9 @@ class UserRecognizer:
         new: list[Behaviour] = []
         robot_held = {h.name for h in s.held.values()}
         for name, tr in self.tracks.items():
-            pos = np.asarray(s.position(name))
-            moved = float(np.linalg.norm(pos - tr.last))
+            at = s.position(name)
+            moved = math.dist(at, tr.last)  # every object every step: numpy's norm was 5 % of a run's wall time
+            pos = np.asarray(at)
             tr.still_for = tr.still_for + dt if moved < 0.002 else 0.0
             tr.last = pos
         if self.state == "idle":

@@ -760,6 +760,28 @@ def test_the_perceived_world_is_read_again_only_when_something_moved() -> None:
         assert moved == read_world(c.live, c.perception.known()) != first
 
 
+def test_a_look_at_a_scene_drawn_the_same_renders_nothing_new() -> None:
+    """A render costs about 50 ms and the robot looks every few seconds
+    while it waits: where nothing moved, the camera's last mask stands;
+    where anything did (an object, an arm), it renders again and sees what
+    a fresh render sees."""
+    from robot.perception import Perception
+
+    for c in controller(example("obstruction")[0]):
+        seeing = c.perception
+        first, renders = seeing.look(), seeing.renders
+        assert seeing.look() == first and seeing.renders == renders
+        name = next(iter(c.live.bodies))
+        x, y, z = c.live.position(name)
+        c.live.set_pose(name, (x, y + 0.03, z), c.live.pose(name)[1])
+        again = seeing.look()
+        assert seeing.renders == renders + 1
+        assert again == Perception(c.live).look()
+        c.live.robot.set_q("right", c.live.robot.q("right") + 0.2)
+        seeing.look()
+        assert seeing.renders == renders + 2
+
+
 def test_the_planning_worker_gives_way_at_each_collision_check_while_the_tick_holds_the_foreground() -> None:
     from robot.primitive_planning import Planned
 
