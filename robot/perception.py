@@ -24,7 +24,7 @@ from robot.tables import TABLE_TOP
 CAMERA_SIZE = (160, 120)
 CAMERA_FOV = 80.0
 MOVED = 0.02  # metres: a seen object that moved more is seen again before it counts
-MEMO_OBJECTS = 4096  # objects kept as read (`Perception._objects`), about 1 MB
+MEMO_OBJECTS = 4096  # objects kept as read (`Perception._objects`) before the memo starts afresh
 NEAR = 0.16
 
 
@@ -310,7 +310,8 @@ def view_matrices(scene: Scene) -> tuple[list[float], list[float]]:
 
 def _drawn(scene: Scene) -> tuple[object, ...]:
     """Everything a render of the head camera depends on: the camera, and
-    every body's pose and joints (to `STILL`; a mask is 80 by 60 pixels).
+    every body's pose and joints (to `STILL`, far below a pixel of the
+    160 by 120 mask).
     A render costs about 50 ms; a look every few seconds at a scene where
     nothing moved (the robot waits, or watches the user) drew it again."""
     c = scene.client
