@@ -287,8 +287,7 @@ class ArmFeasibility:
                 else set_down_spot(scene, action, rng) or surface_spot_of(scene, action)
             pinned = spot is not None and action.action in CHOSEN_SPOT_ACTIONS
             before = scene.spot_chosen.get(x)
-            if pinned:
-                assert spot is not None
+            if spot is not None and pinned:
                 scene.spot_chosen[x] = spot
             with _what_if(scene):
                 reason = self._run(scene, action)
@@ -331,18 +330,11 @@ class ArmFeasibility:
         there?  The carry's spot is chosen for the hover's reach: a pepper
         carried over the table's far edge could be neither set down there
         nor anywhere near, and the robot stopped holding it (tray_of_three,
-        the pepper dropped while carried aside)."""
+        the pepper dropped while carried aside).  The set-down goes to the
+        carry's spot: `_spots` holds it as chosen while the check runs."""
         x, table, hand = action.args[0], action.args[2], action.hand
         assert hand is not None
-        chosen = scene.spot_chosen.get(x)
-        scene.spot_chosen[x] = carry_spot(scene, action, np.random.default_rng(self.seed))
-        try:
-            return self._run(scene, GroundAction(Behaviour(x, "locate", table), "locate-table", (x, hand, table), hand))
-        finally:
-            if chosen is None:
-                scene.spot_chosen.pop(x, None)
-            else:
-                scene.spot_chosen[x] = chosen
+        return self._run(scene, GroundAction(Behaviour(x, "locate", table), "locate-table", (x, hand, table), hand))
 
     def _run(self, scene: Scene, action: GroundAction) -> Reason | None:
         rng = np.random.default_rng(self.seed)
